@@ -1,0 +1,1 @@
+"""The communication network: topology, links, loss, connectivity, forwarding, accounting."""

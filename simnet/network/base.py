@@ -1,0 +1,120 @@
+"""The network interface the engine talks to.
+
+A network is built on the run's ``simpy.Environment``. Nodes ``send`` encoded
+payloads; the network calls the receiving node's handler at delivery time. Every
+attempt (one row per source → receiving-node pair) is recorded as a
+:class:`MessageRecord` for the ``messages`` table.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+DROP_REASONS = ("loss", "buffer", "link_down", "ttl", "node_down")
+
+
+@dataclass(frozen=True)
+class Delivery:
+    """A payload arriving at ``dst``.
+
+    Attributes
+    ----------
+    msg_id : int
+        Message id (shared by all copies of one broadcast / flood).
+    src : str
+        Originating node.
+    dst : str
+        Receiving node.
+    kind : str
+        ``gallery``, ``detections`` or ``control``.
+    payload : bytes
+        The encoded message.
+    sent_at : float
+        Time the originator sent it, s.
+    delivered_at : float
+        Time of arrival, s.
+    hops : int
+        Links traversed (1 = direct neighbour).
+    """
+
+    msg_id: int
+    src: str
+    dst: str
+    kind: str
+    payload: bytes
+    sent_at: float
+    delivered_at: float
+    hops: int
+
+
+@dataclass
+class MessageRecord:
+    """One row of the ``messages`` table (see the run-output format)."""
+
+    id: int
+    src: str
+    dst: str
+    kind: str
+    bytes: int
+    hops: int
+    sent_at: float
+    delivered_at: float = float("nan")
+    dropped_reason: str = ""
+
+
+Handler = Callable[[Delivery], None]
+PositionFn = Callable[[str, float], np.ndarray]
+
+
+class Network(ABC):
+    """Base class of network models.
+
+    Parameters
+    ----------
+    env : simpy.Environment
+        The run's clock (simulated seconds).
+    nodes : list of str
+        Node ids (= sensor ids), in scenario order.
+    """
+
+    def __init__(self, env, nodes: list[str]) -> None:  # type: ignore[no-untyped-def]
+        self.env = env
+        self.nodes = list(nodes)
+        self.handlers: dict[str, Handler] = {}
+        self.records: list[MessageRecord] = []
+        self.up: dict[str, bool] = dict.fromkeys(self.nodes, True)
+        self._next_id = 0
+
+    def attach(self, node: str, handler: Handler) -> None:
+        """Register the function called for every payload delivered to ``node``."""
+        self.handlers[node] = handler
+
+    def new_message_id(self) -> int:
+        self._next_id += 1
+        return self._next_id
+
+    def set_node_up(self, node: str, up: bool) -> None:
+        """Crash (``up=False``) or recover a node: a down node sends, receives and forwards nothing."""
+        self.up[node] = up
+
+    def start(self) -> None:  # noqa: B027 - optional hook
+        """Start the network's own processes (topology changes); called once before the run."""
+
+    @abstractmethod
+    def send(self, src: str, payload: bytes, kind: str, dst: str | None = None) -> int:
+        """Send ``payload`` from ``src`` to ``dst``, or broadcast to all neighbours if None.
+
+        Returns the message id.
+        """
+
+    @abstractmethod
+    def neighbours(self, node: str) -> list[str]:
+        """Nodes with a link from ``node`` that is up now."""
+
+    def summary(self) -> dict[str, float]:
+        """Communication figures for ``metrics.json`` (models may add more)."""
+        return {}

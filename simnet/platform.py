@@ -1,0 +1,91 @@
+"""Platforms (masts, drones, ground robots): where a camera is and where it points."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Pose:
+    """A camera pose in the world frame.
+
+    Attributes
+    ----------
+    x, y, z : float
+        Position, m (z = height above the ground plane).
+    yaw : float
+        Heading of the optical axis, rad, counter-clockwise from +x.
+    pitch : float
+        Elevation of the optical axis, rad (negative looks down).
+    roll : float
+        Rotation about the optical axis, rad.
+    """
+
+    x: float
+    y: float
+    z: float
+    yaw: float = 0.0
+    pitch: float = 0.0
+    roll: float = 0.0
+
+    @property
+    def position(self) -> np.ndarray:
+        """``(3,)`` position, m."""
+        return np.array([self.x, self.y, self.z])
+
+
+# --- scenario section -----------------------------------------------------------------------
+
+from typing import Literal  # noqa: E402
+
+from pydantic import Field  # noqa: E402
+
+from simnet.configbase import Section  # noqa: E402
+from simnet.mobility import Mobility, MobilityConfig, build_mobility  # noqa: E402
+
+
+class PoseConfig(Section):
+    """Initial camera pose; angles in degrees."""
+
+    x: float = 0.0
+    y: float = 0.0
+    z: float = Field(5.0, description="height above ground, m")
+    yaw: float = Field(0.0, description="optical axis heading, degrees CCW from +x")
+    pitch: float = Field(-20.0, ge=-90, le=90, description="degrees, negative looks down")
+    roll: float = Field(0.0, description="degrees")
+
+
+class PlatformConfig(Section):
+    """What carries the camera."""
+
+    kind: Literal["mast", "drone", "robot"] = "mast"
+    pose: PoseConfig = PoseConfig()
+    mobility: MobilityConfig = Field(default_factory=lambda: MobilityConfig())
+    yaw_follows_heading: bool = Field(
+        False, description="camera yaw = direction of travel + pose.yaw (drones, robots)"
+    )
+
+
+class Platform:
+    """A platform's pose over time."""
+
+    def __init__(self, cfg: PlatformConfig, rng: np.random.Generator) -> None:
+        self.cfg = cfg
+        p = cfg.pose
+        self.mobility: Mobility = build_mobility(cfg.mobility, np.array([p.x, p.y, p.z]), rng)
+
+    def pose(self, t: float) -> Pose:
+        """Camera pose at ``t`` s."""
+        p = self.cfg.pose
+        pos = self.mobility.position(t)
+        yaw = np.radians(p.yaw)
+        if self.cfg.yaw_follows_heading:
+            h = self.mobility.heading(t)
+            if h is not None:
+                yaw = yaw + h
+        return Pose(
+            float(pos[0]), float(pos[1]), float(pos[2]), float(yaw),
+            float(np.radians(p.pitch)), float(np.radians(p.roll)),
+        )

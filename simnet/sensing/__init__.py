@@ -1,0 +1,1 @@
+"""What a camera reports: projection, occlusion, detector, keypoints, appearance."""

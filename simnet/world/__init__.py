@@ -1,0 +1,1 @@
+"""Ground truth: where people are (synthetic walkers or a dataset replay)."""

@@ -1,0 +1,229 @@
+"""Batched linear Kalman filtering as pure functions (filterpy style, numpy broadcast).
+
+Every function accepts stacked states: ``x`` of shape ``(..., n)`` and covariances ``P`` of
+shape ``(..., n, n)``, so all tracks of all particles predict and update in one call. Model
+matrices may be shared ``(n, n)`` or batched ``(..., n, n)``.
+
+The constant-velocity (CV) pedestrian model of DESIGN.md §1 lives here too: state
+``[x, ẋ, y, ẏ, w, h]`` (box centre in pixels, its velocity in px/s, box width and height in
+pixels), transition ``x_t = x_{t-1} + δt·ẋ`` with sizes carried over, and measurement matrix
+``C`` picking ``(x, y, w, h)``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+#: Measurement matrix ``C`` of the CV model: picks ``(x, y, w, h)`` from ``[x, ẋ, y, ẏ, w, h]``.
+CV_H: np.ndarray = np.array(
+    [
+        [1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [0.0, 0.0, 1.0, 0.0, 0.0, 0.0],
+        [0.0, 0.0, 0.0, 0.0, 1.0, 0.0],
+        [0.0, 0.0, 0.0, 0.0, 0.0, 1.0],
+    ]
+)
+CV_H.setflags(write=False)
+
+
+def kf_predict(
+    x: np.ndarray, P: np.ndarray, F: np.ndarray, Q: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Time update ``x' = F x``, ``P' = F P Fᵀ + Q``.
+
+    Parameters
+    ----------
+    x : ndarray, shape (..., n)
+    P : ndarray, shape (..., n, n)
+    F : ndarray, shape (n, n) or (..., n, n)
+    Q : ndarray, shape (n, n) or (..., n, n)
+
+    Returns
+    -------
+    x_pred : ndarray, shape (..., n)
+    P_pred : ndarray, shape (..., n, n)
+    """
+    x_pred = np.einsum("...ij,...j->...i", F, x)
+    P_pred = F @ P @ np.swapaxes(F, -1, -2) + Q
+    return x_pred, P_pred
+
+
+def kf_project(
+    x: np.ndarray, P: np.ndarray, H: np.ndarray, R: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Predicted measurement mean ``H x`` and innovation covariance ``S = H P Hᵀ + R``.
+
+    Parameters
+    ----------
+    x : ndarray, shape (..., n)
+    P : ndarray, shape (..., n, n)
+    H : ndarray, shape (m, n) or (..., m, n)
+    R : ndarray, shape (m, m) or (..., m, m)
+
+    Returns
+    -------
+    z_pred : ndarray, shape (..., m)
+    S : ndarray, shape (..., m, m)
+    """
+    z_pred = np.einsum("...ij,...j->...i", H, x)
+    S = H @ P @ np.swapaxes(H, -1, -2) + R
+    return z_pred, S
+
+
+def kf_update(
+    x: np.ndarray, P: np.ndarray, z: np.ndarray, H: np.ndarray, R: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Measurement update with the Joseph-form covariance (numerically symmetric, PSD).
+
+    Parameters
+    ----------
+    x : ndarray, shape (..., n)
+    P : ndarray, shape (..., n, n)
+    z : ndarray, shape (..., m)
+        Measurements, one per stacked state.
+    H : ndarray, shape (m, n) or (..., m, n)
+    R : ndarray, shape (m, m) or (..., m, m)
+
+    Returns
+    -------
+    x_post : ndarray, shape (..., n)
+    P_post : ndarray, shape (..., n, n)
+    """
+    z_pred, S = kf_project(x, P, H, R)
+    PHt = P @ np.swapaxes(H, -1, -2)  # (..., n, m)
+    # K = P Hᵀ S⁻¹, solved as Sᵀ Kᵀ = (P Hᵀ)ᵀ (S is symmetric).
+    K = np.swapaxes(np.linalg.solve(S, np.swapaxes(PHt, -1, -2)), -1, -2)
+    x_post = x + np.einsum("...ij,...j->...i", K, z - z_pred)
+    n = x.shape[-1]
+    I_KH = np.eye(n) - K @ H
+    P_post = I_KH @ P @ np.swapaxes(I_KH, -1, -2) + K @ R @ np.swapaxes(K, -1, -2)
+    return x_post, P_post
+
+
+def mahalanobis_sq(z: np.ndarray, z_pred: np.ndarray, S: np.ndarray) -> np.ndarray:
+    """Pairwise squared Mahalanobis distances between measurements and predicted tracks.
+
+    Parameters
+    ----------
+    z : ndarray, shape (N, m)
+        Measurements (e.g. detection ``(x, y, w, h)``).
+    z_pred : ndarray, shape (..., T, m)
+        Predicted measurement means of T tracks.
+    S : ndarray, shape (..., T, m, m)
+        Their innovation covariances.
+
+    Returns
+    -------
+    ndarray, shape (..., T, N)
+        ``d²[..., t, j] = (z_j - ẑ_t)ᵀ S_t⁻¹ (z_j - ẑ_t)``; compare against a chi-square
+        quantile with ``m`` degrees of freedom to gate.
+    """
+    diff = z[..., None, :, :] - z_pred[..., :, None, :]  # (..., T, N, m)
+    L = np.linalg.cholesky(S)  # (..., T, m, m)
+    # Solve L y = diffᵀ for every track; ‖y‖² is the squared distance.
+    y = np.linalg.solve(L, np.swapaxes(diff, -1, -2))  # (..., T, m, N)
+    return np.einsum("...mn,...mn->...n", y, y)
+
+
+def cv_transition(dt: float) -> np.ndarray:
+    """Transition matrix ``A`` of the CV model for a step of ``dt`` seconds.
+
+    Returns
+    -------
+    ndarray, shape (6, 6)
+        The identity plus ``dt`` in the ``x ← ẋ`` and ``y ← ẏ`` couplings.
+    """
+    F = np.eye(6)
+    F[0, 1] = dt
+    F[2, 3] = dt
+    return F
+
+
+def cv_process_noise(dt: float, sigma_acc: np.ndarray, sigma_size: np.ndarray) -> np.ndarray:
+    """Process noise of the CV model, batched over tracks.
+
+    Position/velocity pairs follow the piecewise-constant white-acceleration model
+    (``σ_a² [[dt⁴/4, dt³/2], [dt³/2, dt²]]``); width and height are random walks with
+    variance ``σ_s² dt`` per step.
+
+    Parameters
+    ----------
+    dt : float
+        Step in seconds.
+    sigma_acc : ndarray, shape (...,)
+        Acceleration standard deviation in px/s² (e.g. proportional to box height).
+    sigma_size : ndarray, shape (...,)
+        Size random-walk standard deviation in px/√s.
+
+    Returns
+    -------
+    ndarray, shape (..., 6, 6)
+    """
+    sa2 = np.asarray(sigma_acc, dtype=np.float64) ** 2
+    ss2 = np.asarray(sigma_size, dtype=np.float64) ** 2
+    shape = np.broadcast_shapes(sa2.shape, ss2.shape)
+    Q = np.zeros((*shape, 6, 6))
+    block = np.array([[dt**4 / 4.0, dt**3 / 2.0], [dt**3 / 2.0, dt**2]])
+    for i in (0, 2):
+        Q[..., i : i + 2, i : i + 2] = sa2[..., None, None] * block
+    Q[..., 4, 4] = ss2 * dt
+    Q[..., 5, 5] = ss2 * dt
+    return Q
+
+
+def cv_initiate(
+    z: np.ndarray, sigma_pos: np.ndarray, sigma_vel: np.ndarray, sigma_size: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Initial CV states from first measurements, with zero velocity.
+
+    Parameters
+    ----------
+    z : ndarray, shape (..., 4)
+        ``(x, y, w, h)`` measurements in pixels (box centre and size).
+    sigma_pos, sigma_vel, sigma_size : ndarray, shape (...,)
+        Initial standard deviations of centre (px), velocity (px/s) and size (px).
+
+    Returns
+    -------
+    x : ndarray, shape (..., 6)
+    P : ndarray, shape (..., 6, 6)
+    """
+    z = np.asarray(z, dtype=np.float64)
+    x = np.zeros((*z.shape[:-1], 6))
+    x[..., 0] = z[..., 0]
+    x[..., 2] = z[..., 1]
+    x[..., 4] = z[..., 2]
+    x[..., 5] = z[..., 3]
+    var = np.stack(
+        np.broadcast_arrays(
+            sigma_pos**2, sigma_vel**2, sigma_pos**2, sigma_vel**2, sigma_size**2, sigma_size**2
+        ),
+        axis=-1,
+    )
+    P = np.zeros((*z.shape[:-1], 6, 6))
+    idx = np.arange(6)
+    P[..., idx, idx] = var
+    return x, P
+
+
+def cv_measurement_noise(sigma_pos: np.ndarray, sigma_size: np.ndarray) -> np.ndarray:
+    """Measurement noise ``R`` of ``(x, y, w, h)``, batched.
+
+    Parameters
+    ----------
+    sigma_pos, sigma_size : ndarray, shape (...,)
+        Standard deviations in pixels of the box centre and of its size.
+
+    Returns
+    -------
+    ndarray, shape (..., 4, 4)
+    """
+    sp2, ss2 = np.broadcast_arrays(
+        np.asarray(sigma_pos, dtype=np.float64) ** 2, np.asarray(sigma_size, dtype=np.float64) ** 2
+    )
+    R = np.zeros((*sp2.shape, 4, 4))
+    R[..., 0, 0] = sp2
+    R[..., 1, 1] = sp2
+    R[..., 2, 2] = ss2
+    R[..., 3, 3] = ss2
+    return R

@@ -1,0 +1,75 @@
+"""String-id registry of trackers (Gymnasium style): ``make_tracker("sort", **params)``."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from trackers.base import Tracker
+
+_REGISTRY: dict[str, Callable[..., Tracker]] = {}
+_PRESETS: dict[str, tuple[str, dict[str, Any]]] = {}
+_LOADED = False
+
+
+def register_tracker(name: str) -> Callable[[type[Tracker]], type[Tracker]]:
+    """Class decorator registering a tracker under ``name``."""
+
+    def deco(cls: type[Tracker]) -> type[Tracker]:
+        if name in _REGISTRY and _REGISTRY[name] is not cls:
+            raise ValueError(f"tracker id {name!r} registered twice")
+        _REGISTRY[name] = cls
+        return cls
+
+    return deco
+
+
+def register_preset(name: str, base: str, params: dict[str, Any]) -> None:
+    """Register ``name`` as ``base`` with fixed default ``params`` (user params override)."""
+    _PRESETS[name] = (base, dict(params))
+
+
+def _load_builtin() -> None:
+    global _LOADED
+    if _LOADED:
+        return
+    _LOADED = True
+    import importlib
+
+    for mod in ("trackers.null", "trackers.sort", "trackers.appearance", "trackers.rbpf"):
+        try:
+            importlib.import_module(mod)
+        except ModuleNotFoundError as exc:  # a tracker module not written yet
+            if exc.name != mod:
+                raise
+
+
+def available_trackers() -> list[str]:
+    """Sorted ids of every registered tracker and preset."""
+    _load_builtin()
+    return sorted(set(_REGISTRY) | set(_PRESETS))
+
+
+def make_tracker(
+    name: str, params: dict[str, Any] | None = None, rng: np.random.Generator | None = None
+) -> Tracker:
+    """Build a registered tracker.
+
+    Raises
+    ------
+    KeyError
+        If ``name`` is not registered.
+    TypeError
+        If ``params`` holds a parameter the tracker does not declare.
+    """
+    _load_builtin()
+    params = dict(params or {})
+    if name in _PRESETS:
+        base, preset = _PRESETS[name]
+        params = {**preset, **params}
+        name = base
+    if name not in _REGISTRY:
+        raise KeyError(name)
+    return _REGISTRY[name](rng=rng, **params)
