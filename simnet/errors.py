@@ -37,6 +37,7 @@ class InputError(Exception):
         """``file:line: key: message`` with absent parts left out."""
         where = ""
         if self.file is not None:
-            where = Path(self.file).name if self.line is None else f"{Path(self.file).name}:{self.line}"
+            name = Path(self.file).name
+            where = name if self.line is None else f"{name}:{self.line}"
         parts = [p for p in (where, self.key, self.message) if p]
         return ": ".join(parts)

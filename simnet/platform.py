@@ -86,6 +86,10 @@ class Platform:
             if h is not None:
                 yaw = yaw + h
         return Pose(
-            float(pos[0]), float(pos[1]), float(pos[2]), float(yaw),
-            float(np.radians(p.pitch)), float(np.radians(p.roll)),
+            float(pos[0]),
+            float(pos[1]),
+            float(pos[2]),
+            float(yaw),
+            float(np.radians(p.pitch)),
+            float(np.radians(p.roll)),
         )

@@ -1,0 +1,129 @@
+"""The ``simnet`` command.
+
+Exit status: 0 success, 2 bad input (one line on stderr, no traceback), 1 internal error.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import traceback
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from simnet.errors import InputError
+
+app = typer.Typer(
+    name="simnet",
+    help="Discrete-event simulator of camera sensor networks for multi-camera tracking.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+
+
+@app.command()
+def run(
+    file: Annotated[Path, typer.Argument(help="scenario YAML")],
+    out: Annotated[
+        Path | None, typer.Option("--out", "-o", help="run folder (default runs/<name>-s<seed>)")
+    ] = None,
+    seed: Annotated[int | None, typer.Option(help="override the scenario's seed")] = None,
+    set_: Annotated[
+        list[str] | None,
+        typer.Option("--set", help="override a key: --set sensors[0].camera.fps=5 (repeatable)"),
+    ] = None,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="no progress bar or table")] = False,
+) -> None:
+    """Run a scenario and write its run folder."""
+    from simnet.scenario import load_scenario
+
+    overrides = list(set_ or [])
+    if seed is not None:
+        overrides.append(f"seed={seed}")
+    loaded = load_scenario(file, overrides)  # bad input fails here, before any work
+
+    from simnet.runner import run_loaded
+
+    run_loaded(loaded, out, quiet=quiet)
+
+
+@app.command()
+def validate(
+    files: Annotated[list[Path], typer.Argument(help="scenario YAML files")],
+) -> None:
+    """Check scenario files; prints one line per file, exit 2 if any is invalid."""
+    from simnet.scenario import load_scenario
+
+    bad = 0
+    for f in files:
+        try:
+            load_scenario(f)
+            print(f"{f}: ok")
+        except InputError as exc:
+            print(exc.one_line(), file=sys.stderr)
+            bad += 1
+    if bad:
+        raise typer.Exit(2)
+
+
+@app.command()
+def schema() -> None:
+    """Print the JSON Schema of the scenario format (for editors)."""
+    from simnet.scenario import Scenario
+
+    print(json.dumps(Scenario.model_json_schema(), indent=2))
+
+
+def _register_optional() -> None:
+    """Commands contributed by other modules (evaluation, reports)."""
+    import importlib
+
+    try:
+        cli_eval = importlib.import_module("simnet.cli_eval")
+    except ModuleNotFoundError as exc:  # pragma: no cover - module not yet present
+        if exc.name != "simnet.cli_eval":
+            raise
+        return
+    for name, attr in (("eval", "eval_cmd"), ("report", "report_cmd"), ("plot", "plot_cmd")):
+        fn = getattr(cli_eval, attr, None)
+        if fn is not None:
+            app.command(name)(fn)
+
+
+_register_optional()
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the console script; returns the exit status."""
+    command = typer.main.get_command(app)
+    try:
+        rv = command.main(args=argv, prog_name="simnet", standalone_mode=False)
+    except InputError as exc:
+        print(exc.one_line(), file=sys.stderr)
+        return 2
+    except typer.Exit as exc:
+        return int(exc.exit_code)
+    except typer.TyperException as exc:  # command-line usage errors
+        print(f"simnet: {exc.format_message()}", file=sys.stderr)
+        return 2
+    except typer.Abort:
+        print("simnet: aborted", file=sys.stderr)
+        return 130
+    except KeyboardInterrupt:
+        print("simnet: interrupted", file=sys.stderr)
+        return 130
+    except Exception:
+        traceback.print_exc()
+        print(
+            "simnet: internal error (the traceback above is a bug; please report it)",
+            file=sys.stderr,
+        )
+        return 1
+    return rv if isinstance(rv, int) else 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,191 @@
+"""The simulation engine: one ``simpy.Environment`` in simulated seconds.
+
+Processes: one frame process per sensor (at its fps), a world/platform sampler for
+the output tables, and whatever the network starts (topology changes, failures).
+Message deliveries are network callbacks, not processes.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pandas as pd
+import simpy
+
+from simnet.logs import RunLogs, messages_frame
+from simnet.network.base import Network
+from simnet.network.factory import build_network
+from simnet.node import SensorNode
+from simnet.platform import Platform
+from simnet.rng import RngFactory
+from simnet.scenario import LoadedScenario, Scenario
+from simnet.sensing.factory import build_sensor
+from simnet.world.base import World, WorldState
+from simnet.world.factory import build_world
+from trackers import make_tracker
+
+ProgressFn = Callable[[float], None]
+
+
+@dataclass
+class RunResult:
+    """Everything a run produced, in memory."""
+
+    scenario: Scenario
+    tables: dict[str, pd.DataFrame]
+    network_summary: dict[str, Any]
+    node_stats: dict[str, dict[str, int]]
+    wall_time: float
+    sim_events: int
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+class _WorldCache:
+    """``World.state(t)`` computed once per distinct time, shared by all cameras."""
+
+    def __init__(self, world: World) -> None:
+        self.world = world
+        self._t: float | None = None
+        self._state: WorldState | None = None
+
+    def state(self, t: float) -> WorldState:
+        if self._t != t or self._state is None:
+            self._state = self.world.state(t)
+            self._t = t
+        return self._state
+
+
+class Simulation:
+    """Builds every component of a scenario on one SimPy clock.
+
+    Parameters
+    ----------
+    loaded : LoadedScenario
+        A validated scenario and its base folder.
+    """
+
+    def __init__(self, loaded: LoadedScenario) -> None:
+        sc = loaded.scenario
+        self.scenario = sc
+        self.env = simpy.Environment()
+        self.rngs = RngFactory(sc.seed)
+        self.logs = RunLogs()
+        base = loaded.base_dir
+        self.world = build_world(sc.world, self.rngs, base)
+        self.world_cache = _WorldCache(self.world)
+        self.platforms = {
+            s.id: Platform(s.platform, self.rngs(f"platform/{s.id}")) for s in sc.sensors
+        }
+        ids = [s.id for s in sc.sensors]
+        self.network: Network = build_network(
+            self.env,
+            sc.network,
+            ids,
+            self.rngs,
+            position_fn=lambda node, t: self.platforms[node].mobility.position(t),
+            base_dir=base,
+        )
+        self.nodes: list[SensorNode] = []
+        for i, s in enumerate(sc.sensors):
+            sensor = build_sensor(s, i, sc.world, self.world, self.rngs, base)
+            tracker = make_tracker(
+                sc.tracker.id, sc.tracker.params, rng=self.rngs(f"tracker/{s.id}")
+            )
+            node = SensorNode(
+                i, sensor, self.platforms[s.id], tracker, sc.fusion, self.network, self.logs
+            )
+            self.network.attach(s.id, node.on_delivery)
+            self.nodes.append(node)
+        self._by_id = {n.id: n for n in self.nodes}
+        if hasattr(self.network, "on_node_state"):
+            self.network.on_node_state(self._node_state)
+
+    def _node_state(self, node: str, up: bool) -> None:
+        self._by_id[node].set_up(up)
+
+    # --- processes ------------------------------------------------------------------------
+
+    def _frames(self, node: SensorNode):  # type: ignore[no-untyped-def]
+        sensor, env, end = node.sensor, self.env, self.scenario.duration
+        k = 1
+        while sensor.n_frames is None or k <= sensor.n_frames:
+            t = (k - 1) / sensor.fps + sensor.offset
+            if t >= end:
+                return
+            if t > env.now:
+                yield env.timeout(t - env.now)
+            node.on_frame(k, t, self.world_cache.state(t))
+            k += 1
+
+    def _sampler(self, rate: float):  # type: ignore[no-untyped-def]
+        env, end, k = self.env, self.scenario.duration, 0
+        while True:
+            t = k / rate
+            if t >= end:
+                return
+            if t > env.now:
+                yield env.timeout(t - env.now)
+            self._sample(t)
+            k += 1
+
+    def _sample(self, t: float) -> None:
+        state = self.world_cache.state(t)
+        n = len(state)
+        self.logs.world.append(
+            n,
+            time=t,
+            person_id=state.ids,
+            x=state.xy[:, 0],
+            y=state.xy[:, 1],
+            heading=state.heading,
+        )
+        for sid, plat in self.platforms.items():
+            p = plat.pose(t)
+            self.logs.platforms.append(1, time=t, sensor=sid, x=p.x, y=p.y, z=p.z, yaw=p.yaw)
+
+    # --- run ------------------------------------------------------------------------------
+
+    def run(self, progress: ProgressFn | None = None, steps: int = 100) -> RunResult:
+        """Run to the scenario's duration; ``progress(t)`` is called ``steps`` times."""
+        start = time.perf_counter()
+        env, end = self.env, self.scenario.duration
+        for node in self.nodes:
+            env.process(self._frames(node))
+        if self.scenario.output.world_rate > 0:
+            env.process(self._sampler(self.scenario.output.world_rate))
+        self.network.start()
+        for i in range(1, steps + 1):
+            env.run(until=end * i / steps)
+            if progress is not None:
+                progress(env.now)
+        wall = time.perf_counter() - start
+        return self._result(wall)
+
+    def _result(self, wall: float) -> RunResult:
+        logs = self.logs
+        tables = {
+            "truth": logs.truth.to_frame(),
+            "detections": logs.detections.to_frame(),
+            "tracks": logs.tracks.to_frame(),
+            "messages": messages_frame(self.network.records),
+            "world": logs.world.to_frame(),
+            "platforms": logs.platforms.to_frame(),
+        }
+        stats = {n.id: {k: v for k, v in vars(n.stats).items() if k != "extra"} for n in self.nodes}
+        return RunResult(
+            self.scenario,
+            tables,
+            self.network.summary(),
+            stats,
+            wall,
+            sim_events=int(np.sum([s["frames"] for s in stats.values()])),
+        )
+
+
+def run_scenario(loaded: LoadedScenario, progress: ProgressFn | None = None) -> RunResult:
+    """Build and run ``loaded``; see :class:`Simulation`."""
+    return Simulation(loaded).run(progress)

@@ -1,0 +1,1 @@
+"""Decentralized fusion: what nodes share, cross-sensor association, global identities."""

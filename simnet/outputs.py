@@ -1,0 +1,153 @@
+"""Writing a run folder atomically: a temporary folder renamed on success."""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import shutil
+import subprocess
+import tempfile
+from datetime import UTC, datetime
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from simnet.engine import RunResult
+from simnet.scenario import LoadedScenario
+
+TABLES = ("truth", "detections", "tracks", "messages", "world", "platforms")
+_PACKAGES = ("simnet", "numpy", "scipy", "simpy", "networkx", "pandas", "pyarrow", "pydantic")
+
+
+def package_versions() -> dict[str, str]:
+    """Versions of the packages that determine a run's result."""
+    out = {"python": platform.python_version()}
+    for name in _PACKAGES:
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            out[name] = "not installed"
+    return out
+
+
+def git_commit() -> str | None:
+    """The commit of the simnet source tree, if it is a git checkout."""
+    here = Path(__file__).resolve().parent
+    try:
+        proc = subprocess.run(
+            ["git", "rev-parse", "HEAD"],
+            cwd=here,
+            capture_output=True,
+            text=True,
+            timeout=5,
+            check=False,
+        )
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return proc.stdout.strip() or None if proc.returncode == 0 else None
+
+
+def write_table(df: pd.DataFrame, path: Path) -> None:
+    """Parquet with no index and stable metadata (byte-identical for identical data)."""
+    table = pa.Table.from_pandas(df, preserve_index=False)
+    pq.write_table(table, path, compression="zstd")
+
+
+def write_mot(tracks: pd.DataFrame, folder: Path, cameras: list[str], id_column: str) -> None:
+    """One MOTChallenge file per camera: ``frame,id,left,top,width,height,1,-1,-1,-1``."""
+    folder.mkdir(parents=True, exist_ok=True)
+    for cam in cameras:
+        rows = tracks[tracks["camera"] == cam].sort_values(["frame", id_column], kind="stable")
+        with (folder / f"{cam}.txt").open("w", encoding="utf-8") as fh:
+            if len(rows) == 0:
+                continue
+            arr = np.column_stack(
+                [
+                    rows["frame"],
+                    rows[id_column],
+                    rows["left"],
+                    rows["top"],
+                    rows["width"],
+                    rows["height"],
+                ]
+            )
+            np.savetxt(fh, arr, fmt="%d,%d,%.3f,%.3f,%.3f,%.3f,1,-1,-1,-1")
+
+
+def write_run(
+    result: RunResult,
+    loaded: LoadedScenario,
+    out_dir: Path,
+    metrics: dict[str, Any],
+) -> Path:
+    """Write every output of ``result`` into ``out_dir`` (replacing it), atomically.
+
+    The files are first written into a temporary sibling folder, which is renamed
+    to ``out_dir`` only once complete; a failure leaves no partial folder.
+    """
+    out_dir = Path(out_dir)
+    out_dir.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.tmp-", dir=out_dir.parent))
+    try:
+        _write_contents(result, loaded, tmp, metrics)
+        if out_dir.exists():
+            trash = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.old-", dir=out_dir.parent))
+            os.replace(out_dir, trash / "old")
+            os.replace(tmp, out_dir)
+            shutil.rmtree(trash, ignore_errors=True)
+        else:
+            os.replace(tmp, out_dir)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return out_dir
+
+
+def _write_contents(
+    result: RunResult, loaded: LoadedScenario, folder: Path, metrics: dict[str, Any]
+) -> None:
+    sc = result.scenario
+    (folder / "scenario.yaml").write_text(sc.resolved_yaml(), encoding="utf-8")
+    for name in TABLES:
+        write_table(result.tables[name], folder / f"{name}.parquet")
+    cameras = [s.id for s in sc.sensors]
+    if sc.output.mot:
+        write_mot(result.tables["tracks"], folder / "mot", cameras, "track_id")
+        write_mot(result.tables["tracks"], folder / "mot_global", cameras, "global_id")
+    with (folder / "metrics.json").open("w", encoding="utf-8") as fh:
+        json.dump(metrics, fh, indent=2, sort_keys=True, default=_json_default)
+        fh.write("\n")
+    manifest = {
+        "scenario": sc.name,
+        "scenario_file": str(loaded.file),
+        "base_dir": str(loaded.base_dir),
+        "seed": sc.seed,
+        "duration_s": sc.duration,
+        "wall_time_s": round(result.wall_time, 4),
+        "created": datetime.now(UTC).isoformat(timespec="seconds"),
+        "git_commit": git_commit(),
+        "versions": package_versions(),
+        "platform": platform.platform(),
+        "rows": {name: len(result.tables[name]) for name in TABLES},
+        "node_stats": result.node_stats,
+    }
+    with (folder / "manifest.json").open("w", encoding="utf-8") as fh:
+        json.dump(manifest, fh, indent=2, default=_json_default)
+        fh.write("\n")
+
+
+def _json_default(obj: Any) -> Any:
+    if isinstance(obj, np.integer):
+        return int(obj)
+    if isinstance(obj, np.floating):
+        v = float(obj)
+        return None if not np.isfinite(v) else v
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")

@@ -1,0 +1,90 @@
+"""``simnet run``: load, simulate, score, write, summarise."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from rich.console import Console
+from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.table import Table
+
+from simnet.engine import RunResult, Simulation
+from simnet.metrics import run_metrics
+from simnet.outputs import write_run
+from simnet.scenario import LoadedScenario
+
+
+def default_out_dir(loaded: LoadedScenario) -> Path:
+    """``runs/<name>-s<seed>`` under the current folder."""
+    sc = loaded.scenario
+    return Path("runs") / f"{sc.name}-s{sc.seed}"
+
+
+def execute(
+    loaded: LoadedScenario, out: Path | None, progress: Any = None
+) -> tuple[RunResult, dict[str, Any], Path]:
+    """Simulate ``loaded``, compute its metrics and write its run folder."""
+    sim = Simulation(loaded)
+    result = sim.run(progress)
+    metrics = run_metrics(result) if loaded.scenario.output.metrics else {}
+    folder = write_run(result, loaded, out or default_out_dir(loaded), metrics)
+    return result, metrics, folder
+
+
+def run_loaded(loaded: LoadedScenario, out: Path | None, quiet: bool = False) -> Path:
+    """The ``simnet run`` command on a validated scenario."""
+    console = Console(stderr=True)
+    if quiet:
+        _, metrics, folder = execute(loaded, out)
+        return folder
+    duration = loaded.scenario.duration
+    columns = (
+        TextColumn("[bold]{task.description}"),
+        BarColumn(),
+        TextColumn("{task.completed:.1f}/{task.total:.0f} s simulated"),
+        TimeElapsedColumn(),
+    )
+    with Progress(*columns, console=console, transient=True) as bar:
+        task = bar.add_task(loaded.scenario.name, total=duration)
+        result, metrics, folder = execute(
+            loaded, out, progress=lambda t: bar.update(task, completed=t)
+        )
+    Console().print(summary_table(result, metrics))
+    Console().print(f"wrote [bold]{folder}[/] in {result.wall_time:.2f} s wall time")
+    return folder
+
+
+def summary_table(result: RunResult, metrics: dict[str, Any]) -> Table:
+    """Per-camera figures of a finished run."""
+    table = Table(title=f"{result.scenario.name} (seed {result.scenario.seed})")
+    for col in ("camera", "frames", "detections", "MOTA", "IDF1", "IDSW", "sent", "received"):
+        table.add_column(col, justify="right" if col != "camera" else "left")
+    tables, cams = result.tables, metrics.get("cameras", {})
+    det_counts = tables["detections"].groupby("camera").size()
+    for sid, stats in result.node_stats.items():
+        m = cams.get(sid, {})
+        table.add_row(
+            sid,
+            str(stats["frames"]),
+            str(int(det_counts.get(sid, 0))),
+            _fmt(m.get("MOTA")),
+            _fmt(m.get("IDF1")),
+            _fmt(m.get("IDSW"), "d"),
+            str(stats["galleries_sent"]),
+            str(stats["galleries_received"]),
+        )
+    multi = metrics.get("multicam", {})
+    net = metrics.get("network", {})
+    if multi or net:
+        table.caption = (
+            f"multi-camera IDF1 {_fmt(multi.get('IDF1'))}   "
+            f"bytes sent {_fmt(net.get('bytes_total'), 'd')}"
+        )
+    return table
+
+
+def _fmt(v: Any, kind: str = "f") -> str:
+    if v is None:
+        return "-"
+    return f"{int(v)}" if kind == "d" else f"{float(v):.3f}"

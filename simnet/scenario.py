@@ -1,0 +1,203 @@
+"""The scenario format: a validated pydantic model of a scenario YAML file.
+
+``load_scenario(path, overrides)`` returns a :class:`LoadedScenario` (the model plus
+the folder relative paths resolve against). Every error is an
+:class:`~simnet.errors.InputError` naming the file, line and key path, e.g.
+``campus.yaml:14: sensors[1].camera.fps: must be greater than 0 (got 0)``.
+"""
+
+from __future__ import annotations
+
+import copy
+import difflib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+from pydantic import Field, ValidationError
+
+from simnet.configbase import Section
+from simnet.errors import InputError
+from simnet.fusion.config import FusionConfig
+from simnet.network.config import NetworkConfig
+from simnet.output_config import OutputConfig
+from simnet.sensing.config import SensorConfig
+from simnet.validation_errors import first_error
+from simnet.world.config import WorldConfig
+from simnet.yamlsource import KeyPath, YamlSource, format_key, load_yaml
+
+
+class TrackerConfig(Section):
+    """The per-node tracker, chosen by registry id."""
+
+    id: str = Field("sort", description="registered tracker id (see `trackers.available_trackers`)")
+    params: dict[str, Any] = Field(default_factory=dict, description="tracker parameters")
+
+
+class Scenario(Section):
+    """A complete simulation scenario."""
+
+    name: str = Field(min_length=1, description="scenario name (used for the run folder)")
+    description: str = Field("", description="free text")
+    seed: int = Field(0, ge=0, description="the run's one random seed")
+    duration: float = Field(gt=0, description="simulated time, s")
+    world: WorldConfig = Field(default_factory=lambda: {"kind": "walkers"}, validate_default=True)
+    sensors: list[SensorConfig] = Field(min_length=1, description="camera nodes")
+    network: NetworkConfig = Field(default_factory=dict, validate_default=True)
+    tracker: TrackerConfig = Field(default_factory=lambda: TrackerConfig())
+    fusion: FusionConfig = Field(default_factory=dict, validate_default=True)
+    output: OutputConfig = Field(default_factory=dict, validate_default=True)
+
+    def resolved_yaml(self) -> str:
+        """The scenario with every default filled in, as YAML text."""
+        return yaml.safe_dump(self.model_dump(mode="json"), sort_keys=False, allow_unicode=True)
+
+
+@dataclass(frozen=True)
+class LoadedScenario:
+    """A validated scenario and the folder its relative paths resolve against."""
+
+    scenario: Scenario
+    file: Path
+    base_dir: Path
+
+
+# --- overrides ------------------------------------------------------------------------------
+
+
+def parse_key_path(text: str) -> KeyPath:
+    """``sensors[1].camera.fps`` → ``("sensors", 1, "camera", "fps")``."""
+    path: list[str | int] = []
+    for part in text.split("."):
+        name, *indices = part.split("[")
+        if name:
+            path.append(name)
+        elif not indices:
+            raise ValueError(f"empty key in {text!r}")
+        for idx in indices:
+            if not idx.endswith("]") or not idx[:-1].lstrip("-").isdigit():
+                raise ValueError(f"bad index in {text!r}")
+            path.append(int(idx[:-1]))
+    if not path:
+        raise ValueError("empty key")
+    return tuple(path)
+
+
+def apply_override(data: dict[str, Any], assignment: str, file: Path) -> KeyPath:
+    """Apply one ``key.path=value`` (value parsed as YAML) to ``data`` in place."""
+    if "=" not in assignment:
+        raise InputError(f"--set {assignment!r}: expected key.path=value", file)
+    key, value_text = assignment.split("=", 1)
+    try:
+        path = parse_key_path(key.strip())
+        value = yaml.safe_load(value_text) if value_text.strip() else ""
+    except (ValueError, yaml.YAMLError) as exc:
+        raise InputError(f"--set {assignment!r}: {exc}", file) from None
+    node: Any = data
+    for i, part in enumerate(path[:-1]):
+        nxt = path[i + 1]
+        if isinstance(part, int):
+            if not isinstance(node, list) or not -len(node) <= part < len(node):
+                raise InputError(f"--set {key}: no item {format_key(path[: i + 1])}", file)
+            node = node[part]
+        else:
+            if not isinstance(node, dict):
+                raise InputError(f"--set {key}: {format_key(path[:i])} is not a mapping", file)
+            node = node.setdefault(part, [] if isinstance(nxt, int) else {})
+    last = path[-1]
+    if isinstance(last, int):
+        if not isinstance(node, list) or not -len(node) <= last < len(node):
+            raise InputError(f"--set {key}: no item {format_key(path)}", file)
+    elif not isinstance(node, dict):
+        raise InputError(f"--set {key}: {format_key(path[:-1])} is not a mapping", file)
+    node[last] = value
+    return path
+
+
+# --- loading --------------------------------------------------------------------------------
+
+
+def load_scenario(file: str | Path, overrides: list[str] | None = None) -> LoadedScenario:
+    """Read, override and validate a scenario file.
+
+    Parameters
+    ----------
+    file : str or Path
+        The scenario YAML.
+    overrides : list of str, optional
+        ``key.path=value`` assignments applied before validation (``--set``).
+
+    Raises
+    ------
+    InputError
+        For any problem, located by file, line and key path.
+    """
+    src = load_yaml(file, what="scenario")
+    return validate_source(src, overrides or [])
+
+
+def validate_source(src: YamlSource, overrides: list[str]) -> LoadedScenario:
+    """Validate parsed YAML (see :func:`load_scenario`)."""
+    if not isinstance(src.data, dict):
+        got = type(src.data).__name__
+        raise src.error((), f"a scenario must be a mapping of keys (got {_kind(got)})")
+    data = copy.deepcopy(src.data)
+    overridden: set[KeyPath] = set()
+    for item in overrides:
+        overridden.add(apply_override(data, item, src.file))
+    try:
+        scenario = Scenario.model_validate(data)
+    except ValidationError as exc:
+        path, message = first_error(exc, data, Scenario)
+        raise _located(src, path, message, overridden) from None
+    located = _check_references(scenario)
+    if located is not None:
+        path, message = located
+        raise _located(src, path, message, overridden)
+    return LoadedScenario(scenario, src.file, src.file.resolve().parent)
+
+
+def _kind(type_name: str) -> str:
+    return {"list": "a list", "str": "a string", "int": "a number", "float": "a number"}.get(
+        type_name, type_name
+    )
+
+
+def _located(src: YamlSource, path: KeyPath, message: str, overridden: set[KeyPath]) -> InputError:
+    for o in overridden:
+        if path[: len(o)] == o:
+            return InputError(message, src.file, None, f"--set {format_key(path)}")
+    return src.error(path, message)
+
+
+def _check_references(scenario: Scenario) -> tuple[KeyPath, str] | None:
+    """Cross-field checks pydantic cannot express: unique ids, known nodes, known tracker."""
+    seen: dict[str, int] = {}
+    for i, sensor in enumerate(scenario.sensors):
+        if sensor.id in seen:
+            return ("sensors", i, "id"), (
+                f"duplicate sensor id {sensor.id!r} (first used by sensors[{seen[sensor.id]}])"
+            )
+        seen[sensor.id] = i
+    from simnet.network import config as network_config
+
+    referenced = getattr(network_config, "referenced_nodes", lambda cfg: [])
+    for key, node in referenced(scenario.network):
+        if node not in seen:
+            hint = _did_you_mean(node, list(seen))
+            return parse_key_path(key), f"unknown node {node!r}{hint}"
+    from trackers import available_trackers
+
+    known = available_trackers()
+    if scenario.tracker.id not in known:
+        hint = _did_you_mean(scenario.tracker.id, known)
+        return ("tracker", "id"), (
+            f"unknown tracker {scenario.tracker.id!r}{hint} (available: {', '.join(known)})"
+        )
+    return None
+
+
+def _did_you_mean(word: str, choices: list[str]) -> str:
+    close = difflib.get_close_matches(word, choices, n=1, cutoff=0.6)
+    return f" (did you mean {close[0]!r}?)" if close else ""
