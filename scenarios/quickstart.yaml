@@ -20,19 +20,19 @@ sensors:
     platform:
       kind: mast
       pose: {x: -4, y: 15, z: 6, yaw: 0, pitch: -22}
-    camera: {fps: 10, width: 640, height: 480, hfov: 70}
+    camera: {fps: 10, width: 1280, height: 720, hfov: 70}
     detector: {p_detect: 0.92, box_noise: 0.04, clutter_rate: 0.3}
   - id: cam_southeast
     platform:
       kind: mast
       pose: {x: 44, y: -4, z: 6, yaw: 143, pitch: -22}
-    camera: {fps: 10, width: 640, height: 480, hfov: 70}
+    camera: {fps: 10, width: 1280, height: 720, hfov: 70}
     detector: {p_detect: 0.92, box_noise: 0.04, clutter_rate: 0.3}
   - id: cam_northeast
     platform:
       kind: mast
       pose: {x: 44, y: 34, z: 6, yaw: -143, pitch: -22}
-    camera: {fps: 10, width: 640, height: 480, hfov: 70}
+    camera: {fps: 10, width: 1280, height: 720, hfov: 70}
     detector: {p_detect: 0.92, box_noise: 0.04, clutter_rate: 0.3}
 
 network:
@@ -43,6 +43,7 @@ network:
 
 tracker:
   id: sort
+  params: {max_age: 5, min_hits: 2}   # 10 fps cameras: coast through short misses
 
 fusion:
   policy: mean

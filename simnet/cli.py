@@ -78,21 +78,35 @@ def schema() -> None:
 
 
 def _register_optional() -> None:
-    """Commands contributed by other modules (evaluation, reports)."""
+    """Commands contributed by other modules.
+
+    Each module in ``_COMMAND_MODULES`` exposes ``COMMANDS``: a mapping of command
+    name to a function (a command) or a ``typer.Typer`` (a command group).
+    """
     import importlib
 
-    try:
-        cli_eval = importlib.import_module("simnet.cli_eval")
-    except ModuleNotFoundError as exc:  # pragma: no cover - module not yet present
-        if exc.name != "simnet.cli_eval":
-            raise
-        return
-    for name, attr in (("eval", "eval_cmd"), ("report", "report_cmd"), ("plot", "plot_cmd")):
-        fn = getattr(cli_eval, attr, None)
-        if fn is not None:
-            app.command(name)(fn)
+    for module_name in _COMMAND_MODULES:
+        try:
+            module = importlib.import_module(module_name)
+        except ModuleNotFoundError as exc:  # optional extras not installed
+            if exc.name != module_name:
+                raise
+            continue
+        commands = getattr(module, "COMMANDS", None)
+        if commands is None:  # older style: *_cmd functions
+            commands = {
+                name: getattr(module, attr)
+                for name, attr in (("eval", "eval_cmd"), ("report", "report_cmd"))
+                if hasattr(module, attr)
+            }
+        for name, obj in commands.items():
+            if isinstance(obj, typer.Typer):
+                app.add_typer(obj, name=name)
+            else:
+                app.command(name)(obj)
 
 
+_COMMAND_MODULES = ("simnet.cli_eval", "simnet.cli_sweep", "simnet.cli_vision")
 _register_optional()
 
 

@@ -187,14 +187,33 @@ def _check_references(scenario: Scenario) -> tuple[KeyPath, str] | None:
         if node not in seen:
             hint = _did_you_mean(node, list(seen))
             return parse_key_path(key), f"unknown node {node!r}{hint}"
-    from trackers import available_trackers
+    return _check_tracker(scenario.tracker)
+
+
+def _check_tracker(cfg: TrackerConfig) -> tuple[KeyPath, str] | None:
+    """The tracker id is registered and its params are accepted by its constructor."""
+    from trackers import available_trackers, make_tracker
+    from trackers.registry import tracker_parameters
 
     known = available_trackers()
-    if scenario.tracker.id not in known:
-        hint = _did_you_mean(scenario.tracker.id, known)
-        return ("tracker", "id"), (
-            f"unknown tracker {scenario.tracker.id!r}{hint} (available: {', '.join(known)})"
-        )
+    if cfg.id not in known:
+        hint = _did_you_mean(cfg.id, known)
+        return (
+            "tracker",
+            "id",
+        ), f"unknown tracker {cfg.id!r}{hint} (available: {', '.join(known)})"
+    accepted = tracker_parameters(cfg.id)
+    for key in cfg.params:
+        if key not in accepted:
+            hint = _did_you_mean(key, list(accepted))
+            return ("tracker", "params", key), (
+                f"unknown parameter for tracker {cfg.id!r}{hint} "
+                f"(accepted: {', '.join(sorted(accepted)) or 'none'})"
+            )
+    try:
+        make_tracker(cfg.id, cfg.params)
+    except (TypeError, ValueError) as exc:
+        return ("tracker", "params"), f"rejected by tracker {cfg.id!r}: {exc}"
     return None
 
 

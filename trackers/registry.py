@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Callable
 from typing import Any
 
@@ -50,6 +51,24 @@ def available_trackers() -> list[str]:
     """Sorted ids of every registered tracker and preset."""
     _load_builtin()
     return sorted(set(_REGISTRY) | set(_PRESETS))
+
+
+def tracker_parameters(name: str) -> dict[str, Any]:
+    """Parameters the tracker ``name`` accepts, with their defaults (preset values applied)."""
+    _load_builtin()
+    preset: dict[str, Any] = {}
+    if name in _PRESETS:
+        name, preset = _PRESETS[name]
+    if name not in _REGISTRY:
+        raise KeyError(name)
+    sig = inspect.signature(_REGISTRY[name])
+    out = {
+        p.name: (None if p.default is inspect.Parameter.empty else p.default)
+        for p in sig.parameters.values()
+        if p.name != "rng" and p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)
+    }
+    out.update(preset)
+    return out
 
 
 def make_tracker(
