@@ -90,13 +90,22 @@ class Simulation:
             base_dir=base,
         )
         self.nodes: list[SensorNode] = []
+        keep = bool(getattr(getattr(sc.network, "failures", None), "keep_state_on_recovery", False))
         for i, s in enumerate(sc.sensors):
             sensor = build_sensor(s, i, sc.world, self.world, self.rngs, base)
             tracker = make_tracker(
                 sc.tracker.id, sc.tracker.params, rng=self.rngs(f"tracker/{s.id}")
             )
             node = SensorNode(
-                i, sensor, self.platforms[s.id], tracker, sc.fusion, self.network, self.logs
+                i,
+                sensor,
+                self.platforms[s.id],
+                tracker,
+                sc.fusion,
+                self.network,
+                self.logs,
+                rng=self.rngs(f"fusion/{s.id}"),
+                keep_state_on_recovery=keep,
             )
             self.network.attach(s.id, node.on_delivery)
             self.nodes.append(node)
@@ -165,24 +174,37 @@ class Simulation:
         wall = time.perf_counter() - start
         return self._result(wall)
 
+    def _final_ids(self, tracks: pd.DataFrame) -> pd.DataFrame:
+        """Add ``final_global_id``: each node's label of its track at the end of the run."""
+        final = np.zeros(len(tracks), np.int64)
+        cams = tracks["camera"].to_numpy()
+        ids = tracks["track_id"].to_numpy()
+        for node in self.nodes:
+            mask = cams == node.id
+            if mask.any():
+                uniq, inv = np.unique(ids[mask], return_inverse=True)
+                final[mask] = node.final_global_ids(uniq)[inv]
+        tracks.insert(tracks.columns.get_loc("global_id") + 1, "final_global_id", final)
+        return tracks
+
     def _result(self, wall: float) -> RunResult:
         logs = self.logs
         tables = {
             "truth": logs.truth.to_frame(),
             "detections": logs.detections.to_frame(),
-            "tracks": logs.tracks.to_frame(),
+            "tracks": self._final_ids(logs.tracks.to_frame()),
             "messages": messages_frame(self.network.records),
             "world": logs.world.to_frame(),
             "platforms": logs.platforms.to_frame(),
         }
-        stats = {n.id: {k: v for k, v in vars(n.stats).items() if k != "extra"} for n in self.nodes}
+        stats = {n.id: {**vars(n.stats), **vars(n.agent.stats)} for n in self.nodes}
         return RunResult(
             self.scenario,
             tables,
             self.network.summary(),
             stats,
             wall,
-            sim_events=int(np.sum([s["frames"] for s in stats.values()])),
+            sim_events=sum(s["frames"] for s in stats.values()),
         )
 
 

@@ -71,15 +71,15 @@ def summary_table(result: RunResult, metrics: dict[str, Any]) -> Table:
             _fmt(m.get("MOTA")),
             _fmt(m.get("IDF1")),
             _fmt(m.get("IDSW"), "d"),
-            str(stats["galleries_sent"]),
-            str(stats["galleries_received"]),
+            str(stats["sent"]),
+            str(stats["received"]),
         )
     multi = metrics.get("multicam", {})
     net = metrics.get("network", {})
     if multi or net:
         table.caption = (
             f"multi-camera IDF1 {_fmt(multi.get('IDF1'))}   "
-            f"bytes sent {_fmt(net.get('bytes_total'), 'd')}"
+            f"bytes on air {_fmt(net.get('bytes_on_air_total'), 'd')}"
         )
     return table
 

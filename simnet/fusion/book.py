@@ -1,70 +1,117 @@
-"""Node-side galleries built from any tracker's output (tracker-agnostic fusion).
+"""Per-track galleries kept by a node, built from any tracker's output.
 
-A tracker reports, per output track, which detection it was matched to
-(``TrackFrame.det_index``); the book averages those detections' features per
-track, so every registered tracker can share galleries, whatever it keeps inside.
+A tracker reports, per output track, the detection it was matched to
+(``TrackFrame.det_index``); a :class:`TrackBook` folds those detections' features into
+the track's gallery (the representation of the fusion policy), so every registered
+tracker can share galleries whatever it keeps inside. Storage is batched
+(``bins (cap, L, D)``) and grows by doubling.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from trackers.types import Detections, GallerySnapshot, TrackFrame
+from trackers.gallery import GallerySpec, empty_arrays, gallery_add
 
 
-class GalleryBook:
-    """Running mean feature per local track (the ``mean`` representation).
+class TrackBook:
+    """Galleries, lifetimes and last boxes of tracks, keyed by track id.
 
     Parameters
     ----------
-    max_age_frames : int
-        Tracks not updated for this many frames are left out of snapshots.
+    spec : GallerySpec
+        The representation (shared by every node so slots correspond).
+    rng : numpy.random.Generator
+        Bin draws of ``random`` galleries.
     """
 
-    def __init__(self, max_age_frames: int = 50) -> None:
-        self.max_age = max_age_frames
-        self._sum: dict[int, np.ndarray] = {}
-        self._count: dict[int, int] = {}
-        self._last: dict[int, tuple[int, np.ndarray]] = {}
+    def __init__(self, spec: GallerySpec, rng: np.random.Generator) -> None:
+        self.spec = spec
+        self.rng = rng
+        self.rows: dict[int, int] = {}
+        self.dim: int | None = None
+        self._cap = 0
+        self.arrays: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
+        self.ids = np.zeros(0, np.int64)
+        self.first_seen = np.zeros(0)
+        self.last_seen = np.zeros(0)
+        self.last_frame = np.zeros(0, np.int64)
+        self.boxes = np.zeros((0, 4), np.float32)
 
-    def update(self, frame: int, out: TrackFrame, dets: Detections) -> None:
-        """Add this frame's matched detections' features to their tracks."""
-        if dets.features is None or len(out) == 0:
+    def __len__(self) -> int:
+        return len(self.rows)
+
+    def _grow(self, need: int, dim: int) -> None:
+        if self.arrays is None:
+            self.dim = dim
+        if need <= self._cap:
             return
-        matched = out.det_index >= 0
-        for tid, di, box in zip(
-            out.track_ids[matched], out.det_index[matched], out.boxes[matched], strict=True
-        ):
-            f = dets.features[di].astype(np.float64)
-            key = int(tid)
-            if key in self._sum:
-                self._sum[key] += f
-                self._count[key] += 1
-            else:
-                self._sum[key] = f.copy()
-                self._count[key] = 1
-            self._last[key] = (frame, box)
+        cap = max(16, 2 * self._cap, need)
+        new = empty_arrays((cap,), self.spec, dim)
+        if self.arrays is not None:
+            for dst, src in zip(new, self.arrays, strict=True):
+                dst[: self._cap] = src
+        self.arrays = new
+        n = self._cap
+        self.ids = np.concatenate([self.ids, np.zeros(cap - n, np.int64)])
+        self.first_seen = np.concatenate([self.first_seen, np.zeros(cap - n)])
+        self.last_seen = np.concatenate([self.last_seen, np.zeros(cap - n)])
+        self.last_frame = np.concatenate([self.last_frame, np.zeros(cap - n, np.int64)])
+        self.boxes = np.concatenate([self.boxes, np.zeros((cap - n, 4), np.float32)])
+        self._cap = cap
 
-    def snapshot(self, frame: int) -> GallerySnapshot:
-        """Galleries of tracks updated within ``max_age_frames`` of ``frame``."""
-        keys = sorted(k for k, (f, _) in self._last.items() if frame - f <= self.max_age)
-        if not keys:
-            dim = len(next(iter(self._sum.values()))) if self._sum else 0
-            return GallerySnapshot.empty(1, dim)
-        means = np.stack([self._sum[k] / self._count[k] for k in keys])
-        norms = np.linalg.norm(means, axis=1, keepdims=True)
-        means = means / np.where(norms > 0, norms, 1.0)
-        return GallerySnapshot(
-            track_ids=np.array(keys, np.int64),
-            bins=means[:, None, :].astype(np.float32),
-            counts=np.array([[self._count[k]] for k in keys], np.int64),
-            last_boxes=np.stack([self._last[k][1] for k in keys]),
-            last_frames=np.array([self._last[k][0] for k in keys], np.int64),
-            kind="mean",
-        )
+    def add(
+        self,
+        frame: int,
+        t: float,
+        track_ids: np.ndarray,
+        boxes: np.ndarray,
+        features: np.ndarray,
+        s2t: np.ndarray,
+    ) -> None:
+        """Fold one frame's features into their tracks' galleries.
+
+        Parameters
+        ----------
+        frame : int
+        t : float
+            Time of the frame, s.
+        track_ids : ndarray, shape (n,), int64
+            Track of each feature, each at most once.
+        boxes : ndarray, shape (n, 4)
+            Box of each track this frame, px.
+        features : ndarray, shape (n, D), float32
+        s2t : ndarray, shape (n,)
+            S2T ratio of each detection (NaN where undefined).
+        """
+        if len(track_ids) == 0:
+            return
+        self._grow(len(self.rows) + len(track_ids), features.shape[1])
+        rows = np.empty(len(track_ids), np.int64)
+        for i, tid in enumerate(track_ids.tolist()):
+            row = self.rows.get(tid)
+            if row is None:
+                row = self.rows[tid] = len(self.rows)
+                self.ids[row] = tid
+                self.first_seen[row] = t
+            rows[i] = row
+        assert self.arrays is not None
+        gallery_add(self.arrays, (rows,), features, self.spec.assign(s2t, self.rng), self.spec)
+        self.last_seen[rows] = t
+        self.last_frame[rows] = frame
+        self.boxes[rows] = boxes
+
+    def active_rows(self, frame: int, max_age: int) -> np.ndarray:
+        """Rows of tracks updated within ``max_age`` frames of ``frame``, oldest id first."""
+        n = len(self.rows)
+        return np.flatnonzero(frame - self.last_frame[:n] <= max_age)
+
+    def bins(self, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(bins (k, L, D), counts (k, L))`` of ``rows``."""
+        if self.arrays is None:
+            return np.zeros((0, self.spec.slots, 0), np.float32), np.zeros((0, self.spec.slots))
+        return self.arrays[0][rows], self.arrays[1][rows]
 
     def clear(self) -> None:
-        """Forget everything (node restart)."""
-        self._sum.clear()
-        self._count.clear()
-        self._last.clear()
+        """Forget every track (node restart)."""
+        self.__init__(self.spec, self.rng)  # type: ignore[misc]

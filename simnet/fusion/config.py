@@ -1,22 +1,84 @@
-"""Scenario section ``fusion``."""
+"""Scenario section ``fusion``: what each node shares, how often, and how it associates."""
 
 from __future__ import annotations
 
+import itertools
 from typing import Literal
 
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from simnet.configbase import Section
 
 Policy = Literal["none", "detections", "full", "mean", "random", "orientation"]
+POLICIES: tuple[str, ...] = ("none", "detections", "full", "mean", "random", "orientation")
 
 
 class FusionConfig(Section):
-    """What each node shares with its neighbours, and how often."""
+    """Decentralized fusion (DESIGN.md §1 cross-sensor step, §5 identity).
 
-    policy: Policy = Field("mean", description="sharing policy")
-    period_frames: int = Field(10, gt=0, description="send a gallery every T frames")
-    precision: Literal["fp32", "fp16", "int8"] = Field("fp32", description="feature precision")
-    match_threshold: float = Field(
-        0.6, gt=0, description="largest gallery distance accepted as the same person"
+    Every ``period_frames`` frames a node broadcasts the galleries of its current tracks
+    (``policy``), and associates its own tracks with the galleries it has received since,
+    uniting global labels of matched pairs.
+    """
+
+    policy: Policy = Field(
+        "orientation",
+        description="none | detections (every detection's feature, the centralized upper "
+        "bound) | full | mean | random | orientation gallery",
     )
+    period_frames: int = Field(10, gt=0, description="send and associate every T frames")
+    precision: Literal["fp32", "fp16", "int8"] = Field(
+        "fp16", description="feature precision on the wire (int8: one fp32 scale per vector)"
+    )
+    bins: int = Field(6, ge=1, le=64, description="L for orientation and random galleries")
+    edges: list[float] | None = Field(
+        None, description="explicit shared S2T bin edges (overrides bins and s2t_range)"
+    )
+    s2t_range: tuple[float, float] = Field(
+        (-1.0, 1.0), description="range of the L uniform S2T bins of orientation galleries"
+    )
+    full_budget: int = Field(
+        200, ge=1, le=65535, description="features kept per track by a full gallery"
+    )
+    feature_dim: int | None = Field(
+        None, ge=1, description="send only the first d feature components (None = all)"
+    )
+    updated_only: bool = Field(
+        False, description="send only tracks updated since the previous send"
+    )
+    top_k: int | None = Field(
+        None, ge=1, description="send at most the k most recently updated tracks"
+    )
+    max_track_age: int = Field(
+        100, ge=0, description="tracks unseen for this many frames are no longer sent"
+    )
+    match_threshold: float = Field(
+        0.5,
+        gt=0,
+        description="largest gallery distance accepted as the same person "
+        "(RMS over bins for mean/orientation galleries, nearest pair for full/random)",
+    )
+    gamma: float = Field(1.0, gt=0, description="γ of the affinity exp(-γ·d)")
+    time_gating: bool = Field(
+        False,
+        description="views do not overlap: tracks seen at the same time in two cameras "
+        "cannot be the same person",
+    )
+    time_gate_s: float = Field(
+        0.5, ge=0, description="overlap of two tracks' lifetimes tolerated by time gating, s"
+    )
+    merge: bool = Field(
+        True,
+        description="associate with own galleries merged with already matched remote ones "
+        "(the paper's merge after association)",
+    )
+
+    @model_validator(mode="after")
+    def _edges_increase(self) -> FusionConfig:
+        if self.edges is not None:
+            if len(self.edges) < 2 or any(b <= a for a, b in itertools.pairwise(self.edges)):
+                raise ValueError("edges must be at least 2 strictly increasing values")
+        lo, hi = self.s2t_range
+        if not lo < hi:
+            raise ValueError("s2t_range must be (low, high) with low < high")
+        return self

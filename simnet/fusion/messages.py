@@ -1,45 +1,83 @@
-"""Wire format of the messages nodes exchange (no pickle; versioned, little-endian).
+"""Wire format of the messages nodes exchange: versioned, little-endian, no pickle.
 
-Gallery message layout::
+Every message starts with a 4-byte prefix: magic ``"SN"``, version u8, kind u8.
 
-    header   magic "SG" | version u8 | kind u8 | sender u16 | batch u32 | created_at f64
-             | n_tracks u16 | bins L u8 | dim D u16 | precision u8            (24 bytes)
-    per track  local_id u32 | global_id i64 | last_frame u32 | box 4×f32 | counts L×u16
-    features   fp32/fp16: n_tracks×L×D values;
-               int8: n_tracks×L scales f32, then n_tracks×L×D int8 (value = q × scale)
+Gallery message (kind 1)::
 
-Its size is what the network and every bandwidth figure use: ``len(msg.encode())``.
+    prefix | sender u16 | batch u32 | created_at f64 | n_tracks u16 | slots L u16 | dim D u16
+           | precision u8 | flags u8 | n_aliases u16                              (28 bytes)
+    per track   local_id u32 | global_id i64 | first_seen f32 | last_seen f32 | box 4×f32
+                | counts L×u16                                         (40 + 2L bytes)
+    aliases     n_aliases × (track row u16 | node u16 | track u32)      (8 bytes each)
+    features    dense:  n_tracks × L vectors
+                sparse (flag 1, used by ``full`` galleries): only slots with count > 0,
+                        in track order
+                each vector D values: fp32 (4 B), fp16 (2 B) or int8 (1 B, with one f32
+                scale per vector stored before the int8 block)
+
+Detection message (kind 2, the centralized baseline)::
+
+    prefix | sender u16 | frame u32 | time f64 | n u16 | dim D u16 | precision u8
+           | pad u8 | n_aliases u16                                          (24 bytes)
+    per detection  track_id i32 (-1 = unassigned) | box 4×f32 | score f32 | s2t f32
+                   (28 bytes; s2t NaN where undefined)
+    aliases, then n feature vectors as above
+
+``len(msg.encode())`` is the size the network carries and every bandwidth figure uses.
 """
 
 from __future__ import annotations
 
 import struct
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
-MAGIC = b"SG"
+MAGIC = b"SN"
 VERSION = 1
-KIND_CODES = {"gallery": 1, "detections": 2, "control": 3}
+KIND_GALLERY, KIND_DETECTIONS = 1, 2
 PRECISIONS = {"fp32": 0, "fp16": 1, "int8": 2}
-_HEADER = struct.Struct("<2sBBHIdHBHB")
-HEADER_BYTES = _HEADER.size
+_PRECISION_NAMES = {v: k for k, v in PRECISIONS.items()}
+FLAG_SPARSE = 1
 
-
-def track_field_bytes(n_bins: int) -> int:
-    """Bytes of the per-track fields (ids, last frame, box, counts)."""
-    return 4 + 8 + 4 + 16 + 2 * n_bins
-
-
-def feature_bytes(n_bins: int, dim: int, precision: str) -> int:
-    """Bytes of one track's features at ``precision``."""
-    if precision == "int8":
-        return n_bins * (4 + dim)
-    return n_bins * dim * (4 if precision == "fp32" else 2)
+_GALLERY_HEADER = struct.Struct("<2sBBHIdHHHBBH")
+_DETECTION_HEADER = struct.Struct("<2sBBHIdHHBBH")
+GALLERY_HEADER_BYTES = _GALLERY_HEADER.size
+DETECTION_HEADER_BYTES = _DETECTION_HEADER.size
+ALIAS_DTYPE = np.dtype([("row", "<u2"), ("node", "<u2"), ("track", "<u4")])
+_DET_DTYPE = np.dtype([("track", "<i4"), ("box", "<f4", (4,)), ("score", "<f4"), ("s2t", "<f4")])
+DETECTION_RECORD_BYTES = _DET_DTYPE.itemsize
 
 
 class MessageFormatError(ValueError):
     """Bytes that are not a valid message."""
+
+
+def gallery_track_bytes(n_slots: int) -> int:
+    """Bytes of one track's fixed fields in a gallery message."""
+    return _track_dtype(n_slots).itemsize
+
+
+def vector_bytes(dim: int, precision: str) -> int:
+    """Bytes of one feature vector of ``dim`` values (int8 includes its f32 scale)."""
+    return {"fp32": 4 * dim, "fp16": 2 * dim, "int8": dim + 4}[precision]
+
+
+def _track_dtype(n_slots: int) -> np.dtype:
+    return np.dtype(
+        [
+            ("local_id", "<u4"),
+            ("global_id", "<i8"),
+            ("first_seen", "<f4"),
+            ("last_seen", "<f4"),
+            ("box", "<f4", (4,)),
+            ("counts", "<u2", (n_slots,)),
+        ]
+    )
+
+
+def _empty_aliases() -> np.ndarray:
+    return np.zeros(0, ALIAS_DTYPE)
 
 
 @dataclass(frozen=True)
@@ -54,14 +92,23 @@ class GalleryMessage:
         Fusion batch number at the sender.
     created_at : float
         Simulated time of creation, s.
-    local_ids : ndarray, shape (k,), int64
-    global_ids : ndarray, shape (k,), int64
-    last_frames : ndarray, shape (k,), int64
+    local_ids, global_ids : ndarray, shape (k,), int64
+        The sender's track ids and their current global labels.
+    first_seen, last_seen : ndarray, shape (k,), float64
+        Times each track was first and last updated by a detection, s.
     boxes : ndarray, shape (k, 4), float32
+        Last box of each track, px.
     counts : ndarray, shape (k, L), int64
+        Features averaged into each slot.
     bins : ndarray, shape (k, L, D), float32
+        Slot mean features (zeros where a slot is empty).
+    aliases : structured ndarray of ALIAS_DTYPE
+        ``(row, node, track)``: the sender knows track ``row`` is the same person as
+        ``(node, track)`` (its label evidence, so labels converge over the network).
     precision : str
         ``fp32``, ``fp16`` or ``int8``.
+    sparse : bool
+        Send only non-empty slots (``full`` galleries, whose slots do not correspond).
     """
 
     sender: int
@@ -69,105 +116,237 @@ class GalleryMessage:
     created_at: float
     local_ids: np.ndarray
     global_ids: np.ndarray
-    last_frames: np.ndarray
+    first_seen: np.ndarray
+    last_seen: np.ndarray
     boxes: np.ndarray
     counts: np.ndarray
     bins: np.ndarray
+    aliases: np.ndarray = field(default_factory=_empty_aliases)
     precision: str = "fp32"
+    sparse: bool = False
 
     def __len__(self) -> int:
         return len(self.local_ids)
 
     def encode(self) -> bytes:
         """The message as bytes."""
-        k, n_bins, dim = self.bins.shape
-        head = _HEADER.pack(
+        k, n_slots, dim = self.bins.shape
+        head = _GALLERY_HEADER.pack(
             MAGIC,
             VERSION,
-            KIND_CODES["gallery"],
+            KIND_GALLERY,
             self.sender,
             self.batch,
             self.created_at,
             k,
-            n_bins,
+            n_slots,
             dim,
             PRECISIONS[self.precision],
+            FLAG_SPARSE if self.sparse else 0,
+            len(self.aliases),
         )
-        rec = np.zeros(k, dtype=_track_dtype(n_bins))
+        rec = np.zeros(k, dtype=_track_dtype(n_slots))
         rec["local_id"] = self.local_ids
         rec["global_id"] = self.global_ids
-        rec["last_frame"] = self.last_frames
+        rec["first_seen"] = self.first_seen
+        rec["last_seen"] = self.last_seen
         rec["box"] = self.boxes
-        rec["counts"] = np.minimum(self.counts, 65535)
-        return head + rec.tobytes() + _encode_features(self.bins, self.precision)
+        counts = np.minimum(self.counts, 65535)
+        rec["counts"] = counts
+        vectors = self.bins[counts > 0] if self.sparse else self.bins.reshape(-1, dim)
+        return (
+            head
+            + rec.tobytes()
+            + np.asarray(self.aliases, ALIAS_DTYPE).tobytes()
+            + encode_vectors(vectors, self.precision)
+        )
 
     @classmethod
     def decode(cls, data: bytes) -> GalleryMessage:
-        """Parse bytes made by :meth:`encode`."""
-        if len(data) < HEADER_BYTES:
-            raise MessageFormatError(f"message of {len(data)} bytes is shorter than its header")
-        magic, version, kind, sender, batch, created, k, n_bins, dim, prec = _HEADER.unpack_from(
-            data
-        )
-        if magic != MAGIC or version != VERSION or kind != KIND_CODES["gallery"]:
-            raise MessageFormatError("not a version-1 gallery message")
-        precision = {v: p for p, v in PRECISIONS.items()}.get(prec)
-        if precision is None:
-            raise MessageFormatError(f"unknown precision code {prec}")
-        tdt = _track_dtype(n_bins)
-        off = HEADER_BYTES
-        expected = off + k * tdt.itemsize + k * feature_bytes(n_bins, dim, precision)
-        if len(data) != expected:
-            raise MessageFormatError(f"gallery message has {len(data)} bytes, expected {expected}")
+        """Parse bytes made by :meth:`encode`; raises :class:`MessageFormatError`."""
+        fields = _unpack(_GALLERY_HEADER, data, KIND_GALLERY)
+        sender, batch, created, k, n_slots, dim, prec, flags, n_alias = fields
+        precision = _precision(prec)
+        tdt = _track_dtype(n_slots)
+        off = GALLERY_HEADER_BYTES
+        _need(data, off + k * tdt.itemsize + n_alias * ALIAS_DTYPE.itemsize)
         rec = np.frombuffer(data, dtype=tdt, count=k, offset=off)
         off += k * tdt.itemsize
-        bins = _decode_features(data, off, k, n_bins, dim, precision)
+        aliases = np.frombuffer(data, ALIAS_DTYPE, n_alias, off).copy()
+        off += n_alias * ALIAS_DTYPE.itemsize
+        counts = rec["counts"].astype(np.int64)
+        sparse = bool(flags & FLAG_SPARSE)
+        n_vec = int((counts > 0).sum()) if sparse else k * n_slots
+        if len(data) != off + n_vec * vector_bytes(dim, precision):
+            raise MessageFormatError(f"gallery message of {len(data)} bytes has a bad length")
+        vectors = decode_vectors(data, off, n_vec, dim, precision)
+        if sparse:
+            bins = np.zeros((k, n_slots, dim), np.float32)
+            bins[counts > 0] = vectors
+        else:
+            bins = vectors.reshape(k, n_slots, dim)
         return cls(
             sender,
             batch,
             created,
             rec["local_id"].astype(np.int64),
             rec["global_id"].astype(np.int64),
-            rec["last_frame"].astype(np.int64),
+            rec["first_seen"].astype(np.float64),
+            rec["last_seen"].astype(np.float64),
             rec["box"].astype(np.float32),
-            rec["counts"].astype(np.int64),
+            counts,
             bins,
+            aliases,
+            precision,
+            sparse,
+        )
+
+
+@dataclass(frozen=True)
+class DetectionMessage:
+    """One frame's detections of a node, with their features (the centralized baseline).
+
+    Attributes
+    ----------
+    sender : int
+    frame : int
+    time : float
+        Time of the frame, s.
+    track_ids : ndarray, shape (n,), int64
+        The sender's track each detection was assigned to, -1 if none.
+    boxes : ndarray, shape (n, 4), float32
+    scores : ndarray, shape (n,), float32
+    s2t : ndarray, shape (n,), float32
+        S2T ratio of each detection (NaN where undefined).
+    features : ndarray, shape (n, D), float32
+    aliases : structured ndarray of ALIAS_DTYPE
+        Rows index ``track_ids``.
+    precision : str
+    """
+
+    sender: int
+    frame: int
+    time: float
+    track_ids: np.ndarray
+    boxes: np.ndarray
+    scores: np.ndarray
+    s2t: np.ndarray
+    features: np.ndarray
+    aliases: np.ndarray = field(default_factory=_empty_aliases)
+    precision: str = "fp32"
+
+    def __len__(self) -> int:
+        return len(self.track_ids)
+
+    def encode(self) -> bytes:
+        """The message as bytes."""
+        n, dim = self.features.shape
+        head = _DETECTION_HEADER.pack(
+            MAGIC,
+            VERSION,
+            KIND_DETECTIONS,
+            self.sender,
+            self.frame,
+            self.time,
+            n,
+            dim,
+            PRECISIONS[self.precision],
+            0,
+            len(self.aliases),
+        )
+        rec = np.zeros(n, _DET_DTYPE)
+        rec["track"] = self.track_ids
+        rec["box"] = self.boxes
+        rec["score"] = self.scores
+        rec["s2t"] = self.s2t
+        return (
+            head
+            + rec.tobytes()
+            + np.asarray(self.aliases, ALIAS_DTYPE).tobytes()
+            + encode_vectors(self.features, self.precision)
+        )
+
+    @classmethod
+    def decode(cls, data: bytes) -> DetectionMessage:
+        """Parse bytes made by :meth:`encode`; raises :class:`MessageFormatError`."""
+        sender, frame, t, n, dim, prec, _, n_alias = _unpack(
+            _DETECTION_HEADER, data, KIND_DETECTIONS
+        )
+        precision = _precision(prec)
+        off = DETECTION_HEADER_BYTES
+        end = off + n * _DET_DTYPE.itemsize + n_alias * ALIAS_DTYPE.itemsize
+        if len(data) != end + n * vector_bytes(dim, precision):
+            raise MessageFormatError(f"detection message of {len(data)} bytes has a bad length")
+        rec = np.frombuffer(data, _DET_DTYPE, n, off)
+        off += n * _DET_DTYPE.itemsize
+        aliases = np.frombuffer(data, ALIAS_DTYPE, n_alias, off).copy()
+        off += n_alias * ALIAS_DTYPE.itemsize
+        return cls(
+            sender,
+            frame,
+            t,
+            rec["track"].astype(np.int64),
+            rec["box"].astype(np.float32),
+            rec["score"].astype(np.float32),
+            rec["s2t"].astype(np.float32),
+            decode_vectors(data, off, n, dim, precision),
+            aliases,
             precision,
         )
 
 
-def _track_dtype(n_bins: int) -> np.dtype:
-    return np.dtype(
-        [
-            ("local_id", "<u4"),
-            ("global_id", "<i8"),
-            ("last_frame", "<u4"),
-            ("box", "<f4", (4,)),
-            ("counts", "<u2", (n_bins,)),
-        ]
-    )
+def decode_message(data: bytes) -> GalleryMessage | DetectionMessage:
+    """Decode any message by its kind byte."""
+    if len(data) < 4 or data[:2] != MAGIC:
+        raise MessageFormatError("not a simnet message")
+    if data[2] != VERSION:
+        raise MessageFormatError(f"unsupported message version {data[2]}")
+    if data[3] == KIND_GALLERY:
+        return GalleryMessage.decode(data)
+    if data[3] == KIND_DETECTIONS:
+        return DetectionMessage.decode(data)
+    raise MessageFormatError(f"unknown message kind {data[3]}")
 
 
-def _encode_features(bins: np.ndarray, precision: str) -> bytes:
+def _unpack(header: struct.Struct, data: bytes, kind: int) -> tuple:
+    if len(data) < header.size:
+        raise MessageFormatError(f"message of {len(data)} bytes is shorter than its header")
+    magic, version, got_kind, *rest = header.unpack_from(data)
+    if magic != MAGIC or version != VERSION or got_kind != kind:
+        raise MessageFormatError(f"not a version-{VERSION} message of kind {kind}")
+    return tuple(rest)
+
+
+def _need(data: bytes, n: int) -> None:
+    if len(data) < n:
+        raise MessageFormatError(f"message truncated: {len(data)} bytes, need at least {n}")
+
+
+def _precision(code: int) -> str:
+    if code not in _PRECISION_NAMES:
+        raise MessageFormatError(f"unknown precision code {code}")
+    return _PRECISION_NAMES[code]
+
+
+def encode_vectors(vectors: np.ndarray, precision: str) -> bytes:
+    """Vectors ``(n, D)`` at ``precision``; int8 uses ``q = round(v / s)``, ``s = max|v|/127``."""
+    v = np.asarray(vectors, np.float32)
     if precision == "fp32":
-        return np.ascontiguousarray(bins, dtype="<f4").tobytes()
+        return np.ascontiguousarray(v, dtype="<f4").tobytes()
     if precision == "fp16":
-        return np.ascontiguousarray(bins, dtype="<f2").tobytes()
-    # int8 with one scale per vector: q = round(v / s), s = max|v| / 127
-    scale = np.abs(bins).max(axis=-1) / 127.0
+        return np.ascontiguousarray(v, dtype="<f2").tobytes()
+    scale = (np.abs(v).max(axis=-1) if v.size else np.zeros(len(v), np.float32)) / 127.0
     safe = np.where(scale > 0, scale, 1.0)
-    q = np.clip(np.rint(bins / safe[..., None]), -127, 127).astype(np.int8)
+    q = np.clip(np.rint(v / safe[:, None]), -127, 127).astype(np.int8)
     return scale.astype("<f4").tobytes() + q.tobytes()
 
 
-def _decode_features(
-    data: bytes, off: int, k: int, n_bins: int, dim: int, precision: str
-) -> np.ndarray:
-    n = k * n_bins * dim
+def decode_vectors(data: bytes, off: int, n: int, dim: int, precision: str) -> np.ndarray:
+    """Inverse of :func:`encode_vectors`, reading ``n`` vectors from ``data[off:]``."""
     if precision == "fp32":
-        return np.frombuffer(data, "<f4", n, off).reshape(k, n_bins, dim).astype(np.float32)
+        return np.frombuffer(data, "<f4", n * dim, off).reshape(n, dim).astype(np.float32)
     if precision == "fp16":
-        return np.frombuffer(data, "<f2", n, off).reshape(k, n_bins, dim).astype(np.float32)
-    scale = np.frombuffer(data, "<f4", k * n_bins, off).reshape(k, n_bins)
-    q = np.frombuffer(data, np.int8, n, off + 4 * k * n_bins).reshape(k, n_bins, dim)
-    return (q.astype(np.float32) * scale[..., None]).astype(np.float32)
+        return np.frombuffer(data, "<f2", n * dim, off).reshape(n, dim).astype(np.float32)
+    scale = np.frombuffer(data, "<f4", n, off)
+    q = np.frombuffer(data, np.int8, n * dim, off + 4 * n).reshape(n, dim)
+    return (q.astype(np.float32) * scale[:, None]).astype(np.float32)

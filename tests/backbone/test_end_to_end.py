@@ -50,6 +50,7 @@ def test_tables_have_the_documented_columns(quickstart_run: Path) -> None:
         "time",
         "track_id",
         "global_id",
+        "final_global_id",
         "left",
         "top",
         "width",
@@ -98,7 +99,7 @@ def test_quickstart_accuracy(quickstart_run: Path) -> None:
     for cam, m in metrics["cameras"].items():
         assert m["MOTA"] > 0.5, (cam, m["MOTA"])
         assert 0 < m["IDF1"] <= 1
-    assert metrics["network"]["bytes_total"] > 0
+    assert metrics["network"]["bytes_on_air_total"] > 0
 
 
 def _run_tables(tmp: Path, name: str, seed: int) -> dict[str, bytes]:

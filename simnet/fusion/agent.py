@@ -1,0 +1,365 @@
+"""A node's fusion protocol: build galleries, send them, cache what arrives, associate.
+
+Sharing policies share one code path; they differ only in the representation of a
+track (:func:`representation`) and in when messages go out:
+
+- gallery policies (``full``, ``mean``, ``random``, ``orientation``): every
+  ``period_frames`` frames a node broadcasts a :class:`GalleryMessage` of its active
+  tracks, then associates its tracks with every gallery received since the last batch;
+- ``detections`` (the centralized upper bound): every frame a node sends every
+  detection's feature and S2T ratio (:class:`DetectionMessage`) to all neighbours;
+  receivers build the remote tracks' galleries themselves and associate every
+  ``period_frames`` frames;
+- ``none``: nothing is sent.
+
+Every message also carries the sender's label evidence (aliases), so labels converge
+over multi-hop networks; see :mod:`simnet.fusion.labels`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from simnet.fusion.book import TrackBook
+from simnet.fusion.config import FusionConfig
+from simnet.fusion.labels import GlobalLabels, Key, global_to_key
+from simnet.fusion.messages import (
+    ALIAS_DTYPE,
+    DetectionMessage,
+    GalleryMessage,
+    MessageFormatError,
+    decode_message,
+)
+from simnet.network.base import Delivery, Network
+from trackers.association import match, time_gate
+from trackers.gallery import GallerySpec, cross_distance
+from trackers.orientation import s2t_ratio
+from trackers.types import Detections, TrackFrame
+
+MAX_ALIASES = 8  # label evidence sent per track
+
+
+def representation(cfg: FusionConfig) -> GallerySpec:
+    """The gallery a policy shares (``detections`` receivers build orientation galleries)."""
+    kind = "orientation" if cfg.policy in ("detections", "none") else cfg.policy
+    edges = tuple(cfg.edges) if cfg.edges is not None else None
+    return GallerySpec(kind, cfg.bins, edges, tuple(cfg.s2t_range), cfg.full_budget)
+
+
+@dataclass
+class RemoteView:
+    """The latest galleries received from one sender."""
+
+    batch: int
+    local_ids: np.ndarray
+    first_seen: np.ndarray
+    last_seen: np.ndarray
+    bins: np.ndarray
+    counts: np.ndarray
+
+
+@dataclass
+class FusionStats:
+    """Counters for the run summary."""
+
+    sent: int = 0
+    received: int = 0
+    bad: int = 0
+    associations: int = 0
+    matches: int = 0
+
+
+class FusionAgent:
+    """Fusion state and protocol of one node.
+
+    Parameters
+    ----------
+    index : int
+        The node's position in the scenario's sensor list (first half of its keys).
+    node_id : str
+    cfg : FusionConfig
+    network : Network
+    rng : numpy.random.Generator
+        Bin draws of ``random`` galleries.
+    frame_dt : float
+        Seconds between the node's frames.
+    """
+
+    def __init__(
+        self,
+        index: int,
+        node_id: str,
+        cfg: FusionConfig,
+        network: Network,
+        rng: np.random.Generator,
+        frame_dt: float,
+    ) -> None:
+        self.index = index
+        self.node_id = node_id
+        self.cfg = cfg
+        self.network = network
+        self.rng = rng
+        self.frame_dt = frame_dt
+        self.spec = representation(cfg)
+        self.labels = GlobalLabels()
+        self.stats = FusionStats()
+        self._reset_state()
+
+    def _reset_state(self) -> None:
+        self.book = TrackBook(self.spec, self.rng)
+        self.remote: dict[int, RemoteView] = {}
+        self.remote_books: dict[int, TrackBook] = {}
+        self.dirty: set[int] = set()
+        self.batch = 0
+        self.last_send_frame = 0
+
+    def reset(self) -> None:
+        """Forget tracks and caches (node restart); labels already learnt stay valid."""
+        self._reset_state()
+
+    # --- own tracks -----------------------------------------------------------------------
+
+    def observe(self, frame: int, t: float, out: TrackFrame, dets: Detections) -> None:
+        """Fold this frame's matched detections into the book; send detections if centralized."""
+        if dets.features is None:
+            return
+        s2t = _s2t(dets)
+        matched = out.det_index >= 0
+        di = out.det_index[matched]
+        ids = out.track_ids[matched]
+        self.book.add(frame, t, ids, out.boxes[matched], dets.features[di], s2t[di])
+        for tid in ids.tolist():
+            self.labels.note_lifetime((self.index, tid), t, t)
+        if self.cfg.policy == "detections":
+            track_of = np.full(len(dets), -1, np.int64)
+            track_of[di] = out.track_ids[matched]
+            self._send_detections(frame, t, dets, track_of, s2t)
+
+    def global_ids(self, track_ids: np.ndarray) -> np.ndarray:
+        """Current global ids ``(k,)`` of local tracks."""
+        return np.array([self.labels.global_id(self.index, int(k)) for k in track_ids], np.int64)
+
+    def tick(self, frame: int, t: float) -> None:
+        """Once per batch: associate with what has arrived, then share own galleries."""
+        if self.cfg.policy == "none":
+            return
+        self.associate(frame, t)
+        self.batch += 1
+        if self.cfg.policy != "detections":
+            self._send_galleries(frame, t)
+        self.last_send_frame = frame
+
+    # --- sending --------------------------------------------------------------------------
+
+    def _aliases(self, track_ids: np.ndarray) -> np.ndarray:
+        out = []
+        for row, tid in enumerate(track_ids.tolist()):
+            me = (self.index, tid)
+            others = [k for k in self.labels.members(me) if k != me][:MAX_ALIASES]
+            out += [(row, node, track) for node, track in others]
+        return np.array(out, ALIAS_DTYPE) if out else np.zeros(0, ALIAS_DTYPE)
+
+    def _selected_rows(self, frame: int) -> np.ndarray:
+        rows = self.book.active_rows(frame, self.cfg.max_track_age)
+        if self.cfg.updated_only:
+            rows = rows[self.book.last_frame[rows] > self.last_send_frame]
+        if self.cfg.top_k is not None and len(rows) > self.cfg.top_k:
+            order = np.argsort(-self.book.last_frame[rows], kind="stable")[: self.cfg.top_k]
+            rows = np.sort(rows[order])
+        return rows
+
+    def _send_galleries(self, frame: int, t: float) -> None:
+        rows = self._selected_rows(frame)
+        if len(rows) == 0:
+            return
+        bins, counts = self.book.bins(rows)
+        ids = self.book.ids[rows]
+        msg = GalleryMessage(
+            sender=self.index,
+            batch=self.batch,
+            created_at=t,
+            local_ids=ids,
+            global_ids=self.global_ids(ids),
+            first_seen=self.book.first_seen[rows],
+            last_seen=self.book.last_seen[rows],
+            boxes=self.book.boxes[rows],
+            counts=counts,
+            bins=bins[..., : self.cfg.feature_dim],
+            aliases=self._aliases(ids),
+            precision=self.cfg.precision,
+            sparse=self.spec.kind == "full",
+        )
+        self.network.send(self.node_id, msg.encode(), "gallery")
+        self.stats.sent += 1
+
+    def _send_detections(
+        self, frame: int, t: float, dets: Detections, track_of: np.ndarray, s2t: np.ndarray
+    ) -> None:
+        if len(dets) == 0:
+            return
+        assert dets.features is not None
+        msg = DetectionMessage(
+            sender=self.index,
+            frame=frame,
+            time=t,
+            track_ids=track_of,
+            boxes=dets.boxes.astype(np.float32),
+            scores=dets.scores.astype(np.float32),
+            s2t=s2t.astype(np.float32),
+            features=dets.features[:, : self.cfg.feature_dim],
+            aliases=self._aliases(track_of),
+            precision=self.cfg.precision,
+        )
+        self.network.send(self.node_id, msg.encode(), "detections")
+        self.stats.sent += 1
+
+    # --- receiving ------------------------------------------------------------------------
+
+    def receive(self, delivery: Delivery) -> None:
+        """Cache a delivered message and apply the label evidence it carries."""
+        try:
+            msg = decode_message(delivery.payload)
+        except MessageFormatError:
+            self.stats.bad += 1
+            return
+        if msg.sender == self.index:
+            return
+        self.stats.received += 1
+        ids = msg.local_ids if isinstance(msg, GalleryMessage) else msg.track_ids
+        self._apply_aliases(msg.sender, ids, msg.aliases)
+        if isinstance(msg, GalleryMessage):
+            self._store_gallery(msg)
+        else:
+            self._store_detections(msg)
+        self.dirty.add(msg.sender)
+
+    def _apply_aliases(self, sender: int, ids: np.ndarray, aliases: np.ndarray) -> None:
+        for row, node, track in aliases.tolist():
+            if row < len(ids) and ids[row] >= 0:
+                self.labels.union((sender, int(ids[row])), (int(node), int(track)))
+
+    def _store_gallery(self, msg: GalleryMessage) -> None:
+        old = self.remote.get(msg.sender)
+        if old is not None and old.batch >= msg.batch:
+            return  # a stale or duplicate batch
+        for local, gid, first, last in zip(
+            msg.local_ids.tolist(),
+            msg.global_ids.tolist(),
+            msg.first_seen.tolist(),
+            msg.last_seen.tolist(),
+            strict=True,
+        ):
+            self.labels.note_lifetime((msg.sender, local), first, last)
+            self.labels.union((msg.sender, local), global_to_key(gid))
+        self.remote[msg.sender] = RemoteView(
+            msg.batch, msg.local_ids, msg.first_seen, msg.last_seen, msg.bins, msg.counts
+        )
+
+    def _store_detections(self, msg: DetectionMessage) -> None:
+        book = self.remote_books.get(msg.sender)
+        if book is None:
+            book = self.remote_books[msg.sender] = TrackBook(self.spec, self.rng)
+        keep = msg.track_ids >= 0
+        for tid in msg.track_ids[keep].tolist():
+            self.labels.note_lifetime((msg.sender, tid), msg.time, msg.time)
+        book.add(
+            msg.frame,
+            msg.time,
+            msg.track_ids[keep],
+            msg.boxes[keep],
+            msg.features[keep],
+            msg.s2t[keep].astype(np.float64),
+        )
+
+    def _view(self, sender: int, t: float) -> RemoteView | None:
+        if sender in self.remote:
+            return self.remote[sender]
+        book = self.remote_books.get(sender)
+        if book is None or len(book) == 0:
+            return None
+        n = len(book)
+        horizon = self.cfg.max_track_age * self.frame_dt
+        rows = np.flatnonzero(book.last_seen[:n] >= t - horizon)
+        bins, counts = book.bins(rows)
+        return RemoteView(
+            0, book.ids[rows], book.first_seen[rows], book.last_seen[rows], bins, counts
+        )
+
+    # --- association ----------------------------------------------------------------------
+
+    def associate(self, frame: int, t: float) -> None:
+        """Match own active tracks with every sender heard from since the last batch."""
+        senders, self.dirty = sorted(self.dirty), set()
+        rows = self.book.active_rows(frame, self.cfg.max_track_age)
+        if len(rows) == 0:
+            return
+        own_ids = self.book.ids[rows]
+        for sender in senders:
+            view = self._view(sender, t)
+            if view is None or len(view.local_ids) == 0:
+                continue
+            bins, counts = self._own_bins(rows, exclude=sender)
+            dist = self._distance(bins, counts, view)
+            if self.cfg.time_gating:
+                gated = time_gate(
+                    self.book.first_seen[rows],
+                    self.book.last_seen[rows],
+                    view.first_seen,
+                    view.last_seen,
+                    self.cfg.time_gate_s,
+                )
+                dist = np.where(gated, np.inf, dist)
+            r, c = match(dist, self.cfg.match_threshold, self.cfg.gamma)
+            for i, j in zip(r.tolist(), c.tolist(), strict=True):
+                self.labels.union((self.index, int(own_ids[i])), (sender, int(view.local_ids[j])))
+            self.stats.associations += 1
+            self.stats.matches += len(r)
+
+    def _distance(self, bins: np.ndarray, counts: np.ndarray, view: RemoteView) -> np.ndarray:
+        d = min(bins.shape[-1], view.bins.shape[-1])
+        if bins.shape[1] != view.bins.shape[1] or d == 0:
+            return np.full((len(bins), len(view.bins)), np.inf)
+        dist = cross_distance(
+            bins[..., :d], counts, view.bins[..., :d], view.counts, self.spec.kind
+        )
+        if self.spec.kind in ("mean", "orientation"):
+            dist = dist / np.sqrt(self.spec.slots)  # RMS over bins: one threshold for all L
+        return dist
+
+    def _own_bins(self, rows: np.ndarray, exclude: int) -> tuple[np.ndarray, np.ndarray]:
+        """Own galleries, merged with the matched galleries of other senders (the paper's merge)."""
+        bins, counts = self.book.bins(rows)
+        if not self.cfg.merge or self.spec.kind not in ("mean", "orientation"):
+            return bins, counts
+        by_label: dict[Key, list[tuple[np.ndarray, np.ndarray]]] = {}
+        for sender, view in self.remote.items():
+            if sender == exclude:
+                continue
+            for j, tid in enumerate(view.local_ids.tolist()):
+                by_label.setdefault(self.labels.find((sender, tid)), []).append(
+                    (view.bins[j], view.counts[j])
+                )
+        if not by_label:
+            return bins, counts
+        bins, counts = bins.astype(np.float64), counts.astype(np.float64)
+        for i, tid in enumerate(self.book.ids[rows].tolist()):
+            extra = by_label.get(self.labels.find((self.index, tid)))
+            if not extra:
+                continue
+            total = bins[i] * counts[i][:, None]
+            n = counts[i].copy()
+            for b, c in extra:
+                if b.shape == total.shape:
+                    total += b * c[:, None]
+                    n += c
+            bins[i] = total / np.maximum(n, 1)[:, None]
+            counts[i] = n
+        return bins.astype(np.float32), counts.astype(np.int64)
+
+
+def _s2t(dets: Detections) -> np.ndarray:
+    if dets.keypoints is None:
+        return np.full(len(dets), np.nan)
+    return s2t_ratio(dets.keypoints)
