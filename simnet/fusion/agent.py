@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from simnet.fusion.book import TrackBook
+from simnet.fusion.cache import GalleryCache, RemoteView
 from simnet.fusion.config import FusionConfig
 from simnet.fusion.labels import GlobalLabels, Key, global_to_key
 from simnet.fusion.messages import (
@@ -46,18 +47,6 @@ def representation(cfg: FusionConfig) -> GallerySpec:
     kind = "orientation" if cfg.policy in ("detections", "none") else cfg.policy
     edges = tuple(cfg.edges) if cfg.edges is not None else None
     return GallerySpec(kind, cfg.bins, edges, tuple(cfg.s2t_range), cfg.full_budget)
-
-
-@dataclass
-class RemoteView:
-    """The latest galleries received from one sender."""
-
-    batch: int
-    local_ids: np.ndarray
-    first_seen: np.ndarray
-    last_seen: np.ndarray
-    bins: np.ndarray
-    counts: np.ndarray
 
 
 @dataclass
@@ -109,7 +98,7 @@ class FusionAgent:
 
     def _reset_state(self) -> None:
         self.book = TrackBook(self.spec, self.rng)
-        self.remote: dict[int, RemoteView] = {}
+        self.remote: dict[int, GalleryCache] = {}
         self.remote_books: dict[int, TrackBook] = {}
         self.dirty: set[int] = set()
         self.batch = 0
@@ -241,8 +230,12 @@ class FusionAgent:
                 self.labels.union((sender, int(ids[row])), (int(node), int(track)))
 
     def _store_gallery(self, msg: GalleryMessage) -> None:
-        old = self.remote.get(msg.sender)
-        if old is not None and old.batch >= msg.batch:
+        cache = self.remote.get(msg.sender)
+        if cache is None:
+            cache = self.remote[msg.sender] = GalleryCache(self.cfg.cache_ttl_s)
+        if not cache.update(
+            msg.batch, msg.local_ids, msg.first_seen, msg.last_seen, msg.bins, msg.counts
+        ):
             return  # a stale or duplicate batch
         for local, gid, first, last in zip(
             msg.local_ids.tolist(),
@@ -253,9 +246,6 @@ class FusionAgent:
         ):
             self.labels.note_lifetime((msg.sender, local), first, last)
             self.labels.union((msg.sender, local), global_to_key(gid))
-        self.remote[msg.sender] = RemoteView(
-            msg.batch, msg.local_ids, msg.first_seen, msg.last_seen, msg.bins, msg.counts
-        )
 
     def _store_detections(self, msg: DetectionMessage) -> None:
         book = self.remote_books.get(msg.sender)
@@ -275,17 +265,14 @@ class FusionAgent:
 
     def _view(self, sender: int, t: float) -> RemoteView | None:
         if sender in self.remote:
-            return self.remote[sender]
+            return self.remote[sender].view(t)
         book = self.remote_books.get(sender)
         if book is None or len(book) == 0:
             return None
         n = len(book)
-        horizon = self.cfg.max_track_age * self.frame_dt
-        rows = np.flatnonzero(book.last_seen[:n] >= t - horizon)
+        rows = np.flatnonzero(book.last_seen[:n] >= t - self.cfg.cache_ttl_s)
         bins, counts = book.bins(rows)
-        return RemoteView(
-            0, book.ids[rows], book.first_seen[rows], book.last_seen[rows], bins, counts
-        )
+        return RemoteView(book.ids[rows], book.first_seen[rows], book.last_seen[rows], bins, counts)
 
     # --- association ----------------------------------------------------------------------
 
@@ -300,7 +287,7 @@ class FusionAgent:
             view = self._view(sender, t)
             if view is None or len(view.local_ids) == 0:
                 continue
-            bins, counts = self._own_bins(rows, exclude=sender)
+            bins, counts = self._own_bins(rows, exclude=sender, now=t)
             dist = self._distance(bins, counts, view)
             if self.cfg.time_gating:
                 gated = time_gate(
@@ -328,14 +315,17 @@ class FusionAgent:
             dist = dist / np.sqrt(self.spec.slots)  # RMS over bins: one threshold for all L
         return dist
 
-    def _own_bins(self, rows: np.ndarray, exclude: int) -> tuple[np.ndarray, np.ndarray]:
+    def _own_bins(
+        self, rows: np.ndarray, exclude: int, now: float
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Own galleries, merged with the matched galleries of other senders (the paper's merge)."""
         bins, counts = self.book.bins(rows)
         if not self.cfg.merge or self.spec.kind not in ("mean", "orientation"):
             return bins, counts
         by_label: dict[Key, list[tuple[np.ndarray, np.ndarray]]] = {}
-        for sender, view in self.remote.items():
-            if sender == exclude:
+        for sender, cache in self.remote.items():
+            view = cache.view(now)
+            if sender == exclude or view is None:
                 continue
             for j, tid in enumerate(view.local_ids.tolist()):
                 by_label.setdefault(self.labels.find((sender, tid)), []).append(

@@ -44,13 +44,18 @@ class FusionConfig(Section):
         None, ge=1, description="send only the first d feature components (None = all)"
     )
     updated_only: bool = Field(
-        False, description="send only tracks updated since the previous send"
+        True,
+        description="send only tracks updated since the previous send (receivers cache "
+        "galleries, so unchanged ones need not be repeated)",
     )
     top_k: int | None = Field(
         None, ge=1, description="send at most the k most recently updated tracks"
     )
     max_track_age: int = Field(
         100, ge=0, description="tracks unseen for this many frames are no longer sent"
+    )
+    cache_ttl_s: float = Field(
+        300.0, gt=0, description="received galleries are kept this long after last seen, s"
     )
     match_threshold: float = Field(
         0.5,
