@@ -1,0 +1,248 @@
+"""Communication figures from the ``messages`` table (bandwidth, delivery, latency, AoI).
+
+The table has one row per (message, receiving node) attempt: ``id, src, dst, kind,
+bytes, hops, sent_at, delivered_at (NaN if not delivered), dropped_reason`` and,
+when the network model provides them, ``via`` (the transmitting node, ``src`` on the
+first hop) and ``tx`` (the transmission id shared by all rows of one broadcast, -1
+if the copy never went on air). Definitions:
+
+- *bytes on air*: each transmission counted once (a broadcast heard by k neighbours
+  is one transmission), attributed to its transmitting node. Without ``tx`` a
+  transmission is approximated by the unique ``(id, via, hops)`` triple, and rows
+  dropped by ``buffer`` or ``ttl`` are taken as never sent.
+- *per link*: bytes carried on each directed link ``via → dst`` (every receiver of
+  a broadcast counts the full message), attempts and deliveries.
+- *delivery ratio*: over the distinct (message, receiving node) pairs attempted,
+  excluding copies relayed back to the origin; a pair counts as delivered if any
+  copy arrived.
+- *latency*: first arrival minus the origin's send time, per delivered pair.
+- *age of information* (galleries only): for each ordered pair (holder, origin),
+  the age ``t - sent_at`` of the newest gallery from the origin the holder has
+  received by ``t``, from its first arrival to the end of the run; mean and p95 are
+  over time, pooled over pairs.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+_REASONS = ("loss", "buffer", "link_down", "ttl", "node_down")
+_COLUMNS = ("id", "src", "dst", "kind", "bytes", "hops", "sent_at", "delivered_at")
+
+
+class MessagesTableError(ValueError):
+    """The messages table lacks a required column."""
+
+
+def communication_metrics(
+    messages: pd.DataFrame, nodes: list[str], duration_s: float
+) -> dict[str, Any]:
+    """Figures for ``metrics.json["network"]``.
+
+    Parameters
+    ----------
+    messages : pandas.DataFrame
+        The ``messages`` table (see the module docstring).
+    nodes : list of str
+        All node ids (nodes that sent nothing get zero rates).
+    duration_s : float
+        Run duration, s (> 0).
+
+    Returns
+    -------
+    dict
+        JSON-ready: ``bytes_on_air_total``, ``bytes_on_air_per_s``,
+        ``bytes_on_air_per_node_per_s`` (node → B/s) and its ``_mean``, ``links``
+        ("a->b" → bytes, attempts, delivered), ``transmissions``, ``attempts``,
+        ``delivery_ratio``, ``dropped`` (reason → rows), ``latency_s`` (mean, p50,
+        p95, p99), ``aoi_s`` (mean, p95, pairs, pairs_without_gallery). Undefined
+        values are None.
+    """
+    missing = [c for c in _COLUMNS if c not in messages.columns]
+    if missing:
+        raise MessagesTableError(f"messages table lacks columns {missing}")
+    if not duration_s > 0:
+        raise ValueError(f"duration_s must be > 0, got {duration_s}")
+    m = messages.reset_index(drop=True)
+    via = _via(m)
+    on_air = _on_air(m)
+    tx_bytes = _transmission_bytes(m, via, on_air)
+    per_node = {n: float(tx_bytes.get(n, 0.0)) / duration_s for n in nodes}
+    total = float(tx_bytes.sum())
+    return {
+        "bytes_on_air_total": int(total),
+        "bytes_on_air_per_s": total / duration_s,
+        "bytes_on_air_per_node_per_s": per_node,
+        "bytes_on_air_per_node_per_s_mean": _mean(list(per_node.values())),
+        "transmissions": int(_transmission_keys(m, via, on_air).nunique()) if len(m) else 0,
+        "attempts": len(m),
+        "links": _links(m, via, on_air),
+        "delivery_ratio": _delivery_ratio(m),
+        "dropped": {
+            r: int((m.get("dropped_reason", pd.Series(dtype=str)) == r).sum()) for r in _REASONS
+        },
+        "latency_s": _latency(m),
+        "aoi_s": age_of_information(m, nodes, duration_s),
+    }
+
+
+def _via(m: pd.DataFrame) -> pd.Series:
+    if "via" not in m.columns:
+        return m["src"]
+    v = m["via"].astype(object)
+    return v.where(v.notna() & (v != ""), m["src"])
+
+
+def _on_air(m: pd.DataFrame) -> pd.Series:
+    if "tx" in m.columns:
+        return m["tx"] >= 0
+    reason = m["dropped_reason"] if "dropped_reason" in m.columns else pd.Series("", m.index)
+    return ~reason.isin(["buffer", "ttl"])
+
+
+def _transmission_keys(m: pd.DataFrame, via: pd.Series, on_air: pd.Series) -> pd.Series:
+    if "tx" in m.columns:
+        return m.loc[on_air, "tx"]
+    keys = m["id"].astype(str) + "|" + via.astype(str) + "|" + m["hops"].astype(str)
+    return keys[on_air]
+
+
+def _transmission_bytes(m: pd.DataFrame, via: pd.Series, on_air: pd.Series) -> pd.Series:
+    keys = _transmission_keys(m, via, on_air)
+    frame = pd.DataFrame({"key": keys, "via": via[on_air], "bytes": m.loc[on_air, "bytes"]})
+    once = frame.drop_duplicates("key")
+    return once.groupby("via")["bytes"].sum()
+
+
+def _links(m: pd.DataFrame, via: pd.Series, on_air: pd.Series) -> dict[str, dict[str, int]]:
+    frame = pd.DataFrame(
+        {
+            "via": via,
+            "dst": m["dst"],
+            "bytes": m["bytes"].where(on_air, 0),
+            "delivered": m["delivered_at"].notna(),
+        }
+    )
+    out: dict[str, dict[str, int]] = {}
+    for (a, b), g in frame.groupby(["via", "dst"], sort=True):
+        out[f"{a}->{b}"] = {
+            "bytes": int(g["bytes"].sum()),
+            "attempts": len(g),
+            "delivered": int(g["delivered"].sum()),
+        }
+    return out
+
+
+def _pairs(m: pd.DataFrame) -> pd.DataFrame:
+    """Per distinct (id, dst) with dst != origin: first arrival (NaN if none)."""
+    rows = m.loc[m["dst"] != m["src"], ["id", "dst", "src", "kind", "sent_at", "delivered_at"]]
+    return rows.groupby(["id", "dst"], sort=False).agg(
+        src=("src", "first"),
+        kind=("kind", "first"),
+        sent_at=("sent_at", "first"),
+        first=("delivered_at", "min"),
+    )
+
+
+def _delivery_ratio(m: pd.DataFrame) -> float | None:
+    pairs = _pairs(m)
+    if not len(pairs):
+        return None
+    return float(pairs["first"].notna().mean())
+
+
+def _latency(m: pd.DataFrame) -> dict[str, float | None]:
+    pairs = _pairs(m)
+    lat = (pairs["first"] - pairs["sent_at"]).dropna().to_numpy(np.float64)
+    if not len(lat):
+        return {"mean": None, "p50": None, "p95": None, "p99": None}
+    p50, p95, p99 = np.percentile(lat, [50, 95, 99])
+    return {"mean": float(lat.mean()), "p50": float(p50), "p95": float(p95), "p99": float(p99)}
+
+
+def age_of_information(
+    messages: pd.DataFrame, nodes: list[str], duration_s: float, kind: str = "gallery"
+) -> dict[str, float | int | None]:
+    """Time-average and p95 of the age of the newest ``kind`` message per (holder, origin).
+
+    Parameters
+    ----------
+    messages : pandas.DataFrame
+        The messages table.
+    nodes : list of str
+        All node ids; ordered pairs of distinct nodes that never received one are
+        counted in ``pairs_without_gallery``.
+    duration_s : float
+        End of the observation, s.
+
+    Returns
+    -------
+    dict
+        ``mean``, ``p95`` (s, None if nothing arrived), ``pairs`` (pairs observed),
+        ``pairs_without_gallery``.
+    """
+    m = messages
+    ok = (m["kind"] == kind) & m["delivered_at"].notna() & (m["dst"] != m["src"])
+    d = m.loc[ok & (m["delivered_at"] <= duration_s), ["dst", "src", "sent_at", "delivered_at"]]
+    d = d.sort_values(["dst", "src", "delivered_at"], kind="stable")
+    n = len(nodes)
+    if not len(d):
+        return {"mean": None, "p95": None, "pairs": 0, "pairs_without_gallery": n * (n - 1)}
+    group = d.groupby(["dst", "src"], sort=False)
+    newest = group["sent_at"].cummax().to_numpy(np.float64)
+    start = d["delivered_at"].to_numpy(np.float64)
+    end = group["delivered_at"].shift(-1).fillna(duration_s).to_numpy(np.float64)
+    a = start - newest  # age right after the arrival
+    length = end - start
+    keep = length > 0
+    a, length = a[keep], length[keep]
+    keys = group.size().index
+    n_pairs = len(keys)
+    known = set(nodes)
+    observed = sum(1 for holder, origin in keys if holder in known and origin in known)
+    total = float(length.sum())
+    if total <= 0:
+        missing = n * (n - 1) - observed
+        return {"mean": None, "p95": None, "pairs": n_pairs, "pairs_without_gallery": missing}
+    mean = float(np.sum(length * (a + 0.5 * length)) / total)
+    return {
+        "mean": mean,
+        "p95": _sawtooth_quantile(a, length, 0.95),
+        "pairs": n_pairs,
+        "pairs_without_gallery": n * (n - 1) - observed,
+    }
+
+
+def _sawtooth_quantile(a: np.ndarray, length: np.ndarray, q: float) -> float:
+    """Quantile ``q`` of the age over time: segment k ramps from a_k to a_k + length_k."""
+    lo, hi = float(a.min()), float((a + length).max())
+    total = float(length.sum())
+    for _ in range(100):
+        mid = 0.5 * (lo + hi)
+        frac = float(np.clip(mid - a, 0.0, length).sum()) / total
+        if frac < q:
+            lo = mid
+        else:
+            hi = mid
+        if hi - lo <= 1e-12 * max(1.0, abs(hi)):
+            break
+    return 0.5 * (lo + hi)
+
+
+def _mean(values: list[float]) -> float | None:
+    return float(np.mean(values)) if values else None
+
+
+def jsonable(value: Any) -> Any:
+    """Replace NaN / inf floats by None, recursively (strict JSON)."""
+    if isinstance(value, dict):
+        return {k: jsonable(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [jsonable(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value

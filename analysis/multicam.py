@@ -1,0 +1,101 @@
+"""Multi-camera identity metrics (Ristani et al. 2016, the DukeMTMC devkit convention).
+
+Every (camera, frame) is one time step of a single multi-camera sequence. Within each camera,
+ground truth and tracker boxes "co-occur" when their IoU is >= the threshold; the co-occurrence
+counts of (global person id, global tracker id) pairs are summed over cameras, and one global
+one-to-one identity matching gives IDTP, hence IDF1 / IDP / IDR. A person tracked under two
+different global ids in two cameras therefore loses identity precision and recall here, while
+each camera on its own may be perfect.
+
+CLEAR counts (TP, FP, FN, IDSW, Frag, MT/PT/ML, IoU sum) are computed per camera with the
+global ids (so IDSW counts changes of a person's global id within a camera) and summed; MOTA,
+MOTP, recall and precision are then recomputed from the sums.
+
+Fusion can give two local tracks of one camera the same global id at the same time (label
+unions are transitive). Multi-camera scoring accepts that: each such box is still a tracker
+box (a false positive unless matched), and a (person, global id) pair co-occurs at most once
+per camera-frame.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from analysis.clear import ClearCounts, clear_counts
+from analysis.frames import align_sequence, keep_gt_rows
+from analysis.identity import CoOccurrence, co_occurrence, identity_counts
+
+MULTICAM_KEYS: tuple[str, ...] = (
+    "IDF1",
+    "IDP",
+    "IDR",
+    "IDTP",
+    "IDFP",
+    "IDFN",
+    "MOTA",
+    "MOTP",
+    "FP",
+    "FN",
+    "IDSW",
+    "Frag",
+    "MT",
+    "PT",
+    "ML",
+    "Recall",
+    "Precision",
+    "GT_IDs",
+    "Dets",
+    "GT_Dets",
+    "Cameras",
+)
+"""Keys of :func:`multicam_identity`'s result."""
+
+_EMPTY = np.zeros((0, 10))
+
+
+def multicam_identity(
+    gt_by_cam: dict[str, np.ndarray],
+    res_by_cam: dict[str, np.ndarray],
+    iou_threshold: float = 0.5,
+) -> dict[str, float]:
+    """Score a multi-camera run with global identities.
+
+    Parameters
+    ----------
+    gt_by_cam : dict of str to ndarray, shape (n_c, >=6)
+        Per camera, ground-truth MOTChallenge rows whose id column is the global person id
+        (rows with ``int(conf) == 0`` are ignored).
+    res_by_cam : dict of str to ndarray, shape (m_c, >=6)
+        Per camera, tracker rows whose id column is the global track id. A camera missing from
+        one of the two dicts is treated as having no rows there.
+    iou_threshold : float
+        Minimum IoU of a co-occurrence / CLEAR match.
+
+    Returns
+    -------
+    dict
+        The keys of :data:`MULTICAM_KEYS`: identity metrics over (camera, frame) keys, CLEAR
+        metrics from counts summed over cameras, ``GT_IDs`` the number of distinct global
+        persons, ``Dets`` / ``GT_Dets`` the total numbers of boxes, ``Cameras`` the number of
+        cameras.
+    """
+    cameras = sorted(set(gt_by_cam) | set(res_by_cam))
+    clear = ClearCounts()
+    parts: list[CoOccurrence] = []
+    n_gt = n_res = 0
+    persons: list[np.ndarray] = []
+    for cam in cameras:
+        gt = keep_gt_rows(np.asarray(gt_by_cam.get(cam, _EMPTY), dtype=np.float64))
+        seq = align_sequence(gt, res_by_cam.get(cam, _EMPTY), allow_duplicate_res_ids=True)
+        clear = clear + clear_counts(seq, iou_threshold)
+        parts.append(co_occurrence(seq, iou_threshold))
+        n_gt += seq.n_gt
+        n_res += seq.n_res
+        persons.append(seq.gt_labels)
+    ident = identity_counts(CoOccurrence.concat(parts), n_gt, n_res)
+    out: dict[str, float] = {}
+    out.update(ident.scores())
+    out.update(clear.scores())
+    n_persons = len(np.unique(np.concatenate(persons))) if persons else 0
+    out.update({"GT_IDs": n_persons, "Dets": n_res, "GT_Dets": n_gt, "Cameras": len(cameras)})
+    return {k: out[k] for k in MULTICAM_KEYS}

@@ -1,0 +1,205 @@
+"""Synthetic appearance (re-ID) features with identity, viewing-angle and camera effects.
+
+Model
+-----
+With ``D = dim`` and every random vector drawn from ``N(0, I / D)`` (norm close to 1):
+
+- a population mean ``m`` shared by everyone (what all pedestrians have in common);
+- per identity ``i`` a vector ``u_i`` and ``K = n_facets`` facet offsets ``v_{i,k}``, the
+  facet for viewing direction ``θ_k = 2πk / K`` being
+  ``f_{i,k} = m + separability · u_i + orientation_strength · v_{i,k}``;
+- an observation at relative viewing angle ``a`` interpolates linearly between the two facets
+  around ``a`` on the circle, adds the camera's colour/illumination shift
+  ``camera_shift · s_c`` (fixed per camera index ``c``) and view noise ``noise · ε``
+  (``ε ~ N(0, I / D)`` fresh per observation), and is normalised to unit length.
+
+So ``separability`` sets how far identities are apart relative to what they share (the
+expected cosine between two clean identities is about ``1 / (1 + separability²)``),
+``orientation_strength`` how much the viewing angle changes a person's look (0: not at all),
+``noise`` how noisy single views are. Identity vectors are a pure function of
+``(seed, person_id)``, so any number of model instances built with the same ``seed`` (one per
+camera, say) agree on every identity whatever order people are met in. Clutter (person id < 0)
+gets the look of a fresh random person each time.
+
+The relative viewing angle is the person's heading minus the bearing from the camera to the
+person (rad): 0 means the camera sees the person's back, ``π`` their front.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+_CAMERA_STREAM = 1
+_IDENTITY_STREAM = 2
+_POPULATION_STREAM = 3
+
+
+class AppearanceModel:
+    """Identity- and view-dependent unit feature vectors.
+
+    Parameters
+    ----------
+    dim : int
+        Feature dimension D.
+    n_facets : int
+        Number of viewing directions with their own embedding per identity (>= 1).
+    orientation_strength : float
+        Norm of the per-facet offsets relative to the shared mean (0 = view does not matter).
+    separability : float
+        Norm of the identity vector relative to the shared mean.
+    noise : float
+        Norm of the per-observation noise relative to the shared mean.
+    camera_shift : float
+        Norm of the per-camera shift relative to the shared mean.
+    rng : numpy.random.Generator
+        Stream of the per-observation noise and of clutter looks.
+    seed : int, optional
+        Seed of the identity, population and camera vectors. Give the same seed to every
+        instance that must agree on identities; drawn from ``rng`` when omitted.
+    """
+
+    def __init__(
+        self,
+        dim: int = 128,
+        n_facets: int = 8,
+        orientation_strength: float = 0.5,
+        separability: float = 1.0,
+        noise: float = 0.2,
+        camera_shift: float = 0.1,
+        rng: np.random.Generator | None = None,
+        *,
+        seed: int | None = None,
+    ) -> None:
+        if dim < 1 or n_facets < 1:
+            raise ValueError(f"dim and n_facets must be >= 1, got {dim}, {n_facets}")
+        for name, value in (
+            ("orientation_strength", orientation_strength),
+            ("separability", separability),
+            ("noise", noise),
+            ("camera_shift", camera_shift),
+        ):
+            if value < 0:
+                raise ValueError(f"{name} must be >= 0, got {value}")
+        self.rng = rng if rng is not None else np.random.default_rng(0)
+        self.seed = int(seed) if seed is not None else int(self.rng.integers(2**62))
+        self.dim = int(dim)
+        self.n_facets = int(n_facets)
+        self.orientation_strength = float(orientation_strength)
+        self.separability = float(separability)
+        self.noise = float(noise)
+        self.camera_shift = float(camera_shift)
+        pop = np.random.default_rng([self.seed, _POPULATION_STREAM])
+        self._mean = pop.standard_normal(self.dim) / np.sqrt(self.dim)
+        self._rows: dict[int, int] = {}
+        self._keys = np.zeros(0, np.int64)  # known ids, sorted
+        self._key_rows = np.zeros(0, np.int64)  # their table rows
+        self._facets = np.zeros((0, self.n_facets, self.dim), np.float32)
+        self._n = 0
+        self._cameras: dict[int, np.ndarray] = {}
+
+    # --- identity tables ------------------------------------------------------------------
+
+    def _draw_identity(self, person_id: int) -> np.ndarray:
+        g = np.random.default_rng([self.seed, _IDENTITY_STREAM, person_id])
+        scale = 1.0 / np.sqrt(self.dim)
+        u = g.standard_normal(self.dim) * scale
+        v = g.standard_normal((self.n_facets, self.dim)) * scale
+        return self._mean + self.separability * u + self.orientation_strength * v
+
+    def _row(self, person_id: int) -> int:
+        row = self._rows.get(person_id)
+        if row is None:
+            if self._n == len(self._facets):
+                grown = np.zeros((max(16, 2 * self._n), self.n_facets, self.dim), np.float32)
+                grown[: self._n] = self._facets[: self._n]
+                self._facets = grown
+            self._facets[self._n] = self._draw_identity(person_id)
+            row = self._rows[person_id] = self._n
+            self._n += 1
+        return row
+
+    def rows(self, person_ids: np.ndarray) -> np.ndarray:
+        """Table rows ``(n,)`` of identities ``person_ids`` (>= 0), adding unknown ones."""
+        ids = np.asarray(person_ids, dtype=np.int64).reshape(-1)
+        if len(self._keys):
+            pos = np.minimum(np.searchsorted(self._keys, ids), len(self._keys) - 1)
+            known = self._keys[pos] == ids
+        else:
+            pos, known = np.zeros(len(ids), np.int64), np.zeros(len(ids), bool)
+        if not known.all():
+            for pid in np.unique(ids[~known]):
+                self._row(int(pid))
+            self._keys = np.fromiter(sorted(self._rows), np.int64, len(self._rows))
+            self._key_rows = np.array([self._rows[int(k)] for k in self._keys], np.int64)
+            pos = np.searchsorted(self._keys, ids)
+        return self._key_rows[pos]
+
+    def facets(self, person_id: int) -> np.ndarray:
+        """Noise-free, un-normalised facet embeddings ``(n_facets, D)`` of one identity."""
+        if person_id < 0:
+            raise ValueError("clutter (person_id < 0) has no fixed facets")
+        return self._facets[self._row(int(person_id))].astype(np.float64)
+
+    def camera_vector(self, camera_index: int) -> np.ndarray:
+        """Shift ``(D,)`` added to every observation of camera ``camera_index``."""
+        vec = self._cameras.get(camera_index)
+        if vec is None:
+            g = np.random.default_rng([self.seed, _CAMERA_STREAM, int(camera_index)])
+            vec = self.camera_shift * g.standard_normal(self.dim) / np.sqrt(self.dim)
+            vec = vec.astype(np.float32)
+            self._cameras[camera_index] = vec
+        return vec
+
+    # --- observations ---------------------------------------------------------------------
+
+    def clean(self, person_ids: np.ndarray, view_angle: np.ndarray) -> np.ndarray:
+        """Noise-free interpolated embeddings ``(n, D)`` float32 (not normalised)."""
+        rows = self.rows(person_ids)
+        pos = np.mod(np.asarray(view_angle, dtype=np.float64), 2 * np.pi)
+        pos = pos * (self.n_facets / (2 * np.pi))
+        k0 = np.floor(pos).astype(np.int64) % self.n_facets
+        w = (pos - np.floor(pos)).astype(np.float32)[:, None]
+        k1 = (k0 + 1) % self.n_facets
+        f0 = self._facets[rows, k0]
+        return f0 + w * (self._facets[rows, k1] - f0)
+
+    def features(
+        self, person_ids: np.ndarray, view_angle: np.ndarray, camera_index: int = 0
+    ) -> np.ndarray:
+        """Observed features.
+
+        Parameters
+        ----------
+        person_ids : ndarray, shape (n,), int
+            Identity behind each observation; negative for clutter.
+        view_angle : ndarray, shape (n,)
+            Relative viewing angle, rad (person heading minus bearing from the camera;
+            0 = back view). Ignored for clutter.
+        camera_index : int
+            Which camera's colour shift applies.
+
+        Returns
+        -------
+        ndarray, shape (n, D), float32
+            Unit-norm features.
+        """
+        ids = np.asarray(person_ids, dtype=np.int64).reshape(-1)
+        angle = np.asarray(view_angle, dtype=np.float64).reshape(-1)
+        if len(angle) != len(ids):
+            raise ValueError(f"{len(ids)} person ids but {len(angle)} view angles")
+        n = len(ids)
+        raw = np.empty((n, self.dim), np.float32)
+        real = ids >= 0
+        if real.any():
+            raw[real] = self.clean(ids[real], angle[real])
+        n_clutter = int(n - real.sum())
+        if n_clutter:
+            fresh = self.rng.standard_normal((n_clutter, self.dim)) / np.sqrt(self.dim)
+            raw[~real] = self._mean + self.separability * fresh
+        raw += self.camera_vector(camera_index)
+        if self.noise > 0 and n:
+            eps = self.rng.standard_normal((n, self.dim), dtype=np.float32)
+            raw += np.float32(self.noise / np.sqrt(self.dim)) * eps
+        norm = np.sqrt(np.einsum("ij,ij->i", raw, raw))[:, None]
+        raw /= np.maximum(norm, np.float32(1e-12))
+        return raw
