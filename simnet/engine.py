@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 import simpy
 
-from simnet.logs import RunLogs, messages_frame
+from simnet.logs import MESSAGE_COLUMNS, RunLogs, messages_frame
 from simnet.network.base import Network
 from simnet.network.factory import build_network
 from simnet.node import SensorNode
@@ -78,7 +78,7 @@ class Simulation:
         self.world = build_world(sc.world, self.rngs, base)
         self.world_cache = _WorldCache(self.world)
         self.platforms = {
-            s.id: Platform(s.platform, self.rngs(f"platform/{s.id}")) for s in sc.sensors
+            s.id: Platform(s.platform, self.rngs(f"platform/{s.id}"), base) for s in sc.sensors
         }
         ids = [s.id for s in sc.sensors]
         self.network: Network = build_network(
@@ -171,6 +171,7 @@ class Simulation:
             env.run(until=end * i / steps)
             if progress is not None:
                 progress(env.now)
+        self.network.finish()
         wall = time.perf_counter() - start
         return self._result(wall)
 
@@ -187,13 +188,22 @@ class Simulation:
         tracks.insert(tracks.columns.get_loc("global_id") + 1, "final_global_id", final)
         return tracks
 
+    def _messages(self) -> pd.DataFrame:
+        """The ``messages`` table in the documented column order, sorted by send time."""
+        frame = getattr(self.network, "records_frame", None)
+        table = frame() if frame is not None else messages_frame(self.network.records)
+        table = table[list(MESSAGE_COLUMNS)].astype(
+            {c: t for c, t in MESSAGE_COLUMNS.items() if t is not object}
+        )
+        return table.sort_values(["sent_at", "id", "dst"], kind="stable").reset_index(drop=True)
+
     def _result(self, wall: float) -> RunResult:
         logs = self.logs
         tables = {
             "truth": logs.truth.to_frame(),
             "detections": logs.detections.to_frame(),
             "tracks": self._final_ids(logs.tracks.to_frame()),
-            "messages": messages_frame(self.network.records),
+            "messages": self._messages(),
             "world": logs.world.to_frame(),
             "platforms": logs.platforms.to_frame(),
         }

@@ -8,8 +8,8 @@ Sections:
   the DukeMTMC evaluation), plus ``multicam_online`` with the labels as held frame by frame;
 - ``fusion``: identity-agreement time and consistent cross-camera pairs
   (:mod:`analysis.agreement`);
-- ``network``: communication figures (:mod:`analysis.communication`) and the network
-  model's own summary (``model_*``).
+- ``network``: the network model's summary: communication figures
+  (:mod:`analysis.communication`) and the model's own counters.
 """
 
 from __future__ import annotations
@@ -51,7 +51,6 @@ def _rows(table: pd.DataFrame, id_column: str) -> dict[str, np.ndarray]:
 def run_metrics(result: RunResult) -> dict[str, Any]:
     """Every section of ``metrics.json`` (see the module doc)."""
     from analysis.agreement import agreement_metrics
-    from analysis.communication import communication_metrics
     from analysis.multicam import multicam_identity
     from analysis.run_metrics import metrics_from_tables
 
@@ -62,9 +61,6 @@ def run_metrics(result: RunResult) -> dict[str, Any]:
     metrics["multicam_online"] = metrics["multicam"]
     metrics["multicam"] = multicam_identity(gt, _rows(tracks, "final_global_id"))
     metrics["fusion"] = agreement_metrics(truth, tracks)
-    nodes = [s.id for s in sc.sensors]
-    network = dict(communication_metrics(result.tables["messages"], nodes, sc.duration))
-    network.update({f"model_{k}": v for k, v in result.network_summary.items()})
-    metrics["network"] = network
+    metrics["network"] = dict(result.network_summary)
     metrics["policy"] = sc.fusion.policy
     return clean_json(metrics)

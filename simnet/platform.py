@@ -38,6 +38,7 @@ class Pose:
 
 # --- scenario section -----------------------------------------------------------------------
 
+from pathlib import Path  # noqa: E402
 from typing import Literal  # noqa: E402
 
 from pydantic import Field  # noqa: E402
@@ -71,10 +72,13 @@ class PlatformConfig(Section):
 class Platform:
     """A platform's pose over time."""
 
-    def __init__(self, cfg: PlatformConfig, rng: np.random.Generator) -> None:
+    def __init__(
+        self, cfg: PlatformConfig, rng: np.random.Generator, base_dir: Path | None = None
+    ) -> None:
         self.cfg = cfg
         p = cfg.pose
-        self.mobility: Mobility = build_mobility(cfg.mobility, np.array([p.x, p.y, p.z]), rng)
+        origin = np.array([p.x, p.y, p.z])
+        self.mobility: Mobility = build_mobility(cfg.mobility, origin, rng, base_dir)
 
     def pose(self, t: float) -> Pose:
         """Camera pose at ``t`` s."""

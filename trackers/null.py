@@ -11,8 +11,10 @@ from trackers.types import Detections, TrackFrame
 class NullTracker(Tracker):
     """Ignores every detection and reports no tracks."""
 
+    _EMPTY = TrackFrame.empty()  # immutable, shared: building one per frame costs more
+
     def step(self, detections: Detections, dt: float) -> TrackFrame:
-        return TrackFrame.empty()
+        return self._EMPTY
 
     def reset(self) -> None:
         return None

@@ -53,7 +53,13 @@ class Delivery:
 
 @dataclass
 class MessageRecord:
-    """One row of the ``messages`` table (see the run-output format)."""
+    """One row of the ``messages`` table (see the run-output format).
+
+    ``src`` is the originating node; ``via`` the node that transmitted this copy
+    (``src`` on the first hop) and ``tx`` the transmission it was part of (rows of
+    one broadcast share it; -1 if never put on air), so bytes on air can be counted
+    once per transmission.
+    """
 
     id: int
     src: str
@@ -64,10 +70,13 @@ class MessageRecord:
     sent_at: float
     delivered_at: float = float("nan")
     dropped_reason: str = ""
+    via: str = ""
+    tx: int = -1
 
 
 Handler = Callable[[Delivery], None]
 PositionFn = Callable[[str, float], np.ndarray]
+NodeStateCallback = Callable[[str, bool], None]
 
 
 class Network(ABC):
@@ -88,6 +97,7 @@ class Network(ABC):
         self.records: list[MessageRecord] = []
         self.up: dict[str, bool] = dict.fromkeys(self.nodes, True)
         self._next_id = 0
+        self._state_callbacks: list[NodeStateCallback] = []
 
     def attach(self, node: str, handler: Handler) -> None:
         """Register the function called for every payload delivered to ``node``."""
@@ -97,9 +107,20 @@ class Network(ABC):
         self._next_id += 1
         return self._next_id
 
+    def on_node_state(self, callback: NodeStateCallback) -> None:
+        """Register ``callback(node, up)``, called whenever a node crashes or recovers."""
+        self._state_callbacks.append(callback)
+
     def set_node_up(self, node: str, up: bool) -> None:
-        """Crash (``up=False``) or recover a node: a down node sends, receives and forwards nothing."""
+        """Crash (``up=False``) or recover a node: a down node sends, receives and forwards nothing.
+
+        Registered node-state callbacks are called when the state actually changes.
+        """
+        if self.up[node] == up:
+            return
         self.up[node] = up
+        for callback in self._state_callbacks:
+            callback(node, up)
 
     def start(self) -> None:  # noqa: B027 - optional hook
         """Start the network's own processes (topology changes); called once before the run."""
@@ -114,6 +135,9 @@ class Network(ABC):
     @abstractmethod
     def neighbours(self, node: str) -> list[str]:
         """Nodes with a link from ``node`` that is up now."""
+
+    def finish(self) -> None:  # noqa: B027 - optional hook
+        """Called once after the run: models record messages still waiting to be sent."""
 
     def summary(self) -> dict[str, float]:
         """Communication figures for ``metrics.json`` (models may add more)."""

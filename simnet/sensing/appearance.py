@@ -56,6 +56,10 @@ class AppearanceModel:
     seed : int, optional
         Seed of the identity, population and camera vectors. Give the same seed to every
         instance that must agree on identities; drawn from ``rng`` when omitted.
+    mirror_symmetric : bool
+        Look depends on ``|a|`` only: the ``n_facets`` facets are spread over [0, π] from
+        back to front, so a person's left and right profiles look the same (as clothing
+        mostly does; and the S2T descriptor cannot tell them apart either).
     """
 
     def __init__(
@@ -69,6 +73,7 @@ class AppearanceModel:
         rng: np.random.Generator | None = None,
         *,
         seed: int | None = None,
+        mirror_symmetric: bool = False,
     ) -> None:
         if dim < 1 or n_facets < 1:
             raise ValueError(f"dim and n_facets must be >= 1, got {dim}, {n_facets}")
@@ -81,6 +86,9 @@ class AppearanceModel:
             if value < 0:
                 raise ValueError(f"{name} must be >= 0, got {value}")
         self.rng = rng if rng is not None else np.random.default_rng(0)
+        self.mirror_symmetric = bool(mirror_symmetric)
+        if self.mirror_symmetric and n_facets < 2:
+            raise ValueError("a mirror-symmetric model needs n_facets >= 2")
         self.seed = int(seed) if seed is not None else int(self.rng.integers(2**62))
         self.dim = int(dim)
         self.n_facets = int(n_facets)
@@ -155,6 +163,8 @@ class AppearanceModel:
     def clean(self, person_ids: np.ndarray, view_angle: np.ndarray) -> np.ndarray:
         """Noise-free interpolated embeddings ``(n, D)`` float32 (not normalised)."""
         rows = self.rows(person_ids)
+        if self.mirror_symmetric:
+            return self._clean_mirrored(rows, np.asarray(view_angle, dtype=np.float64))
         pos = np.mod(np.asarray(view_angle, dtype=np.float64), 2 * np.pi)
         pos = pos * (self.n_facets / (2 * np.pi))
         k0 = np.floor(pos).astype(np.int64) % self.n_facets
@@ -162,6 +172,15 @@ class AppearanceModel:
         k1 = (k0 + 1) % self.n_facets
         f0 = self._facets[rows, k0]
         return f0 + w * (self._facets[rows, k1] - f0)
+
+    def _clean_mirrored(self, rows: np.ndarray, view_angle: np.ndarray) -> np.ndarray:
+        """Facets spread over [0, π] of ``|a|``: left and right profiles look the same."""
+        a = np.abs(np.mod(view_angle + np.pi, 2 * np.pi) - np.pi)  # in [0, π]
+        pos = a * ((self.n_facets - 1) / np.pi)
+        k0 = np.minimum(np.floor(pos).astype(np.int64), self.n_facets - 2)
+        w = (pos - k0).astype(np.float32)[:, None]
+        f0 = self._facets[rows, k0]
+        return f0 + w * (self._facets[rows, k0 + 1] - f0)
 
     def features(
         self, person_ids: np.ndarray, view_angle: np.ndarray, camera_index: int = 0

@@ -43,6 +43,7 @@ def build_appearance(
         camera_shift=cfg.appearance.camera_shift,
         rng=rngs(f"sensor/{cfg.id}/appearance"),
         seed=identity_seed(rngs.seed),
+        mirror_symmetric=identities.mirror_symmetric,
     )
 
 

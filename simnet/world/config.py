@@ -58,6 +58,9 @@ class IdentityAppearanceConfig(Section):
         0.5, ge=0, description="how much the viewing angle changes the look (0 = none)"
     )
     separability: float = Field(1.0, ge=0, description="identity spread relative to the mean")
+    mirror_symmetric: bool = Field(
+        True, description="left and right profiles look the same (facets over back→front)"
+    )
 
 
 class SyntheticWorldConfig(Section):
