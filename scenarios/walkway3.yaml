@@ -17,19 +17,20 @@ world:
   corridors: [{a: west, b: east, width: 4}]
   entries: [{point: west, rate: 0.06}, {point: east, rate: 0.06}]
   warm_up: 30
+  appearance: {separability: 0.5, orientation_strength: 0.5}   # a hard re-ID setting
 
 sensors:
   - id: cam_a
     platform: {kind: mast, pose: {x: 15, y: 31, z: 5, yaw: -90, pitch: -25}}
-    camera: {fps: 5, width: 1280, height: 720, hfov: 70}
+    camera: {fps: 10, width: 1280, height: 720, hfov: 70}
     detector: {p_detect: 0.92, box_noise: 0.04, clutter_rate: 0.2}
   - id: cam_b
     platform: {kind: mast, pose: {x: 40, y: 20, z: 4, yaw: 0, pitch: -12}}
-    camera: {fps: 5, width: 1280, height: 720, hfov: 50}
+    camera: {fps: 10, width: 1280, height: 720, hfov: 50}
     detector: {p_detect: 0.92, box_noise: 0.04, clutter_rate: 0.2}
   - id: cam_c
     platform: {kind: robot, pose: {x: 85, y: 9, z: 1.5, yaw: 90, pitch: -5}}
-    camera: {fps: 5, width: 1280, height: 720, hfov: 70}
+    camera: {fps: 10, width: 1280, height: 720, hfov: 70}
     detector: {p_detect: 0.92, box_noise: 0.04, clutter_rate: 0.2}
 
 network:
@@ -44,7 +45,11 @@ tracker:
 
 fusion:
   policy: orientation
-  period_frames: 5
+  period_frames: 200        # one batch every 20 s
   precision: fp16
   bins: 6
   time_gating: true
+  match_threshold: 0.6
+  bin_distance: weighted
+  refresh_every: 15
+  cache_ttl_s: 120

@@ -68,3 +68,56 @@ def time_gate(
     start = np.maximum(np.asarray(first_a)[:, None], np.asarray(first_b)[None, :])
     end = np.minimum(np.asarray(last_a)[:, None], np.asarray(last_b)[None, :])
     return (end - start) > tolerance
+
+
+def weighted_bin_distance(
+    bins_a: np.ndarray,
+    counts_a: np.ndarray,
+    bins_b: np.ndarray,
+    counts_b: np.ndarray,
+    prior: float = 2.0,
+) -> np.ndarray:
+    """Inverse-variance weighted RMS distance between binned galleries of two sensors.
+
+    A bin mean of ``n`` noisy features has noise variance ∝ ``1/n``, so the squared
+    distance between two bin means is weighted by ``w_l = n_a n_b / (n_a + n_b)``
+    (zero where a bin is empty on either side). The weighted bin distance is shrunk
+    towards the distance of the galleries' overall means with a prior weight ``prior``,
+    so a pair that shares only sparsely filled bins is judged mostly by its means::
+
+        d² = (Σ_l w_l ‖η^a_l − η^b_l‖² + prior · ‖η̄^a − η̄^b‖²) / (Σ_l w_l + prior)
+
+    With one bin (``mean`` galleries) this is the plain distance of the means.
+
+    Parameters
+    ----------
+    bins_a : ndarray, shape (ka, L, D)
+    counts_a : ndarray, shape (ka, L)
+    bins_b : ndarray, shape (kb, L, D)
+    counts_b : ndarray, shape (kb, L)
+    prior : float
+        Weight of the overall-mean distance, in features.
+
+    Returns
+    -------
+    ndarray, shape (ka, kb)
+        ``inf`` where either gallery is empty.
+    """
+    a = np.asarray(bins_a, np.float64)
+    b = np.asarray(bins_b, np.float64)
+    ca = np.asarray(counts_a, np.float64)
+    cb = np.asarray(counts_b, np.float64)
+    if len(a) == 0 or len(b) == 0:
+        return np.zeros((len(a), len(b)))
+    aa = np.einsum("ild,ild->il", a, a)
+    bb = np.einsum("jld,jld->jl", b, b)
+    per_bin = np.maximum(aa[:, None] + bb[None] - 2 * np.einsum("ild,jld->ijl", a, b), 0.0)
+    w = ca[:, None] * cb[None] / np.maximum(ca[:, None] + cb[None], 1.0)
+    ma = np.einsum("kl,kld->kd", ca, a) / np.maximum(ca.sum(-1), 1.0)[:, None]
+    mb = np.einsum("kl,kld->kd", cb, b) / np.maximum(cb.sum(-1), 1.0)[:, None]
+    mean_sq = np.maximum(
+        (ma * ma).sum(-1)[:, None] + (mb * mb).sum(-1)[None] - 2 * ma @ mb.T, 0.0
+    )
+    d2 = ((w * per_bin).sum(-1) + prior * mean_sq) / (w.sum(-1) + prior)
+    empty = (ca.sum(-1) == 0)[:, None] | (cb.sum(-1) == 0)[None, :]
+    return np.where(empty, np.inf, np.sqrt(d2))

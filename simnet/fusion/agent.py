@@ -34,7 +34,7 @@ from simnet.fusion.messages import (
     decode_message,
 )
 from simnet.network.base import Delivery, Network
-from trackers.association import match, time_gate
+from trackers.association import match, time_gate, weighted_bin_distance
 from trackers.gallery import GallerySpec, cross_distance
 from trackers.orientation import s2t_ratio
 from trackers.types import Detections, TrackFrame
@@ -150,9 +150,13 @@ class FusionAgent:
             out += [(row, node, track) for node, track in others]
         return np.array(out, ALIAS_DTYPE) if out else np.zeros(0, ALIAS_DTYPE)
 
-    def _selected_rows(self, frame: int) -> np.ndarray:
-        rows = self.book.active_rows(frame, self.cfg.max_track_age)
-        if self.cfg.updated_only:
+    def _selected_rows(self, frame: int, t: float) -> np.ndarray:
+        cfg = self.cfg
+        if cfg.refresh_every and self.batch % cfg.refresh_every == 0:
+            n = len(self.book)
+            return np.flatnonzero(self.book.last_seen[:n] >= t - cfg.cache_ttl_s)
+        rows = self.book.active_rows(frame, cfg.max_track_age)
+        if cfg.updated_only:
             rows = rows[self.book.last_frame[rows] > self.last_send_frame]
         if self.cfg.top_k is not None and len(rows) > self.cfg.top_k:
             order = np.argsort(-self.book.last_frame[rows], kind="stable")[: self.cfg.top_k]
@@ -160,7 +164,7 @@ class FusionAgent:
         return rows
 
     def _send_galleries(self, frame: int, t: float) -> None:
-        rows = self._selected_rows(frame)
+        rows = self._selected_rows(frame, t)
         if len(rows) == 0:
             return
         bins, counts = self.book.bins(rows)
@@ -308,6 +312,10 @@ class FusionAgent:
         d = min(bins.shape[-1], view.bins.shape[-1])
         if bins.shape[1] != view.bins.shape[1] or d == 0:
             return np.full((len(bins), len(view.bins)), np.inf)
+        if self.cfg.bin_distance == "weighted" and self.spec.kind in ("mean", "orientation"):
+            return weighted_bin_distance(
+                bins[..., :d], counts, view.bins[..., :d], view.counts, self.cfg.bin_prior
+            )
         dist = cross_distance(
             bins[..., :d], counts, view.bins[..., :d], view.counts, self.spec.kind
         )
@@ -323,9 +331,9 @@ class FusionAgent:
         if not self.cfg.merge or self.spec.kind not in ("mean", "orientation"):
             return bins, counts
         by_label: dict[Key, list[tuple[np.ndarray, np.ndarray]]] = {}
-        for sender, cache in self.remote.items():
-            view = cache.view(now)
-            if sender == exclude or view is None:
+        for sender in sorted(set(self.remote) | set(self.remote_books)):
+            view = None if sender == exclude else self._view(sender, now)
+            if view is None:
                 continue
             for j, tid in enumerate(view.local_ids.tolist()):
                 by_label.setdefault(self.labels.find((sender, tid)), []).append(

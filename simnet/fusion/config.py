@@ -48,6 +48,12 @@ class FusionConfig(Section):
         description="send only tracks updated since the previous send (receivers cache "
         "galleries, so unchanged ones need not be repeated)",
     )
+    refresh_every: int = Field(
+        10,
+        ge=0,
+        description="every n-th batch resends every own track seen within cache_ttl_s, so "
+        "nodes that were cut off (loss, partitions, restarts) catch up; 0 = never",
+    )
     top_k: int | None = Field(
         None, ge=1, description="send at most the k most recently updated tracks"
     )
@@ -64,6 +70,13 @@ class FusionConfig(Section):
         "(RMS over bins for mean/orientation galleries, nearest pair for full/random)",
     )
     gamma: float = Field(1.0, gt=0, description="γ of the affinity exp(-γ·d)")
+    bin_distance: Literal["paper", "weighted"] = Field(
+        "paper",
+        description="distance of binned galleries: paper = L2 over shared bins "
+        "(trackers.gallery.cross_distance, as RMS per bin); weighted = inverse-variance "
+        "weighted bins shrunk towards the means (trackers.association.weighted_bin_distance)",
+    )
+    bin_prior: float = Field(2.0, ge=0, description="prior weight of the weighted distance")
     time_gating: bool = Field(
         False,
         description="views do not overlap: tracks seen at the same time in two cameras "

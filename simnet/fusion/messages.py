@@ -7,7 +7,7 @@ Gallery message (kind 1)::
     prefix | sender u16 | batch u32 | created_at f64 | n_tracks u16 | slots L u16 | dim D u16
            | precision u8 | flags u8 | n_aliases u16                              (28 bytes)
     per track   local_id u32 | global_id i64 | first_seen f32 | last_seen f32 | box 4×f32
-                | counts L×u16                                         (40 + 2L bytes)
+                | counts L×u16                                         (36 + 2L bytes)
     aliases     n_aliases × (track row u16 | node u16 | track u32)      (8 bytes each)
     features    dense:  n_tracks × L vectors
                 sparse (flag 1, used by ``full`` galleries): only slots with count > 0,

@@ -1,0 +1,91 @@
+"""The shoulder-to-torso (S2T) ratio, the paper's orientation descriptor (DESIGN.md §1).
+
+From four keypoints (right/left shoulder, right/left hip) with confidences ``c``, in image
+coordinates (x right, y down)::
+
+    p_w = ((c_Rs + c_Ls)(x_Rs - x_Ls) + (c_Rh + c_Lh)(x_Rh - x_Lh)) / Σc
+    p_h = ((c_Rs + c_Rh)(y_Rh - y_Rs) + (c_Ls + c_Lh)(y_Lh - y_Ls)) / Σc
+    r_S2T = p_w / p_h
+
+``r_S2T`` is large and positive when the person faces away from the camera (their right side
+is on the image right), large and negative when they face it, and near zero in profile.
+It is undefined (NaN here) when all four confidences are zero or the torso length
+``p_h <= 0``; such detections fall into no orientation bin.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+RS, LS, RH, LH = 0, 1, 2, 3
+
+
+def s2t_ratio(keypoints: np.ndarray) -> np.ndarray:
+    """Signed shoulder-to-torso ratio of each detection.
+
+    Parameters
+    ----------
+    keypoints : ndarray, shape (..., 4, 3)
+        (Rs, Ls, Rh, Lh) × (x, y, confidence), pixels, y down; confidences >= 0.
+
+    Returns
+    -------
+    ndarray, shape (...,), float64
+        ``p_w / p_h`` (dimensionless); NaN where undefined.
+    """
+    k = np.asarray(keypoints, dtype=np.float64)
+    if k.shape[-2:] != (4, 3):
+        raise ValueError(f"keypoints must have shape (..., 4, 3), got {k.shape}")
+    x, y, c = k[..., 0], k[..., 1], k[..., 2]
+    total = c.sum(axis=-1)
+    p_w = (c[..., RS] + c[..., LS]) * (x[..., RS] - x[..., LS]) + (c[..., RH] + c[..., LH]) * (
+        x[..., RH] - x[..., LH]
+    )
+    p_h = (c[..., RS] + c[..., RH]) * (y[..., RH] - y[..., RS]) + (c[..., LS] + c[..., LH]) * (
+        y[..., LH] - y[..., LS]
+    )
+    # The common factor 1/Σc cancels in the ratio; it only matters for the sign test on p_h,
+    # where Σc > 0 leaves the sign unchanged.
+    valid = (total > 0) & (p_h > 0)
+    out = np.full(total.shape, np.nan)
+    np.divide(p_w, p_h, out=out, where=valid)
+    return out
+
+
+def uniform_edges(n_bins: int, low: float = -1.0, high: float = 1.0) -> np.ndarray:
+    """``n_bins + 1`` equally spaced S2T bin edges over ``[low, high]``.
+
+    Raises
+    ------
+    ValueError
+        If ``n_bins < 1`` or ``low >= high``.
+    """
+    if n_bins < 1 or not low < high:
+        raise ValueError(f"need n_bins >= 1 and low < high, got {n_bins}, {low}, {high}")
+    return np.linspace(low, high, n_bins + 1)
+
+
+def orientation_bin(ratios: np.ndarray, edges: np.ndarray) -> np.ndarray:
+    """Index of the S2T bin ``[b_{l-1}, b_l)`` holding each ratio.
+
+    The two outer bins are open-ended: ratios below ``b_0`` go to bin 0 and ratios at or
+    above ``b_L`` to bin ``L - 1``, so every defined ratio has a bin.
+
+    Parameters
+    ----------
+    ratios : ndarray, shape (...,)
+        S2T ratios, NaN where undefined.
+    edges : ndarray, shape (L + 1,)
+        Strictly increasing bin edges shared by all sensors.
+
+    Returns
+    -------
+    ndarray, shape (...,), int64
+        Bin in ``0 .. L-1``, or -1 where the ratio is undefined.
+    """
+    edges = np.asarray(edges, dtype=np.float64)
+    if edges.ndim != 1 or len(edges) < 2 or np.any(np.diff(edges) <= 0):
+        raise ValueError(f"edges must be a strictly increasing 1-d array of >= 2 values: {edges}")
+    r = np.asarray(ratios, dtype=np.float64)
+    bins = np.searchsorted(edges[1:-1], r, side="right").astype(np.int64)
+    return np.where(np.isnan(r), -1, bins)
