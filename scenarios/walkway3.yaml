@@ -25,8 +25,8 @@ sensors:
     camera: {fps: 10, width: 1280, height: 720, hfov: 70}
     detector: {p_detect: 0.92, box_noise: 0.04, clutter_rate: 0.2}
   - id: cam_b
-    platform: {kind: mast, pose: {x: 40, y: 20, z: 4, yaw: 0, pitch: -12}}
-    camera: {fps: 10, width: 1280, height: 720, hfov: 50}
+    platform: {kind: mast, pose: {x: 38, y: 20, z: 5, yaw: 0, pitch: -30}}
+    camera: {fps: 10, width: 1280, height: 720, hfov: 60}
     detector: {p_detect: 0.92, box_noise: 0.04, clutter_rate: 0.2}
   - id: cam_c
     platform: {kind: robot, pose: {x: 85, y: 9, z: 1.5, yaw: 90, pitch: -5}}

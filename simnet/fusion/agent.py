@@ -103,6 +103,7 @@ class FusionAgent:
         self.dirty: set[int] = set()
         self.batch = 0
         self.last_send_frame = 0
+        self.sent_labels: dict[int, tuple[int, ...]] = {}  # track -> label evidence last sent
 
     def reset(self) -> None:
         """Forget tracks and caches (node restart); labels already learnt stay valid."""
@@ -136,8 +137,10 @@ class FusionAgent:
             return
         self.associate(frame, t)
         self.batch += 1
+        sent = np.zeros(0, np.int64)
         if self.cfg.policy != "detections":
-            self._send_galleries(frame, t)
+            sent = self._send_galleries(frame, t)
+        self._send_labels(t, exclude=sent)
         self.last_send_frame = frame
 
     # --- sending --------------------------------------------------------------------------
@@ -154,8 +157,10 @@ class FusionAgent:
         cfg = self.cfg
         if cfg.refresh_every and self.batch % cfg.refresh_every == 0:
             n = len(self.book)
-            return np.flatnonzero(self.book.last_seen[:n] >= t - cfg.cache_ttl_s)
+            rows = np.flatnonzero(self.book.last_seen[:n] >= t - cfg.cache_ttl_s)
+            return rows[self.book.n_features(rows) >= cfg.min_track_features]
         rows = self.book.active_rows(frame, cfg.max_track_age)
+        rows = rows[self.book.n_features(rows) >= cfg.min_track_features]
         if cfg.updated_only:
             rows = rows[self.book.last_frame[rows] > self.last_send_frame]
         if self.cfg.top_k is not None and len(rows) > self.cfg.top_k:
@@ -163,10 +168,11 @@ class FusionAgent:
             rows = np.sort(rows[order])
         return rows
 
-    def _send_galleries(self, frame: int, t: float) -> None:
+    def _send_galleries(self, frame: int, t: float) -> np.ndarray:
+        """Broadcast the galleries of the selected tracks; returns their ids."""
         rows = self._selected_rows(frame, t)
         if len(rows) == 0:
-            return
+            return np.zeros(0, np.int64)
         bins, counts = self.book.bins(rows)
         ids = self.book.ids[rows]
         msg = GalleryMessage(
@@ -186,6 +192,45 @@ class FusionAgent:
         )
         self.network.send(self.node_id, msg.encode(), "gallery")
         self.stats.sent += 1
+        self._mark_sent(ids)
+        return ids
+
+    def _label_evidence(self, track: int) -> tuple[int, ...]:
+        return tuple(k for key in self.labels.members((self.index, track)) for k in key)
+
+    def _mark_sent(self, ids: np.ndarray) -> None:
+        for tid in ids.tolist():
+            self.sent_labels[tid] = self._label_evidence(tid)
+
+    def _send_labels(self, t: float, exclude: np.ndarray) -> None:
+        """Label evidence of tracks whose label set changed since it was last sent.
+
+        Galleries (or detections) only go out for tracks alive now, but a match found
+        later can still unite an ended track; this small control message (no features)
+        carries such changes to every node so labels converge.
+        """
+        n = len(self.book)
+        rows = np.flatnonzero(self.book.last_seen[:n] >= t - self.cfg.cache_ttl_s)
+        ids = np.setdiff1d(self.book.ids[rows], exclude)
+        changed = [
+            tid for tid in ids.tolist()
+            if self._label_evidence(tid) != self.sent_labels.get(tid, (self.index, tid))
+        ]
+        if not changed:
+            return
+        rows = np.array([self.book.rows[tid] for tid in changed], np.int64)
+        ids = self.book.ids[rows]
+        k = len(ids)
+        msg = GalleryMessage(
+            sender=self.index, batch=self.batch, created_at=t, local_ids=ids,
+            global_ids=self.global_ids(ids), first_seen=self.book.first_seen[rows],
+            last_seen=self.book.last_seen[rows], boxes=self.book.boxes[rows],
+            counts=np.zeros((k, 0), np.int64), bins=np.zeros((k, 0, 0), np.float32),
+            aliases=self._aliases(ids), precision=self.cfg.precision,
+        )
+        self.network.send(self.node_id, msg.encode(), "control")
+        self.stats.sent += 1
+        self._mark_sent(ids)
 
     def _send_detections(
         self, frame: int, t: float, dets: Detections, track_of: np.ndarray, s2t: np.ndarray
@@ -234,6 +279,9 @@ class FusionAgent:
                 self.labels.union((sender, int(ids[row])), (int(node), int(track)))
 
     def _store_gallery(self, msg: GalleryMessage) -> None:
+        if msg.bins.shape[1] == 0:  # a label-only control message
+            self._apply_labels(msg)
+            return
         cache = self.remote.get(msg.sender)
         if cache is None:
             cache = self.remote[msg.sender] = GalleryCache(self.cfg.cache_ttl_s)
@@ -241,6 +289,10 @@ class FusionAgent:
             msg.batch, msg.local_ids, msg.first_seen, msg.last_seen, msg.bins, msg.counts
         ):
             return  # a stale or duplicate batch
+        self._apply_labels(msg)
+
+    def _apply_labels(self, msg: GalleryMessage) -> None:
+        """Lifetimes and current labels of the sender's tracks."""
         for local, gid, first, last in zip(
             msg.local_ids.tolist(),
             msg.global_ids.tolist(),
@@ -284,11 +336,14 @@ class FusionAgent:
         """Match own active tracks with every sender heard from since the last batch."""
         senders, self.dirty = sorted(self.dirty), set()
         rows = self.book.active_rows(frame, self.cfg.max_track_age)
+        rows = rows[self.book.n_features(rows) >= self.cfg.min_track_features]
         if len(rows) == 0:
             return
         own_ids = self.book.ids[rows]
         for sender in senders:
             view = self._view(sender, t)
+            if view is not None:
+                view = view.subset(view.counts.sum(axis=1) >= self.cfg.min_track_features)
             if view is None or len(view.local_ids) == 0:
                 continue
             bins, counts = self._own_bins(rows, exclude=sender, now=t)

@@ -106,6 +106,12 @@ class TrackBook:
         n = len(self.rows)
         return np.flatnonzero(frame - self.last_frame[:n] <= max_age)
 
+    def n_features(self, rows: np.ndarray) -> np.ndarray:
+        """Features ``(k,)`` folded into each of ``rows`` (including undefined-S2T ones)."""
+        if self.arrays is None:
+            return np.zeros(len(rows), np.int64)
+        return self.arrays[3][rows]
+
     def bins(self, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(bins (k, L, D), counts (k, L))`` of ``rows``."""
         if self.arrays is None:

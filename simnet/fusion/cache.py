@@ -34,6 +34,13 @@ class RemoteView:
     def __len__(self) -> int:
         return len(self.local_ids)
 
+    def subset(self, keep: np.ndarray) -> RemoteView:
+        """The entries selected by a boolean mask."""
+        return RemoteView(
+            self.local_ids[keep], self.first_seen[keep], self.last_seen[keep], self.bins[keep],
+            self.counts[keep],
+        )
+
 
 class GalleryCache:
     """Latest gallery of every track of one sender, expired after ``ttl`` seconds."""

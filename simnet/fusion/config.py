@@ -63,6 +63,9 @@ class FusionConfig(Section):
     cache_ttl_s: float = Field(
         300.0, gt=0, description="received galleries are kept this long after last seen, s"
     )
+    min_track_features: int = Field(
+        5, ge=1, description="tracks with fewer features are neither sent nor associated"
+    )
     match_threshold: float = Field(
         0.5,
         gt=0,

@@ -153,7 +153,7 @@ class GalleryMessage:
         rec["box"] = self.boxes
         counts = np.minimum(self.counts, 65535)
         rec["counts"] = counts
-        vectors = self.bins[counts > 0] if self.sparse else self.bins.reshape(-1, dim)
+        vectors = self.bins[counts > 0] if self.sparse else self.bins.reshape(k * n_slots, dim)
         return (
             head
             + rec.tobytes()
@@ -184,7 +184,7 @@ class GalleryMessage:
             bins = np.zeros((k, n_slots, dim), np.float32)
             bins[counts > 0] = vectors
         else:
-            bins = vectors.reshape(k, n_slots, dim)
+            bins = vectors.reshape(k, n_slots, dim)  # also label-only messages (L = D = 0)
         return cls(
             sender,
             batch,

@@ -12,7 +12,7 @@ from simnet.scenario import load_scenario
 
 REPO = Path(__file__).resolve().parents[2]
 WALKWAY = REPO / "scenarios" / "walkway3.yaml"
-SHORT = ["duration=120"]
+SHORT = ["duration=120", "fusion.period_frames=50", "fusion.refresh_every=3"]
 
 
 def _run(tmp: Path, name: str, overrides: list[str]) -> tuple[dict, pd.DataFrame]:
