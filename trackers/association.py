@@ -115,9 +115,7 @@ def weighted_bin_distance(
     w = ca[:, None] * cb[None] / np.maximum(ca[:, None] + cb[None], 1.0)
     ma = np.einsum("kl,kld->kd", ca, a) / np.maximum(ca.sum(-1), 1.0)[:, None]
     mb = np.einsum("kl,kld->kd", cb, b) / np.maximum(cb.sum(-1), 1.0)[:, None]
-    mean_sq = np.maximum(
-        (ma * ma).sum(-1)[:, None] + (mb * mb).sum(-1)[None] - 2 * ma @ mb.T, 0.0
-    )
+    mean_sq = np.maximum((ma * ma).sum(-1)[:, None] + (mb * mb).sum(-1)[None] - 2 * ma @ mb.T, 0.0)
     d2 = ((w * per_bin).sum(-1) + prior * mean_sq) / (w.sum(-1) + prior)
     empty = (ca.sum(-1) == 0)[:, None] | (cb.sum(-1) == 0)[None, :]
     return np.where(empty, np.inf, np.sqrt(d2))

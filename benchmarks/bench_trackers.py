@@ -1,0 +1,141 @@
+"""Tracker speed: frames/s on PETS09-S2L1 public detections, RBPF cost vs number of targets.
+
+Figures (``run() -> dict``):
+
+- ``pets_fps``: frames per second of ``sort``, ``appearance`` and ``rbpf`` (20 particles,
+  ``pos-ori``) on the 795 frames of PETS09-S2L1 ``det/det.txt`` (with the tests' synthetic
+  128-D appearance and keypoints), best of ``repeats`` runs; ``None`` without the data;
+- ``rbpf_over_sort``: the ratio of their per-frame times (goal <= 2);
+- ``rbpf_ms_per_frame``: mean per-frame time of ``rbpf`` (pos-ori, 20 particles) on
+  synthetic scenes of 10, 50 and 100 walkers (goal < 15 ms at 100);
+- ``rbpf_hypotheses``: mean number of distinct stored hypotheses in those runs.
+
+Run as ``python benchmarks/bench_trackers.py`` (from the repository root). BLAS threading is
+pinned to one thread when this file is the entry point: on a shared machine OpenBLAS threads
+make the small matrix products of a tracker several times slower.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+from pathlib import Path
+
+if __name__ == "__main__":
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import numpy as np
+
+from trackers import Detections, make_tracker
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def _data_root() -> Path | None:
+    env = os.environ.get("SIMNET_DATA")
+    root = Path(env) if env else REPO.parent / "shared" / "data"
+    return root if (root / "mot15" / "PETS09-S2L1").is_dir() else None
+
+
+def _pets_frames(root: Path) -> tuple[list[Detections], float]:
+    from tests.trackers.mot15_runs import load_sequence
+
+    _, frames, dt = load_sequence(root / "mot15", "PETS09-S2L1")
+    return frames, dt
+
+
+def _time_run(name: str, frames: list[Detections], dt: float, repeats: int) -> float:
+    """Best wall time (s) of ``repeats`` full runs of tracker ``name`` over ``frames``."""
+    best = np.inf
+    for rep in range(repeats):
+        tracker = make_tracker(name, rng=np.random.default_rng(rep))
+        start = time.perf_counter()
+        for dets in frames:
+            tracker.step(dets, dt)
+        best = min(best, time.perf_counter() - start)
+    return float(best)
+
+
+def synthetic_scene(
+    n_targets: int, n_frames: int, rng: np.random.Generator, dim: int = 128
+) -> list[Detections]:
+    """Walkers bouncing in a 1920×1080 image at 30 fps, detected with probability 0.9.
+
+    Boxes are 0.4h × h with h in [80, 200] px, box noise 2 px; features are unit identity
+    vectors plus noise; keypoints give an S2T ratio following the vertical walking direction.
+    """
+    size = np.array([1920.0, 1080.0])
+    h = rng.uniform(80.0, 200.0, n_targets)
+    pos = rng.uniform(0.0, 1.0, (n_targets, 2)) * (size - np.c_[0.4 * h, h]) + 0.0
+    vel = rng.normal(0.0, 1.5, (n_targets, 2)) * h[:, None] / 2
+    ident = rng.normal(size=(n_targets, dim))
+    ident /= np.linalg.norm(ident, axis=1, keepdims=True)
+    frames = []
+    for _ in range(n_frames):
+        pos += vel / 30.0
+        hi = size - np.c_[0.4 * h, h]
+        vel = np.where((pos < 0) | (pos > hi), -vel, vel)
+        pos = np.clip(pos, 0.0, hi)
+        seen = rng.random(n_targets) < 0.9
+        boxes = np.c_[pos, 0.4 * h, h][seen] + rng.normal(0.0, 2.0, (seen.sum(), 4))
+        feats = ident[seen] + 0.3 * rng.normal(size=(seen.sum(), dim)) / np.sqrt(dim)
+        feats /= np.linalg.norm(feats, axis=1, keepdims=True)
+        kps = _keypoints(boxes, np.sign(-vel[seen, 1]) * 0.6)
+        frames.append(Detections(boxes, np.full(len(boxes), 0.9), feats.astype(np.float32), kps))
+    return frames
+
+
+def _keypoints(boxes: np.ndarray, s2t: np.ndarray) -> np.ndarray:
+    left, top, w, h = boxes.T
+    half = s2t * 0.3 * h / 2
+    kps = np.ones((len(boxes), 4, 3))
+    cx = left + w / 2
+    kps[:, 0, 0], kps[:, 1, 0], kps[:, 2, 0], kps[:, 3, 0] = (
+        cx + half,
+        cx - half,
+        cx + half,
+        cx - half,
+    )
+    kps[:, :2, 1] = (top + 0.2 * h)[:, None]
+    kps[:, 2:, 1] = (top + 0.5 * h)[:, None]
+    return kps
+
+
+def _rbpf_cost(n_targets: int, n_frames: int = 150, warmup: int = 50) -> tuple[float, float]:
+    frames = synthetic_scene(n_targets, n_frames + warmup, np.random.default_rng(n_targets))
+    tracker = make_tracker("pos-ori", rng=np.random.default_rng(0))
+    for dets in frames[:warmup]:
+        tracker.step(dets, 1 / 30)
+    hyp = 0
+    start = time.perf_counter()
+    for dets in frames[warmup:]:
+        tracker.step(dets, 1 / 30)
+        hyp += tracker.n_hypotheses
+    return 1000.0 * (time.perf_counter() - start) / n_frames, hyp / n_frames
+
+
+def run(repeats: int = 3) -> dict:
+    """All tracker figures (see the module docstring)."""
+    out: dict = {"blas_threads_env": os.environ.get("OPENBLAS_NUM_THREADS")}
+    root = _data_root()
+    if root is None:
+        out["pets_fps"] = None
+        out["rbpf_over_sort"] = None
+    else:
+        frames, dt = _pets_frames(root)
+        seconds = {n: _time_run(n, frames, dt, repeats) for n in ("sort", "appearance", "rbpf")}
+        out["pets_fps"] = {n: len(frames) / s for n, s in seconds.items()}
+        out["pets_ms_per_frame"] = {n: 1000 * s / len(frames) for n, s in seconds.items()}
+        out["rbpf_over_sort"] = seconds["rbpf"] / seconds["sort"]
+    cost = {n: _rbpf_cost(n) for n in (10, 50, 100)}
+    out["rbpf_ms_per_frame"] = {n: c[0] for n, c in cost.items()}
+    out["rbpf_hypotheses"] = {n: c[1] for n, c in cost.items()}
+    return out
+
+
+if __name__ == "__main__":
+    import json
+
+    print(json.dumps(run(), indent=2))

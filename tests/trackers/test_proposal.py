@@ -1,0 +1,102 @@
+"""Association sampling: exclusivity, exact proposal probabilities, resampling."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from trackers.proposal import (
+    branch,
+    effective_sample_size,
+    normalized_weights,
+    sample_assignments,
+    systematic_resample,
+)
+
+
+def _sequential_probability(logits, birth, order, assign) -> float:
+    """Reference: probability of ``assign`` under sequential sampling, by hand."""
+    taken: set[int] = set()
+    prob = 1.0
+    for j in order:
+        options = [
+            t for t in range(logits.shape[0]) if np.isfinite(logits[t, j]) and t not in taken
+        ]
+        w = {t: np.exp(logits[t, j]) for t in options}
+        w[-1] = np.exp(birth[j])
+        prob *= w[assign[j]] / sum(w.values())
+        if assign[j] >= 0:
+            taken.add(assign[j])
+    return prob
+
+
+def test_log_q_is_exact_and_frequencies_match() -> None:
+    # 2 tracks, 2 detections competing for track 0 (coupled), plus one isolated detection.
+    logits = np.array([[0.5, 1.0, -np.inf], [-np.inf, 0.2, -np.inf], [-np.inf, -np.inf, 0.3]])
+    birth = np.array([0.0, -0.5, 0.1])
+    order = np.array([1, 0, 2])
+    n = 40000
+    assign, log_q = sample_assignments(
+        logits[None], birth[None], order, np.random.default_rng(0), rows=np.zeros(n, np.int64)
+    )
+    counts: dict[tuple[int, ...], int] = {}
+    for row, lq in zip(assign[:200], log_q[:200], strict=True):
+        ref = _sequential_probability(logits, birth, order, row)
+        assert np.isclose(np.exp(lq), ref)
+    for row in map(tuple, assign.tolist()):
+        counts[row] = counts.get(row, 0) + 1
+    total = 0.0
+    for row, c in counts.items():
+        p = _sequential_probability(logits, birth, order, np.array(row))
+        total += p
+        # Binomial standard error; 5 sigma tolerance.
+        assert abs(c / n - p) < 5 * np.sqrt(p * (1 - p) / n) + 1e-4
+    assert total > 0.999  # every likely association was drawn
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    n_t=st.integers(0, 5),
+    n_d=st.integers(0, 6),
+    seed=st.integers(0, 2**31 - 1),
+)
+def test_assignments_are_exclusive_and_respect_impossible_pairs(n_t, n_d, seed) -> None:
+    rng = np.random.default_rng(seed)
+    logits = rng.normal(size=(3, n_t, n_d))
+    logits[rng.random(logits.shape) < 0.4] = -np.inf
+    birth = rng.normal(size=(3, n_d))
+    rows = rng.integers(0, 3, 7)
+    assign, log_q = sample_assignments(logits, birth, rng.permutation(n_d), rng, rows=rows)
+    assert assign.shape == (7, n_d) and np.all(log_q <= 1e-12)
+    for p in range(7):
+        tracks = assign[p][assign[p] >= 0]
+        assert len(tracks) == len(set(tracks.tolist()))
+        for j, t in enumerate(assign[p]):
+            if t >= 0:
+                assert np.isfinite(logits[rows[p], t, j])
+
+
+def test_systematic_resampling_counts() -> None:
+    w = np.array([0.5, 0.25, 0.125, 0.125])
+    idx = systematic_resample(w, np.random.default_rng(0))
+    counts = np.bincount(idx, minlength=4)
+    # Systematic resampling keeps each count within 1 of n·w.
+    assert np.all(np.abs(counts - 4 * w) < 1.0 + 1e-9)
+    assert effective_sample_size(np.full(4, 0.25)) == 4.0
+    np.testing.assert_allclose(normalized_weights(np.log(w) + 100.0), w)
+
+
+def test_branch_groups_equal_choices() -> None:
+    rows = np.array([0, 0, 1, 0, 1])
+    assign = np.array([[1, -1], [1, -1], [1, -1], [0, -1], [1, -1]])
+    parent, new_rows, new_assign = branch(rows, assign)
+    assert len(parent) == 3
+    assert new_rows[0] == new_rows[1] and new_rows[2] == new_rows[4]
+    assert len({new_rows[0], new_rows[2], new_rows[3]}) == 3
+    for p in range(5):
+        assert parent[new_rows[p]] == rows[p]
+        np.testing.assert_array_equal(new_assign[new_rows[p]], assign[p])
+    assert all(isinstance(v, int) for v in itertools.chain(new_rows.tolist()))

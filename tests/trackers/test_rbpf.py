@@ -1,0 +1,85 @@
+"""The RBPF tracker: single-hypothesis reduction, synthetic accuracy, presets, gallery."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from analysis.evaluate import evaluate_sequence
+from tests.trackers.synthetic_walkers import run_tracker, walkers_sequence
+from trackers import Detections, make_tracker
+from trackers.rbpf import RBPFTracker
+from trackers.registry import available_trackers
+
+
+def test_five_walkers_idf1() -> None:
+    gt, frames = walkers_sequence(5, 120, np.random.default_rng(0))
+    res = run_tracker(make_tracker("pos-ori", rng=np.random.default_rng(1)), frames)
+    m = evaluate_sequence(gt, res)
+    assert m["IDF1"] >= 0.95
+    assert m["IDSW"] == 0
+
+
+def test_one_particle_without_appearance_is_a_single_hypothesis_tracker() -> None:
+    gt, frames = walkers_sequence(5, 120, np.random.default_rng(2))
+    tracker = RBPFTracker(n_particles=1, use_appearance=False, rng=np.random.default_rng(3))
+    res = []
+    for f, dets in enumerate(frames, start=1):
+        out = tracker.step(dets, 0.1)
+        assert tracker.n_hypotheses == 1
+        res += [[f, i, *b, 1, -1, -1, -1] for i, b in zip(out.track_ids, out.boxes, strict=True)]
+    m = evaluate_sequence(gt, np.array(res))
+    assert m["IDF1"] >= 0.95 and m["IDSW"] == 0
+    # Reports start after min_hits = 3 consecutive hits; boxes close to the truth.
+    assert m["MOTP"] > 0.9
+
+
+def test_tentative_then_confirmed_then_dies_after_max_age() -> None:
+    tracker = RBPFTracker(n_particles=4, min_hits=3, max_age=2, rng=np.random.default_rng(0))
+    box = Detections(np.array([[100.0, 100.0, 40.0, 100.0]]), np.ones(1))
+    empty = Detections.empty()
+    shown = [len(tracker.step(d, 0.1)) for d in [box, box, box, box, empty, empty, empty, box]]
+    # Confirmed at the 3rd hit; coasts unreported for 2 misses; dead after the 3rd miss, so
+    # the last detection starts a new, unconfirmed track.
+    assert shown == [0, 0, 1, 1, 0, 0, 0, 0]
+
+
+def test_det_index_points_at_input_rows() -> None:
+    tracker = make_tracker("pos-mean", {"min_hits": 1, "min_score": 0.5})
+    boxes = np.array([[0.0, 0.0, 20.0, 50.0], [300.0, 0.0, 20.0, 50.0], [600, 0, 20, 50]])
+    out = tracker.step(Detections(boxes, np.array([0.9, 0.1, 0.8])), 0.1)
+    assert sorted(out.det_index.tolist()) == [0, 2]
+    np.testing.assert_allclose(out.boxes[np.argsort(out.det_index)], boxes[[0, 2]])
+
+
+def test_presets_registered_with_their_switches() -> None:
+    names = set(available_trackers())
+    assert {"rbpf", "reid-mean", "reid-ori", "pos-mean", "pos-ori"} <= names
+    t = make_tracker("reid-ori")
+    assert isinstance(t, RBPFTracker)
+    assert not t.assoc.use_position and t.spec.kind == "orientation" and t.spec.slots == 6
+    t = make_tracker("pos-mean", {"n_particles": 5})
+    assert t.assoc.use_position and t.spec.kind == "mean" and t.n_particles == 5
+
+
+def test_gallery_snapshot_of_confirmed_tracks() -> None:
+    _, frames = walkers_sequence(3, 10, np.random.default_rng(4), p_detect=1.0)
+    tracker = make_tracker("pos-ori", {"n_bins": 4}, rng=np.random.default_rng(0))
+    for d in frames:
+        out = tracker.step(d, 0.1)
+    snap = tracker.gallery()
+    assert snap.kind == "orientation"
+    assert snap.bins.shape == (3, 4, 32) and snap.bins.dtype == np.float32
+    assert sorted(snap.track_ids.tolist()) == sorted(out.track_ids.tolist())
+    assert (snap.counts.sum(axis=1) >= 9).all() and (snap.last_frames == 10).all()
+
+
+def test_bad_parameters_raise() -> None:
+    with pytest.raises(ValueError, match="use_position"):
+        RBPFTracker(use_position=False, use_appearance=False)
+    with pytest.raises(ValueError, match="gallery"):
+        RBPFTracker(gallery="median")
+    with pytest.raises(TypeError):
+        make_tracker("rbpf", {"n_partcles": 3})
+    with pytest.raises(ValueError, match="dt"):
+        RBPFTracker().step(Detections.empty(), 0.0)
