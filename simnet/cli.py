@@ -5,15 +5,22 @@ Exit status: 0 success, 2 bad input (one line on stderr, no traceback), 1 intern
 
 from __future__ import annotations
 
-import json
-import sys
-import traceback
-from pathlib import Path
-from typing import Annotated
+import os
 
-import typer
+# The simulator's linear algebra is many small products: BLAS threads only add overhead
+# (and on 2 cores, contention with sweep workers). Set before numpy loads; users may override.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
 
-from simnet.errors import InputError
+import json  # noqa: E402
+import sys  # noqa: E402
+import traceback  # noqa: E402
+from pathlib import Path  # noqa: E402
+from typing import Annotated  # noqa: E402
+
+import typer  # noqa: E402
+
+from simnet.errors import InputError  # noqa: E402
 
 app = typer.Typer(
     name="simnet",
