@@ -46,7 +46,8 @@ def _mot_rows(table: pd.DataFrame, id_column: str) -> np.ndarray:
     return out
 
 
-def _by_camera(table: pd.DataFrame, id_column: str) -> dict[str, np.ndarray]:
+def rows_by_camera(table: pd.DataFrame, id_column: str) -> dict[str, np.ndarray]:
+    """Per camera, (n, 10) MOTChallenge rows of ``table`` with ids from ``id_column``."""
     return {
         str(cam): _mot_rows(part, id_column) for cam, part in table.groupby("camera", sort=True)
     }
@@ -89,9 +90,9 @@ def metrics_from_tables(
     _require(tracks, TRACK_COLUMNS, "tracks")
     if "visibility" in truth.columns and min_visibility > 0:
         truth = truth[truth["visibility"].to_numpy() >= min_visibility]
-    gt_by_cam = _by_camera(truth, "person_id")
-    local = _by_camera(tracks, "track_id")
-    global_ = _by_camera(tracks, "global_id")
+    gt_by_cam = rows_by_camera(truth, "person_id")
+    local = rows_by_camera(tracks, "track_id")
+    global_ = rows_by_camera(tracks, "global_id")
     empty = np.zeros((0, 10))
     cameras = sorted(set(gt_by_cam) | set(local))
     per_camera = {}

@@ -18,7 +18,6 @@ import math
 from typing import Any
 
 import numpy as np
-import pandas as pd
 
 from simnet.engine import RunResult
 
@@ -36,30 +35,18 @@ def clean_json(obj: Any) -> Any:
     return obj
 
 
-def _rows(table: pd.DataFrame, id_column: str) -> dict[str, np.ndarray]:
-    out = {}
-    for cam, part in table.groupby("camera", sort=True):
-        rows = np.full((len(part), 10), -1.0)
-        rows[:, 0] = part["frame"].to_numpy(np.float64)
-        rows[:, 1] = part[id_column].to_numpy(np.float64)
-        rows[:, 2:6] = part[["left", "top", "width", "height"]].to_numpy(np.float64)
-        rows[:, 6] = 1.0
-        out[str(cam)] = rows
-    return out
-
-
 def run_metrics(result: RunResult) -> dict[str, Any]:
     """Every section of ``metrics.json`` (see the module doc)."""
     from analysis.agreement import agreement_metrics
     from analysis.multicam import multicam_identity
-    from analysis.run_metrics import metrics_from_tables
+    from analysis.run_metrics import metrics_from_tables, rows_by_camera
 
     sc = result.scenario
     truth, tracks = result.tables["truth"], result.tables["tracks"]
     metrics: dict[str, Any] = dict(metrics_from_tables(truth, tracks))
-    gt = _rows(truth, "person_id")
+    gt = rows_by_camera(truth, "person_id")
     metrics["multicam_online"] = metrics["multicam"]
-    metrics["multicam"] = multicam_identity(gt, _rows(tracks, "final_global_id"))
+    metrics["multicam"] = multicam_identity(gt, rows_by_camera(tracks, "final_global_id"))
     metrics["fusion"] = agreement_metrics(truth, tracks)
     metrics["network"] = dict(result.network_summary)
     metrics["policy"] = sc.fusion.policy
