@@ -113,7 +113,7 @@ def _register_optional() -> None:
                 app.command(name)(obj)
 
 
-_COMMAND_MODULES = ("simnet.cli_eval", "simnet.cli_sweep", "simnet.cli_vision")
+_COMMAND_MODULES = ("simnet.cli_eval", "simnet.cli_sweep", "simnet.cli_vision", "simnet.cli_study")
 _register_optional()
 
 

@@ -1,0 +1,309 @@
+"""``simnet study paper``: the reference paper's experiments, regenerated into one report.
+
+Three studies, each a table in the paper's layout (DESIGN.md §1) and a figure:
+
+- **re-ID** (paper Fig. 3): rank-1 by gallery representation (full, mean, random 2-bin,
+  orientation L-bin with k-means edges) on PETS09-S2L1, ADL-Rundle-8 and Venice-2, with
+  *synthetic* appearance features and keypoints on the real ground-truth trajectories
+  (:func:`simnet.sensing.replay.replay_sequence` in ``gt`` mode, 80/20 gallery/query split,
+  :func:`analysis.reid.reid_study`);
+- **single camera** (Table I): the four RBPF presets on the three sequences from the public
+  detections (scenarios ``paper_single_*.yaml``): IDF1 IDP IDR FP FN IDs MOTA MOTP;
+- **multi camera** (Table II): every sharing policy on ``walkway3.yaml`` and ``campus.yaml``:
+  multi-camera IDF1 IDP IDR and bytes on air per node per second.
+
+``quick`` shortens every run (seconds of simulated time, the first frames of each sequence)
+so the whole study runs in well under a minute; its figures are then not comparable with
+the paper's.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from analysis.plots import plot_accuracy_vs_bandwidth, plot_rank1_bars
+from analysis.reid import reid_study
+from analysis.report import markdown_table
+from simnet.fusion.config import POLICIES
+from simnet.rng import component_rng
+from simnet.runner import execute
+from simnet.scenario import load_scenario
+
+REPO = Path(__file__).resolve().parent.parent
+SCENARIOS = REPO / "scenarios"
+
+SEQUENCES = ("PETS09-S2L1", "ADL-Rundle-8", "Venice-2")
+"""The paper's three MOT15 sequences."""
+
+SINGLE_FILES = {
+    "PETS09-S2L1": "paper_single_pets09.yaml",
+    "ADL-Rundle-8": "paper_single_adl_rundle8.yaml",
+    "Venice-2": "paper_single_venice2.yaml",
+}
+PRESETS = {
+    "reid-mean": "Only reID",
+    "reid-ori": "Only reID with Ori.",
+    "pos-mean": "Pos. + Avg. reID",
+    "pos-ori": "Pos. + reID with Ori.",
+}
+"""Tracker preset → the paper's column name in Table I."""
+
+TABLE1 = ("IDF1", "IDP", "IDR", "FP", "FN", "IDSW", "MOTA", "MOTP")
+MULTICAM_FILES = ("walkway3.yaml", "campus.yaml")
+REID_APPEARANCE = {"separability": 0.5, "orientation_strength": 0.5}
+"""Identity looks of the re-ID study: the hard setting of walkway3 and campus (with the
+default separability 1 every representation scores 100 % rank-1)."""
+
+
+@dataclass(frozen=True)
+class StudyOptions:
+    """What to run.
+
+    Attributes
+    ----------
+    quick : bool
+        Shorten everything (a smoke test of the whole pipeline).
+    seed : int
+        Seed of every run and of the re-ID split.
+    log : callable
+        Progress messages (one line each).
+    """
+
+    quick: bool = False
+    seed: int = 1
+    log: Callable[[str], None] = field(default=lambda _msg: None)
+
+
+# --- re-ID ----------------------------------------------------------------------------------
+
+
+def reid_crops(
+    folder: Path, seed: int, max_frames: int | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Synthetic re-ID features of every ground-truth box of a MOTChallenge sequence.
+
+    Parameters
+    ----------
+    folder : Path
+        The sequence folder.
+    seed : int
+        Seeds the identity looks, detector and keypoint noise.
+    max_frames : int, optional
+        Use only the first frames.
+
+    Returns
+    -------
+    features : ndarray, shape (n, D)
+    s2t : ndarray, shape (n,)
+        S2T ratio of the synthetic keypoints (NaN where undefined).
+    ids : ndarray, shape (n,), int64
+        Ground-truth identity of each crop.
+    """
+    from simnet.sensing.detector import DetectorParams
+    from simnet.sensing.replay import iter_frames, replay_sequence
+    from trackers.orientation import s2t_ratio
+
+    sensor = replay_sequence(folder, seed=seed, detections="gt", appearance=dict(REID_APPEARANCE))
+    # every visible person is "detected" with an exact box: the crops of the re-ID study
+    sensor.detector = DetectorParams(p_detect=1.0, box_noise=0.0, clutter_rate=0.0)
+    feats, s2t, ids = [], [], []
+    for k, obs in iter_frames(sensor):
+        if max_frames is not None and k > max_frames:
+            break
+        det = obs.detections
+        keep = obs.det_person >= 0
+        if det.features is None or not keep.any():
+            continue
+        feats.append(det.features[keep])
+        s2t.append(
+            s2t_ratio(det.keypoints[keep])
+            if det.keypoints is not None
+            else np.full(int(keep.sum()), np.nan)
+        )
+        ids.append(obs.det_person[keep])
+    return np.concatenate(feats), np.concatenate(s2t), np.concatenate(ids)
+
+
+def reid_table(data_root: Path, opts: StudyOptions) -> pd.DataFrame:
+    """Rank-1, mAP and gallery size per sequence and representation."""
+    from simnet.vision.study import study_builders
+
+    frames = 60 if opts.quick else None
+    bins = (2, 4, 6, 8) if opts.quick else range(2, 9)
+    parts = []
+    for seq in SEQUENCES:
+        opts.log(f"re-ID: {seq}")
+        feats, s2t, ids = reid_crops(data_root / "mot15" / seq, opts.seed, frames)
+        builders = study_builders(component_rng(opts.seed, f"study/reid/{seq}/bins"), bins)
+        rng = component_rng(opts.seed, f"study/reid/{seq}/split")
+        table = reid_study(feats, s2t, ids, builders, rng)
+        table.insert(0, "sequence", seq)
+        parts.append(table)
+    return pd.concat(parts, ignore_index=True)
+
+
+# --- single camera --------------------------------------------------------------------------
+
+
+def _run(file: Path, overrides: list[str], out: Path) -> dict:
+    loaded = load_scenario(file, overrides)
+    _, metrics, _ = execute(loaded, out)
+    return metrics
+
+
+def single_camera_table(out: Path, opts: StudyOptions) -> pd.DataFrame:
+    """Table I: one row per (sequence, preset) with the paper's eight columns."""
+    rows = []
+    for seq, name in SINGLE_FILES.items():
+        for preset, column in PRESETS.items():
+            opts.log(f"single camera: {seq} {preset}")
+            sets = [f"tracker.id={preset}", f"seed={opts.seed}"]
+            if opts.quick:
+                sets.append("duration=3")
+            metrics = _run(SCENARIOS / name, sets, out / f"{seq}-{preset}")
+            cam = metrics["cameras"]["cam"]
+            rows.append({"sequence": seq, "tracker": column, **{k: cam[k] for k in TABLE1}})
+    return pd.DataFrame(rows)
+
+
+# --- multi camera ---------------------------------------------------------------------------
+
+
+def multicam_table(out: Path, opts: StudyOptions) -> pd.DataFrame:
+    """Table II: one row per (scenario, policy): IDF1 IDP IDR and bytes per node per second."""
+    rows = []
+    for name in MULTICAM_FILES:
+        for policy in POLICIES:
+            opts.log(f"multi camera: {name} {policy}")
+            sets = [f"fusion.policy={policy}", f"seed={opts.seed}"]
+            if opts.quick:
+                sets += ["duration=15", "fusion.period_frames=20"]
+            metrics = _run(SCENARIOS / name, sets, out / f"{Path(name).stem}-{policy}")
+            multi, net = metrics["multicam"], metrics.get("network", {})
+            rows.append(
+                {
+                    "scenario": Path(name).stem,
+                    "policy": policy,
+                    "IDF1": multi["IDF1"],
+                    "IDP": multi["IDP"],
+                    "IDR": multi["IDR"],
+                    "bytes_per_node_s": float(net.get("bytes_on_air_per_node_per_s_mean", 0.0)),
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+# --- report ---------------------------------------------------------------------------------
+
+
+def _percent(df: pd.DataFrame, columns: list[str]) -> pd.DataFrame:
+    out = df.copy()
+    for c in columns:
+        out[c] = (100.0 * out[c]).round(1)
+    return out
+
+
+def _table1_layout(df: pd.DataFrame) -> pd.DataFrame:
+    """The paper's layout: rows = sequence, columns = tracker, cells IDF1/IDP/…/MOTP."""
+    pct = _percent(df, ["IDF1", "IDP", "IDR", "MOTA", "MOTP"])
+
+    def cell(r: pd.Series) -> str:
+        return "/".join(
+            str(int(r[k])) if k in ("FP", "FN", "IDSW") else f"{r[k]:.1f}" for k in TABLE1
+        )
+
+    pct["cell"] = pct.apply(cell, axis=1)
+    wide = pct.pivot(index="sequence", columns="tracker", values="cell")
+    return wide.reindex(index=list(SEQUENCES), columns=list(PRESETS.values()))
+
+
+def write_paper_report(out: Path, data_root: Path, opts: StudyOptions) -> Path:
+    """Run the three studies and write ``out/report.md`` with tables, figures and CSVs.
+
+    Returns
+    -------
+    Path
+        The report file.
+    """
+    out.mkdir(parents=True, exist_ok=True)
+    runs = out / "runs"
+    start = time.perf_counter()
+    reid = reid_table(data_root, opts)
+    single = single_camera_table(runs, opts)
+    multi = multicam_table(runs, opts)
+    reid.to_csv(out / "reid.csv", index=False)
+    single.to_csv(out / "single_camera.csv", index=False)
+    multi.to_csv(out / "multi_camera.csv", index=False)
+    plot_rank1_bars(reid, out / "reid_rank1")
+    for name in multi["scenario"].unique():
+        part = multi[(multi["scenario"] == name) & (multi["bytes_per_node_s"] > 0)].copy()
+        part["setting"], part["seed"] = "", opts.seed
+        plot_accuracy_vs_bandwidth(part, out / f"bandwidth_{name}")
+    text = _report_text(reid, single, multi, opts, time.perf_counter() - start)
+    report = out / "report.md"
+    report.write_text(text, encoding="utf-8")
+    return report
+
+
+def _report_text(
+    reid: pd.DataFrame, single: pd.DataFrame, multi: pd.DataFrame, opts: StudyOptions, wall: float
+) -> str:
+    mode = (
+        "**quick mode**: every run shortened (3 s of each sequence, 15 s of each multi-camera "
+        "scenario, the first 60 frames for re-ID); figures are a smoke test, not results."
+        if opts.quick
+        else "full runs: whole sequences, full scenario durations."
+    )
+    r = reid.copy()
+    r["rank1"] = (100.0 * r["rank1"]).round(2)
+    r["mAP"] = (100.0 * r["mAP"]).round(2)
+    rank_wide = r.pivot(index="representation", columns="sequence", values="rank1")
+    rank_wide = rank_wide.reindex(index=list(dict.fromkeys(r["representation"])))
+    size_wide = r.pivot(index="representation", columns="sequence", values="gallery_size")
+    size_wide = size_wide.reindex(index=rank_wide.index)
+    m = _percent(multi, ["IDF1", "IDP", "IDR"])
+    m["bytes_per_node_s"] = m["bytes_per_node_s"].round(1)
+    parts = [
+        "# simnet study paper",
+        "",
+        f"Seed {opts.seed}; {mode} Wall time {wall:.0f} s.",
+        "",
+        "## Re-ID: rank-1 (%) by gallery representation (paper Fig. 3)",
+        "",
+        "Synthetic appearance features (separability 0.5, orientation strength 0.5) and "
+        "keypoints on the real ground-truth trajectories; "
+        "80/20 gallery/query split per identity; orientation bins from k-means over the "
+        "gallery's S2T values.",
+        "",
+        markdown_table(rank_wide, digits=2),
+        "",
+        "Gallery size (stored features):",
+        "",
+        markdown_table(size_wide, digits=0),
+        "",
+        "![rank-1](reid_rank1.png)",
+        "",
+        "## Single camera (paper Table I)",
+        "",
+        "Public detections; cells are IDF1 / IDP / IDR / FP / FN / IDs / MOTA / MOTP "
+        "(percent for rates, MOTP = mean IoU of matches).",
+        "",
+        markdown_table(_table1_layout(single)),
+        "",
+        "## Multi camera (paper Table II), every sharing policy",
+        "",
+        "Multi-camera identity metrics over all cameras with global ids (percent) and bytes "
+        "on air per node per second.",
+        "",
+        markdown_table(m.set_index(["scenario", "policy"]), digits=1),
+        "",
+    ]
+    for name in multi["scenario"].unique():
+        parts += [f"![{name}](bandwidth_{name}.png)", ""]
+    return "\n".join(parts)

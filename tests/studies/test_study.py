@@ -1,0 +1,54 @@
+"""``simnet study paper --quick`` end to end: every table and figure of the report."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pandas as pd
+from typer.testing import CliRunner
+
+from simnet.cli_study import study_app
+from simnet.fusion.config import POLICIES
+from simnet.study import PRESETS, SEQUENCES
+
+
+def test_study_paper_quick_writes_every_table_and_figure(data_root: Path, tmp_path: Path) -> None:
+    out = tmp_path / "study"
+    result = CliRunner().invoke(
+        study_app, ["paper", "--out", str(out), "--quick", "--data", str(data_root)]
+    )
+    assert result.exit_code == 0, result.output
+    report = (out / "report.md").read_text(encoding="utf-8")
+    for heading in ("## Re-ID", "## Single camera (paper Table I)", "## Multi camera"):
+        assert heading in report
+    for figure in ("reid_rank1.png", "bandwidth_walkway3.png", "bandwidth_campus.png"):
+        assert f"]({figure})" in report
+        assert (out / figure).stat().st_size > 1000
+    single = pd.read_csv(out / "single_camera.csv")
+    assert len(single) == len(SEQUENCES) * len(PRESETS)
+    assert set(single["tracker"]) == set(PRESETS.values())
+    # Table I cells: eight slash-separated numbers per sequence and preset
+    row = next(line for line in report.splitlines() if line.startswith("| PETS09-S2L1 |"))
+    cells = [c.strip() for c in row.strip("|").split("|")][1:]
+    assert len(cells) == 4 and all(len(c.split("/")) == 8 for c in cells)
+    multi = pd.read_csv(out / "multi_camera.csv")
+    assert len(multi) == 2 * len(POLICIES)
+    bytes_by_policy = multi.groupby("policy")["bytes_per_node_s"].mean()
+    assert bytes_by_policy["none"] == 0.0
+    # a mean gallery is one vector per track, a full one up to 200: it must cost less
+    assert 0 < bytes_by_policy["mean"] < bytes_by_policy["full"]
+    reid = pd.read_csv(out / "reid.csv")
+    assert set(reid["sequence"]) == set(SEQUENCES)
+    sizes = reid.set_index(["sequence", "representation"])["gallery_size"]
+    for seq in SEQUENCES:
+        # mean: one bin per identity; full: every gallery crop
+        assert sizes[(seq, "mean")] < sizes[(seq, "orientation-2")] <= sizes[(seq, "full")]
+        assert reid[reid["sequence"] == seq]["rank1"].between(0, 1).all()
+
+
+def test_study_paper_without_data_is_an_input_error(tmp_path: Path) -> None:
+    result = CliRunner().invoke(
+        study_app, ["paper", "--out", str(tmp_path), "--data", str(tmp_path)]
+    )
+    assert result.exit_code == 2
+    assert "no mot15/" in result.output
