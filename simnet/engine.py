@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 import simpy
 
-from simnet.logs import MESSAGE_COLUMNS, RunLogs, messages_frame
+from simnet.logs import MESSAGE_COLUMNS, RunLogs
 from simnet.network.base import Network
 from simnet.network.factory import build_network
 from simnet.node import SensorNode
@@ -90,7 +90,7 @@ class Simulation:
             base_dir=base,
         )
         self.nodes: list[SensorNode] = []
-        keep = bool(getattr(getattr(sc.network, "failures", None), "keep_state_on_recovery", False))
+        keep = sc.network.failures.keep_state_on_recovery
         for i, s in enumerate(sc.sensors):
             sensor = build_sensor(s, i, sc.world, self.world, self.rngs, base)
             tracker = make_tracker(
@@ -110,8 +110,7 @@ class Simulation:
             self.network.attach(s.id, node.on_delivery)
             self.nodes.append(node)
         self._by_id = {n.id: n for n in self.nodes}
-        if hasattr(self.network, "on_node_state"):
-            self.network.on_node_state(self._node_state)
+        self.network.on_node_state(self._node_state)
 
     def _node_state(self, node: str, up: bool) -> None:
         self._by_id[node].set_up(up)
@@ -190,8 +189,7 @@ class Simulation:
 
     def _messages(self) -> pd.DataFrame:
         """The ``messages`` table in the documented column order, sorted by send time."""
-        frame = getattr(self.network, "records_frame", None)
-        table = frame() if frame is not None else messages_frame(self.network.records)
+        table = self.network.records_frame()
         table = table[list(MESSAGE_COLUMNS)].astype(
             {c: t for c, t in MESSAGE_COLUMNS.items() if t is not object}
         )

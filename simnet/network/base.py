@@ -11,6 +11,7 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -138,6 +139,12 @@ class Network(ABC):
 
     def finish(self) -> None:  # noqa: B027 - optional hook
         """Called once after the run: models record messages still waiting to be sent."""
+
+    def records_frame(self) -> Any:
+        """The ``messages`` table (a DataFrame); models with columnar records override this."""
+        from simnet.logs import messages_frame
+
+        return messages_frame(list(self.records))
 
     def summary(self) -> dict[str, float]:
         """Communication figures for ``metrics.json`` (models may add more)."""
