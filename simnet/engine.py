@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -41,7 +41,6 @@ class RunResult:
     node_stats: dict[str, dict[str, int]]
     wall_time: float
     sim_events: int
-    extra: dict[str, Any] = field(default_factory=dict)
 
 
 class _WorldCache:

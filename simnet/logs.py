@@ -135,5 +135,4 @@ def messages_frame(records: list[Any]) -> pd.DataFrame:
     if records:
         cols = {c: [getattr(r, c) for r in records] for c in MESSAGE_COLUMNS}
         log.append(len(records), **cols)
-    frame = log.to_frame()
-    return frame.sort_values(["sent_at", "id", "dst"], kind="stable").reset_index(drop=True)
+    return log.to_frame()

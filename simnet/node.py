@@ -68,7 +68,7 @@ class SensorNode:
         self.keep_state_on_recovery = keep_state_on_recovery
         self.stats = NodeStats()
         self.dt = 1.0 / sensor.fps
-        self.agent = FusionAgent(index, self.id, fusion, network, rng, self.dt)
+        self.agent = FusionAgent(index, self.id, fusion, network, rng)
         self.id_offset = 0  # local ids after a restart continue above every earlier id
         self.max_id = 0
 

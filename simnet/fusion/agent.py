@@ -72,8 +72,6 @@ class FusionAgent:
     network : Network
     rng : numpy.random.Generator
         Bin draws of ``random`` galleries.
-    frame_dt : float
-        Seconds between the node's frames.
     """
 
     def __init__(
@@ -83,14 +81,12 @@ class FusionAgent:
         cfg: FusionConfig,
         network: Network,
         rng: np.random.Generator,
-        frame_dt: float,
     ) -> None:
         self.index = index
         self.node_id = node_id
         self.cfg = cfg
         self.network = network
         self.rng = rng
-        self.frame_dt = frame_dt
         self.spec = representation(cfg)
         self.labels = GlobalLabels()
         self.stats = FusionStats()
@@ -168,12 +164,10 @@ class FusionAgent:
             rows = np.sort(rows[order])
         return rows
 
-    def _send_galleries(self, frame: int, t: float) -> np.ndarray:
-        """Broadcast the galleries of the selected tracks; returns their ids."""
-        rows = self._selected_rows(frame, t)
-        if len(rows) == 0:
-            return np.zeros(0, np.int64)
-        bins, counts = self.book.bins(rows)
+    def _broadcast_tracks(
+        self, rows: np.ndarray, t: float, bins: np.ndarray, counts: np.ndarray, kind: str
+    ) -> np.ndarray:
+        """One gallery message (or, with L = D = 0, a label-only one) for book ``rows``."""
         ids = self.book.ids[rows]
         msg = GalleryMessage(
             sender=self.index,
@@ -185,22 +179,27 @@ class FusionAgent:
             last_seen=self.book.last_seen[rows],
             boxes=self.book.boxes[rows],
             counts=counts,
-            bins=bins[..., : self.cfg.feature_dim],
+            bins=bins,
             aliases=self._aliases(ids),
             precision=self.cfg.precision,
-            sparse=self.spec.kind == "full",
+            sparse=kind == "gallery" and self.spec.kind == "full",
         )
-        self.network.send(self.node_id, msg.encode(), "gallery")
+        self.network.send(self.node_id, msg.encode(), kind)
         self.stats.sent += 1
-        self._mark_sent(ids)
+        for tid in ids.tolist():
+            self.sent_labels[tid] = self._label_evidence(tid)
         return ids
+
+    def _send_galleries(self, frame: int, t: float) -> np.ndarray:
+        """Broadcast the galleries of the selected tracks; returns their ids."""
+        rows = self._selected_rows(frame, t)
+        if len(rows) == 0:
+            return np.zeros(0, np.int64)
+        bins, counts = self.book.bins(rows)
+        return self._broadcast_tracks(rows, t, bins[..., : self.cfg.feature_dim], counts, "gallery")
 
     def _label_evidence(self, track: int) -> tuple[int, ...]:
         return tuple(k for key in self.labels.members((self.index, track)) for k in key)
-
-    def _mark_sent(self, ids: np.ndarray) -> None:
-        for tid in ids.tolist():
-            self.sent_labels[tid] = self._label_evidence(tid)
 
     def _send_labels(self, t: float, exclude: np.ndarray) -> None:
         """Label evidence of tracks whose label set changed since it was last sent.
@@ -213,24 +212,16 @@ class FusionAgent:
         rows = np.flatnonzero(self.book.last_seen[:n] >= t - self.cfg.cache_ttl_s)
         ids = np.setdiff1d(self.book.ids[rows], exclude)
         changed = [
-            tid for tid in ids.tolist()
+            tid
+            for tid in ids.tolist()
             if self._label_evidence(tid) != self.sent_labels.get(tid, (self.index, tid))
         ]
         if not changed:
             return
         rows = np.array([self.book.rows[tid] for tid in changed], np.int64)
-        ids = self.book.ids[rows]
-        k = len(ids)
-        msg = GalleryMessage(
-            sender=self.index, batch=self.batch, created_at=t, local_ids=ids,
-            global_ids=self.global_ids(ids), first_seen=self.book.first_seen[rows],
-            last_seen=self.book.last_seen[rows], boxes=self.book.boxes[rows],
-            counts=np.zeros((k, 0), np.int64), bins=np.zeros((k, 0, 0), np.float32),
-            aliases=self._aliases(ids), precision=self.cfg.precision,
-        )
-        self.network.send(self.node_id, msg.encode(), "control")
-        self.stats.sent += 1
-        self._mark_sent(ids)
+        k = len(rows)
+        empty_bins = np.zeros((k, 0, 0), np.float32)
+        self._broadcast_tracks(rows, t, empty_bins, np.zeros((k, 0), np.int64), "control")
 
     def _send_detections(
         self, frame: int, t: float, dets: Detections, track_of: np.ndarray, s2t: np.ndarray

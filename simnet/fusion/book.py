@@ -117,7 +117,3 @@ class TrackBook:
         if self.arrays is None:
             return np.zeros((0, self.spec.slots, 0), np.float32), np.zeros((0, self.spec.slots))
         return self.arrays[0][rows], self.arrays[1][rows]
-
-    def clear(self) -> None:
-        """Forget every track (node restart)."""
-        self.__init__(self.spec, self.rng)  # type: ignore[misc]

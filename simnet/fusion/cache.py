@@ -37,7 +37,10 @@ class RemoteView:
     def subset(self, keep: np.ndarray) -> RemoteView:
         """The entries selected by a boolean mask."""
         return RemoteView(
-            self.local_ids[keep], self.first_seen[keep], self.last_seen[keep], self.bins[keep],
+            self.local_ids[keep],
+            self.first_seen[keep],
+            self.last_seen[keep],
+            self.bins[keep],
             self.counts[keep],
         )
 
