@@ -11,9 +11,13 @@
 #   pos-ori    position + orientation bins          ("Pos. + reID with Ori.")
 # Differences from the paper: the public detections (not Mask R-CNN at confidence 0.91), and
 # synthetic appearance features and keypoints given to each detection from the ground-truth
-# identity it overlaps (world.appearance; no image crops), so appearance here is cleaner than a
-# real re-ID network's. All four presets: scenarios/sweeps/paper_single.yaml, or
-# `simnet study paper`.
+# identity it overlaps (no image crops). The appearance is calibrated to a real re-ID network:
+# the project's CNN, trained on TUD-Campus + TUD-Stadtmitte, on the real PETS09-S2L1 crops
+# (identity, orientation, a look drift correlated over seconds, white noise and the
+# effective dimensions, fitted by moment matching; simnet.sensing.calibrated). On PETS09-S2L1
+# the synthetic looks are still easier to tell apart than the CNN's (re-ID rank-1 of a mean
+# gallery about 89 % against 69 %: real people in similar clothes, occlusions). All four
+# presets: scenarios/sweeps/paper_single.yaml, or `simnet study paper`.
 #
 # The sequence is resolved under the data root ($SIMNET_DATA, default ../shared/data).
 #
@@ -26,10 +30,23 @@ world:
   kind: dataset
   format: mot
   sequence: mot15/Venice-2
+  # Identity looks calibrated to the TUD-trained CNN's features of the real PETS09-S2L1
+  # crops (= simnet.sensing.calibrated.CALIBRATED_PETS_CNN); reproduce the numbers with
+  #     python -m simnet.vision.calibrate --work runs/calibrate
+  appearance:
+    separability: 1.13         # identity spread / population mean
+    orientation_strength: 0.587  # view-dependent facets (mirror-symmetric, 8 over back→front)
+    n_facets: 8
+    mirror_symmetric: true
+    drift: 1.12                # temporally correlated look drift (pose, light, background)
+    drift_time: 4.68           # its correlation time, s
+    identity_dim: 6.29         # participation ratio of the identity spectrum
+    effective_dim: 13.9        # ... and of the drift / noise spectrum (of 128 dims)
 
 sensors:
   - id: cam
     source: {detections: det}
+    appearance: {noise: 0.903, camera_shift: 0.0}  # calibrated with world.appearance
 
 tracker:
   id: pos-ori

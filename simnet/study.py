@@ -20,9 +20,10 @@ the paper's.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -34,6 +35,7 @@ from simnet.fusion.config import POLICIES
 from simnet.rng import component_rng
 from simnet.runner import execute
 from simnet.scenario import load_scenario
+from simnet.sensing.calibrated import CALIBRATED_PETS_CNN
 
 REPO = Path(__file__).resolve().parent.parent
 SCENARIOS = REPO / "scenarios"
@@ -56,9 +58,11 @@ PRESETS = {
 
 TABLE1 = ("IDF1", "IDP", "IDR", "FP", "FN", "IDSW", "MOTA", "MOTP")
 MULTICAM_FILES = ("walkway3.yaml", "campus.yaml")
-REID_APPEARANCE = {"separability": 0.5, "orientation_strength": 0.5}
-"""Identity looks of the re-ID study: the hard setting of walkway3 and campus (with the
-default separability 1 every representation scores 100 % rank-1)."""
+REID_APPEARANCE: dict[str, Any] = dict(CALIBRATED_PETS_CNN)
+"""Appearance of the re-ID study: calibrated to the TUD-trained CNN's features of the real
+PETS09-S2L1 crops (:data:`simnet.sensing.calibrated.CALIBRATED_PETS_CNN`; reproduce with
+``python -m simnet.vision.calibrate``). The synthetic default (separability 1, isotropic,
+no drift) scores 100 % rank-1 with every representation."""
 
 
 @dataclass(frozen=True)
@@ -84,7 +88,10 @@ class StudyOptions:
 
 
 def reid_crops(
-    folder: Path, seed: int, max_frames: int | None = None
+    folder: Path,
+    seed: int,
+    max_frames: int | None = None,
+    appearance: Mapping[str, Any] | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Synthetic re-ID features of every ground-truth box of a MOTChallenge sequence.
 
@@ -96,6 +103,8 @@ def reid_crops(
         Seeds the identity looks, detector and keypoint noise.
     max_frames : int, optional
         Use only the first frames.
+    appearance : mapping, optional
+        ``AppearanceModel`` parameters; default :data:`REID_APPEARANCE`.
 
     Returns
     -------
@@ -109,7 +118,8 @@ def reid_crops(
     from simnet.sensing.replay import iter_frames, replay_sequence
     from trackers.orientation import s2t_ratio
 
-    sensor = replay_sequence(folder, seed=seed, detections="gt", appearance=dict(REID_APPEARANCE))
+    looks = dict(REID_APPEARANCE if appearance is None else appearance)
+    sensor = replay_sequence(folder, seed=seed, detections="gt", appearance=looks)
     # every visible person is "detected" with an exact box: the crops of the re-ID study
     sensor.detector = DetectorParams(p_detect=1.0, box_noise=0.0, clutter_rate=0.0)
     feats, s2t, ids = [], [], []
@@ -130,19 +140,34 @@ def reid_crops(
     return np.concatenate(feats), np.concatenate(s2t), np.concatenate(ids)
 
 
-def reid_table(data_root: Path, opts: StudyOptions) -> pd.DataFrame:
-    """Rank-1, mAP and gallery size per sequence and representation."""
+def reid_sequence(
+    folder: Path,
+    seed: int,
+    max_frames: int | None = None,
+    bins: Iterable[int] = range(2, 9),
+    appearance: Mapping[str, Any] | None = None,
+) -> pd.DataFrame:
+    """Rank-1, mAP and gallery size per representation on one sequence (synthetic looks).
+
+    The features of :func:`reid_crops`; split and bins seeded by ``seed`` and the sequence.
+    """
     from simnet.vision.study import study_builders
 
+    name = Path(folder).name
+    feats, s2t, ids = reid_crops(Path(folder), seed, max_frames, appearance)
+    builders = study_builders(component_rng(seed, f"study/reid/{name}/bins"), list(bins))
+    rng = component_rng(seed, f"study/reid/{name}/split")
+    return reid_study(feats, s2t, ids, builders, rng)
+
+
+def reid_table(data_root: Path, opts: StudyOptions) -> pd.DataFrame:
+    """Rank-1, mAP and gallery size per sequence and representation."""
     frames = 60 if opts.quick else None
     bins = (2, 4, 6, 8) if opts.quick else range(2, 9)
     parts = []
     for seq in SEQUENCES:
         opts.log(f"re-ID: {seq}")
-        feats, s2t, ids = reid_crops(data_root / "mot15" / seq, opts.seed, frames)
-        builders = study_builders(component_rng(opts.seed, f"study/reid/{seq}/bins"), bins)
-        rng = component_rng(opts.seed, f"study/reid/{seq}/split")
-        table = reid_study(feats, s2t, ids, builders, rng)
+        table = reid_sequence(data_root / "mot15" / seq, opts.seed, frames, bins)
         table.insert(0, "sequence", seq)
         parts.append(table)
     return pd.concat(parts, ignore_index=True)
@@ -276,7 +301,8 @@ def _report_text(
         "",
         "## Re-ID: rank-1 (%) by gallery representation (paper Fig. 3)",
         "",
-        "Synthetic appearance features (separability 0.5, orientation strength 0.5) and "
+        "Synthetic appearance features (calibrated to a CNN's features of the real "
+        "PETS09-S2L1 crops: `simnet.sensing.calibrated.CALIBRATED_PETS_CNN`) and "
         "keypoints on the real ground-truth trajectories; "
         "80/20 gallery/query split per identity; orientation bins from k-means over the "
         "gallery's S2T values.",

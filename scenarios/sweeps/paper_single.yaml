@@ -6,7 +6,10 @@
 #     simnet plot sweeps/paper_single --x tracker.id --y cam_IDF1 --hue world.sequence
 #
 # The sequence and the duration advance together (zip). `simnet study paper` produces the
-# same table from one seed in the paper's layout.
+# same table from one seed in the paper's layout. The appearance (world.appearance and
+# sensors[0].appearance of the base) is calibrated to a CNN's features of the real
+# PETS09-S2L1 crops (simnet.sensing.calibrated.CALIBRATED_PETS_CNN; reproduce with
+# `python -m simnet.vision.calibrate --work runs/calibrate`) and used on all three sequences.
 name: paper_single
 base: ../paper_single_pets09.yaml
 grid:

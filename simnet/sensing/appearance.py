@@ -8,18 +8,35 @@ With ``D = dim`` and every random vector drawn from ``N(0, I / D)`` (norm close 
 - per identity ``i`` a vector ``u_i`` and ``K = n_facets`` facet offsets ``v_{i,k}``, the
   facet for viewing direction ``θ_k = 2πk / K`` being
   ``f_{i,k} = m + separability · u_i + orientation_strength · v_{i,k}``;
-- an observation at relative viewing angle ``a`` interpolates linearly between the two facets
-  around ``a`` on the circle, adds the camera's colour/illumination shift
-  ``camera_shift · s_c`` (fixed per camera index ``c``) and view noise ``noise · ε``
-  (``ε ~ N(0, I / D)`` fresh per observation), and is normalised to unit length.
+- an observation at relative viewing angle ``a`` and time ``t`` interpolates linearly between
+  the two facets around ``a`` on the circle, adds the identity's look drift
+  ``drift · n_i(t)`` (a stationary Gaussian process with correlation time ``drift_time``,
+  :mod:`simnet.sensing.drift`), the camera's colour/illumination shift ``camera_shift · s_c``
+  (fixed per camera index ``c``) and view noise ``noise · ε`` (fresh per observation), and is
+  normalised to unit length.
+
+The random vectors are isotropic, or drawn from power-law spectra along the coordinate axes
+(:mod:`simnet.sensing.spectrum`) whose participation ratios are ``identity_dim`` for what
+a person looks like (``u_i``, ``v_{i,k}``, clutter looks) and ``effective_dim`` for how a look
+varies (``n_i``, ``s_c``, ``ε``): real embeddings spread people over a few dominant
+directions, which makes identities far easier to confuse than isotropic scatter of the same
+norm in D dimensions. Every vector keeps an expected squared norm of 1, so all the strengths
+stay norms relative to the shared mean ``m`` (which stays isotropic).
 
 So ``separability`` sets how far identities are apart relative to what they share (the
 expected cosine between two clean identities is about ``1 / (1 + separability²)``),
 ``orientation_strength`` how much the viewing angle changes a person's look (0: not at all),
-``noise`` how noisy single views are. Identity vectors are a pure function of
-``(seed, person_id)``, so any number of model instances built with the same ``seed`` (one per
-camera, say) agree on every identity whatever order people are met in. Clutter (person id < 0)
-gets the look of a fresh random person each time.
+``drift`` how far a person's look wanders over time (the errors of a real re-ID network that
+persist over many frames: pose, lighting, partial occlusion, background), ``noise`` how noisy
+single views are. Identity vectors and drift are pure functions of ``(seed, person_id)`` and
+``(seed, person_id, time)``, so any number of model instances built with the same ``seed``
+(one per camera, say) agree on every identity whatever order people are met in. The drift is
+the person's, shared by every camera (their pose and state change over time whoever looks);
+what differs between cameras is the viewing angle, the camera shift and the noise. Clutter
+(person id < 0) gets the look of a fresh random person each time, without drift.
+
+With ``drift = 0`` and ``effective_dim = identity_dim = None`` (the defaults) the model draws
+exactly the same numbers as before the drift existed.
 
 The relative viewing angle is the person's heading minus the bearing from the camera to the
 person (rad): 0 means the camera sees the person's back, ``π`` their front.
@@ -29,9 +46,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from simnet.sensing.drift import DriftTable
+from simnet.sensing.spectrum import look_scales
+
 _CAMERA_STREAM = 1
 _IDENTITY_STREAM = 2
 _POPULATION_STREAM = 3
+_DRIFT_STREAM = 4
 
 
 class AppearanceModel:
@@ -60,6 +81,18 @@ class AppearanceModel:
         Look depends on ``|a|`` only: the ``n_facets`` facets are spread over [0, π] from
         back to front, so a person's left and right profiles look the same (as clothing
         mostly does; and the S2T descriptor cannot tell them apart either).
+    drift : float
+        Norm of the temporally correlated per-identity drift relative to the shared mean
+        (0 = none; then :meth:`features` needs no time).
+    drift_time : float
+        Correlation time of the drift, s (exponential covariance: correlation ``e^{-1}`` at
+        this lag).
+    effective_dim : float, optional
+        Participation ratio, in ``(1, dim]``, of the spectrum of the look variation (drift,
+        noise, camera shift); None is isotropic.
+    identity_dim : float, optional
+        Participation ratio of the spectrum of the identity and facet vectors; None takes
+        ``effective_dim``.
     """
 
     def __init__(
@@ -74,6 +107,10 @@ class AppearanceModel:
         *,
         seed: int | None = None,
         mirror_symmetric: bool = False,
+        drift: float = 0.0,
+        drift_time: float = 5.0,
+        effective_dim: float | None = None,
+        identity_dim: float | None = None,
     ) -> None:
         if dim < 1 or n_facets < 1:
             raise ValueError(f"dim and n_facets must be >= 1, got {dim}, {n_facets}")
@@ -82,6 +119,7 @@ class AppearanceModel:
             ("separability", separability),
             ("noise", noise),
             ("camera_shift", camera_shift),
+            ("drift", drift),
         ):
             if value < 0:
                 raise ValueError(f"{name} must be >= 0, got {value}")
@@ -96,6 +134,18 @@ class AppearanceModel:
         self.separability = float(separability)
         self.noise = float(noise)
         self.camera_shift = float(camera_shift)
+        self.drift = float(drift)
+        self.drift_time = float(drift_time)
+        if self.drift_time <= 0:
+            raise ValueError(f"drift_time must be > 0, got {drift_time}")
+        self.effective_dim = None if effective_dim is None else float(effective_dim)
+        id_dim = effective_dim if identity_dim is None else identity_dim
+        self.identity_dim = None if id_dim is None else float(id_dim)
+        # None: the isotropic 1/sqrt(D) of every draw, computed exactly as before
+        self._scales = None if effective_dim is None else look_scales(self.dim, effective_dim)
+        self._id_scales = None if id_dim is None else look_scales(self.dim, id_dim)
+        scales = look_scales(self.dim, None) if self._scales is None else self._scales
+        self._drift = DriftTable(scales, self.drift_time) if self.drift > 0 else None
         pop = np.random.default_rng([self.seed, _POPULATION_STREAM])
         self._mean = pop.standard_normal(self.dim) / np.sqrt(self.dim)
         self._rows: dict[int, int] = {}
@@ -107,11 +157,16 @@ class AppearanceModel:
 
     # --- identity tables ------------------------------------------------------------------
 
+    def _shape(self, z: np.ndarray) -> np.ndarray:
+        """Standard normal draws ``(..., D)`` scaled by the identity spectrum (unit norm)."""
+        if self._id_scales is None:
+            return z * (1.0 / np.sqrt(self.dim))
+        return z * self._id_scales
+
     def _draw_identity(self, person_id: int) -> np.ndarray:
         g = np.random.default_rng([self.seed, _IDENTITY_STREAM, person_id])
-        scale = 1.0 / np.sqrt(self.dim)
-        u = g.standard_normal(self.dim) * scale
-        v = g.standard_normal((self.n_facets, self.dim)) * scale
+        u = self._shape(g.standard_normal(self.dim))
+        v = self._shape(g.standard_normal((self.n_facets, self.dim)))
         return self._mean + self.separability * u + self.orientation_strength * v
 
     def _row(self, person_id: int) -> int:
@@ -122,6 +177,9 @@ class AppearanceModel:
                 grown[: self._n] = self._facets[: self._n]
                 self._facets = grown
             self._facets[self._n] = self._draw_identity(person_id)
+            if self._drift is not None:
+                g = np.random.default_rng([self.seed, _DRIFT_STREAM, person_id])
+                self._drift.set_row(self._n, g)
             row = self._rows[person_id] = self._n
             self._n += 1
         return row
@@ -146,14 +204,18 @@ class AppearanceModel:
         """Noise-free, un-normalised facet embeddings ``(n_facets, D)`` of one identity."""
         if person_id < 0:
             raise ValueError("clutter (person_id < 0) has no fixed facets")
-        return self._facets[self._row(int(person_id))].astype(np.float64)
+        row = self._row(int(person_id))  # may grow the table: index it afterwards
+        return self._facets[row].astype(np.float64)
 
     def camera_vector(self, camera_index: int) -> np.ndarray:
         """Shift ``(D,)`` added to every observation of camera ``camera_index``."""
         vec = self._cameras.get(camera_index)
         if vec is None:
             g = np.random.default_rng([self.seed, _CAMERA_STREAM, int(camera_index)])
-            vec = self.camera_shift * g.standard_normal(self.dim) / np.sqrt(self.dim)
+            if self._scales is None:
+                vec = self.camera_shift * g.standard_normal(self.dim) / np.sqrt(self.dim)
+            else:
+                vec = self.camera_shift * g.standard_normal(self.dim) * self._scales
             vec = vec.astype(np.float32)
             self._cameras[camera_index] = vec
         return vec
@@ -182,8 +244,36 @@ class AppearanceModel:
         f0 = self._facets[rows, k0]
         return f0 + w * (self._facets[rows, k0 + 1] - f0)
 
+    def drift_vectors(self, person_ids: np.ndarray, time: np.ndarray | float) -> np.ndarray:
+        """Unscaled drift ``n_i(t)`` ``(n, D)`` float32 of identities ``person_ids`` (>= 0).
+
+        ``time`` (s) is an array ``(n,)`` or one time for all. Zero vectors when ``drift`` is 0.
+        """
+        ids = np.asarray(person_ids, dtype=np.int64).reshape(-1)
+        t = self._times(time, len(ids))
+        if self._drift is None:
+            return np.zeros((len(ids), self.dim), np.float32)
+        return self._drift(self.rows(ids), t)
+
+    @staticmethod
+    def _times(time: np.ndarray | float | None, n: int) -> np.ndarray:
+        """Observation times ``(n,)`` s from an array or a scalar."""
+        if time is None:
+            raise ValueError("an appearance model with drift > 0 needs observation times")
+        t = np.asarray(time, dtype=np.float64)
+        if t.ndim == 0:
+            return np.full(n, float(t))
+        t = t.reshape(-1)
+        if len(t) != n:
+            raise ValueError(f"{n} person ids but {len(t)} times")
+        return t
+
     def features(
-        self, person_ids: np.ndarray, view_angle: np.ndarray, camera_index: int = 0
+        self,
+        person_ids: np.ndarray,
+        view_angle: np.ndarray,
+        camera_index: int = 0,
+        time: np.ndarray | float | None = None,
     ) -> np.ndarray:
         """Observed features.
 
@@ -196,6 +286,9 @@ class AppearanceModel:
             0 = back view). Ignored for clutter.
         camera_index : int
             Which camera's colour shift applies.
+        time : ndarray, shape (n,), or float, optional
+            Observation time(s), s (simulated time: the same clock for every camera).
+            Required when ``drift > 0``, ignored otherwise.
 
         Returns
         -------
@@ -211,14 +304,25 @@ class AppearanceModel:
         real = ids >= 0
         if real.any():
             raw[real] = self.clean(ids[real], angle[real])
+            if self._drift is not None:
+                t = self._times(time, n)
+                drift = self._drift(self.rows(ids[real]), t[real])
+                raw[real] += np.float32(self.drift) * drift
         n_clutter = int(n - real.sum())
         if n_clutter:
-            fresh = self.rng.standard_normal((n_clutter, self.dim)) / np.sqrt(self.dim)
+            fresh = self.rng.standard_normal((n_clutter, self.dim))
+            if self._id_scales is None:
+                fresh = fresh / np.sqrt(self.dim)
+            else:
+                fresh = fresh * self._id_scales
             raw[~real] = self._mean + self.separability * fresh
         raw += self.camera_vector(camera_index)
         if self.noise > 0 and n:
             eps = self.rng.standard_normal((n, self.dim), dtype=np.float32)
-            raw += np.float32(self.noise / np.sqrt(self.dim)) * eps
+            if self._scales is None:
+                raw += np.float32(self.noise / np.sqrt(self.dim)) * eps
+            else:
+                raw += (self.noise * self._scales).astype(np.float32) * eps
         norm = np.sqrt(np.einsum("ij,ij->i", raw, raw))[:, None]
         raw /= np.maximum(norm, np.float32(1e-12))
         return raw

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
+from simnet.errors import InputError
 from simnet.rng import RngFactory, component_rng
 from simnet.sensing.appearance import AppearanceModel
 from simnet.sensing.base import Sensor
@@ -34,6 +35,12 @@ def build_appearance(
     """The appearance model of sensor ``cfg`` (None when disabled)."""
     if not cfg.appearance.enabled:
         return None
+    dim = cfg.detector.feature_dim
+    for key in ("effective_dim", "identity_dim"):
+        value = getattr(identities, key)
+        if value is not None and value > dim:
+            msg = f"must be at most sensors[{index}].detector.feature_dim ({dim}), got {value}"
+            raise InputError(msg, key=f"world.appearance.{key}")
     return AppearanceModel(
         dim=cfg.detector.feature_dim,
         n_facets=identities.n_facets,
@@ -44,6 +51,10 @@ def build_appearance(
         rng=rngs(f"sensor/{cfg.id}/appearance"),
         seed=identity_seed(rngs.seed),
         mirror_symmetric=identities.mirror_symmetric,
+        drift=identities.drift,
+        drift_time=identities.drift_time,
+        effective_dim=identities.effective_dim,
+        identity_dim=identities.identity_dim,
     )
 
 

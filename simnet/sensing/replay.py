@@ -15,7 +15,8 @@ Per frame the sensor reports, from the (virtual) camera's tables:
 
 - **features**: precomputed per-detection features (``source.features``, rows of
   ``det.txt``; rows without one fall back to the model) or the appearance model, fed with
-  the matched identity and its heading relative to the camera;
+  the matched identity, its heading relative to the camera and the frame time (the clock of
+  the appearance drift);
 - **keypoints**: synthesised in each detection box from the same relative heading.
 
 The relative heading comes from the motion estimate of the matched ground truth; people never
@@ -27,8 +28,9 @@ The platform pose passed to :meth:`observe` is ignored: the recorded camera is w
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -140,7 +142,8 @@ class ReplaySensor(Sensor):
         return (self.seq.width, self.seq.height)
 
     def observe(self, frame: int, t: float, pose: Pose, world: WorldState) -> Observation:
-        """Frame ``frame`` of the recording (``t``, ``pose`` and ``world`` are not used)."""
+        """Frame ``frame`` of the recording at simulated time ``t`` (s; the appearance drift's
+        clock); ``pose`` and ``world`` are not used."""
         gt = self.seq.gt
         g = gt.at(frame)
         truth_boxes = clip_boxes(gt.boxes[g], *self.image_size)
@@ -164,7 +167,7 @@ class ReplaySensor(Sensor):
         look = person.copy()
         if self.mode == "det":
             look[~true] = clutter_identity(boxes[~true])
-        feats = self._features(look, rel, rows)
+        feats = self._features(look, rel, rows, t)
         kps = None
         if self.keypoints is not None:
             kps = synth_keypoints(boxes, rel, det_vis, self.kp_rng, self.keypoints)
@@ -191,11 +194,11 @@ class ReplaySensor(Sensor):
         return boxes, scores, match, rows
 
     def _features(
-        self, person: np.ndarray, rel: np.ndarray, rows: np.ndarray | None
+        self, person: np.ndarray, rel: np.ndarray, rows: np.ndarray | None, t: float
     ) -> np.ndarray | None:
         model = None
         if self.appearance is not None:
-            model = self.appearance.features(person, rel, self.camera_index)
+            model = self.appearance.features(person, rel, self.camera_index, time=t)
         if self.features is None or rows is None:
             return model
         pre = self.features[rows]
@@ -270,7 +273,7 @@ def replay_sequence(
     *,
     seed: int = 0,
     detections: str = "det",
-    appearance: dict[str, float] | None = None,
+    appearance: Mapping[str, Any] | None = None,
     keypoints: bool = True,
     min_score: float | None = None,
     flavour: str = "auto",
@@ -289,8 +292,11 @@ def replay_sequence(
     detections : {"det", "gt"}
         Replay ``det.txt`` or derive detections from ground truth (default detector model).
     appearance : dict, optional
-        :class:`AppearanceModel` parameters (``dim``, ``n_facets``, ``orientation_strength``,
-        ``separability``, ``noise``, ``camera_shift``); None uses the defaults.
+        :class:`AppearanceModel` keyword parameters (``dim``, ``n_facets``,
+        ``orientation_strength``, ``separability``, ``noise``, ``camera_shift``,
+        ``mirror_symmetric``, ``drift``, ``drift_time``, ``effective_dim``,
+        ``identity_dim``); None uses the defaults.
+        :data:`simnet.sensing.calibrated.CALIBRATED_PETS_CNN` is a calibrated set.
     keypoints : bool
         Synthesise keypoints (default :class:`KeypointParams`).
     min_score : float, optional

@@ -142,7 +142,7 @@ class SyntheticSensor(Sensor):
         rel[true] = view.rel_heading[src[true]]
         feats = None
         if self.appearance is not None:
-            feats = self.appearance.features(person, rel, self.camera_index)
+            feats = self.appearance.features(person, rel, self.camera_index, time=t)
         kps = None
         if self.keypoints is not None:
             kps = self._keypoints(world, view, boxes, src, rel, pose, rot)

@@ -61,6 +61,23 @@ class IdentityAppearanceConfig(Section):
     mirror_symmetric: bool = Field(
         True, description="left and right profiles look the same (facets over back→front)"
     )
+    drift: float = Field(
+        0.0, ge=0, description="temporally correlated look drift relative to the mean (0 = none)"
+    )
+    drift_time: float = Field(
+        5.0, gt=0, description="correlation time of the drift (exponential covariance), s"
+    )
+    effective_dim: float | None = Field(
+        None,
+        gt=1,
+        description="participation ratio of the spectrum of drift, noise and camera shift; "
+        "null = isotropic; at most sensors[i].detector.feature_dim",
+    )
+    identity_dim: float | None = Field(
+        None,
+        gt=1,
+        description="participation ratio of the identity/facet spectrum; null = effective_dim",
+    )
 
 
 class SyntheticWorldConfig(Section):
