@@ -23,7 +23,10 @@ def _group() -> None:
 def paper_cmd(
     out: Annotated[Path, typer.Option("--out", help="report folder")] = Path("study-paper"),
     quick: Annotated[bool, typer.Option("--quick", help="shortened runs (smoke test)")] = False,
-    seed: Annotated[int, typer.Option("--seed", help="seed of every run")] = 1,
+    seed: Annotated[int, typer.Option("--seed", help="first seed")] = 1,
+    seeds: Annotated[
+        int, typer.Option("--seeds", min=1, help="number of seeds (seed, seed+1, …)")
+    ] = 3,
     data: Annotated[
         Path | None, typer.Option("--data", help="data root (default $SIMNET_DATA)")
     ] = None,
@@ -36,7 +39,9 @@ def paper_cmd(
     if not (root / "mot15").is_dir():
         typer.echo(f"error: no mot15/ under the data root {root} (set SIMNET_DATA)", err=True)
         raise typer.Exit(2)
-    opts = StudyOptions(quick=quick, seed=seed, log=lambda msg: typer.echo(msg, err=True))
+    opts = StudyOptions(
+        quick=quick, seed=seed, n_seeds=seeds, log=lambda msg: typer.echo(msg, err=True)
+    )
     report = write_paper_report(out, root, opts)
     typer.echo(f"wrote {report}")
 

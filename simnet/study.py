@@ -74,14 +74,23 @@ class StudyOptions:
     quick : bool
         Shorten everything (a smoke test of the whole pipeline).
     seed : int
-        Seed of every run and of the re-ID split.
+        First seed: runs use seeds ``seed, seed + 1, …, seed + n_seeds - 1`` (each seeds
+        every component of a run, and the re-ID looks and split).
+    n_seeds : int
+        Number of seeds; tables report means (and IDF1 spreads) over them.
     log : callable
         Progress messages (one line each).
     """
 
     quick: bool = False
     seed: int = 1
+    n_seeds: int = 1
     log: Callable[[str], None] = field(default=lambda _msg: None)
+
+    @property
+    def seeds(self) -> list[int]:
+        """The seeds of every run."""
+        return [self.seed + k for k in range(max(1, self.n_seeds))]
 
 
 # --- re-ID ----------------------------------------------------------------------------------
@@ -166,10 +175,12 @@ def reid_table(data_root: Path, opts: StudyOptions) -> pd.DataFrame:
     bins = (2, 4, 6, 8) if opts.quick else range(2, 9)
     parts = []
     for seq in SEQUENCES:
-        opts.log(f"re-ID: {seq}")
-        table = reid_sequence(data_root / "mot15" / seq, opts.seed, frames, bins)
-        table.insert(0, "sequence", seq)
-        parts.append(table)
+        for seed in opts.seeds:
+            opts.log(f"re-ID: {seq} seed {seed}")
+            table = reid_sequence(data_root / "mot15" / seq, seed, frames, bins)
+            table.insert(0, "sequence", seq)
+            table.insert(1, "seed", seed)
+            parts.append(table)
     return pd.concat(parts, ignore_index=True)
 
 
@@ -183,17 +194,19 @@ def _run(file: Path, overrides: list[str], out: Path) -> dict:
 
 
 def single_camera_table(out: Path, opts: StudyOptions) -> pd.DataFrame:
-    """Table I: one row per (sequence, preset) with the paper's eight columns."""
+    """Table I: one row per (sequence, preset, seed) with the paper's eight columns."""
     rows = []
     for seq, name in SINGLE_FILES.items():
         for preset, column in PRESETS.items():
-            opts.log(f"single camera: {seq} {preset}")
-            sets = [f"tracker.id={preset}", f"seed={opts.seed}"]
-            if opts.quick:
-                sets.append("duration=3")
-            metrics = _run(SCENARIOS / name, sets, out / f"{seq}-{preset}")
-            cam = metrics["cameras"]["cam"]
-            rows.append({"sequence": seq, "tracker": column, **{k: cam[k] for k in TABLE1}})
+            for seed in opts.seeds:
+                opts.log(f"single camera: {seq} {preset} seed {seed}")
+                sets = [f"tracker.id={preset}", f"seed={seed}"]
+                if opts.quick:
+                    sets.append("duration=3")
+                metrics = _run(SCENARIOS / name, sets, out / f"{seq}-{preset}-s{seed}")
+                cam = metrics["cameras"]["cam"]
+                row = {"sequence": seq, "tracker": column, "seed": seed}
+                rows.append(row | {k: cam[k] for k in TABLE1})
     return pd.DataFrame(rows)
 
 
@@ -201,27 +214,32 @@ def single_camera_table(out: Path, opts: StudyOptions) -> pd.DataFrame:
 
 
 def multicam_table(out: Path, opts: StudyOptions) -> pd.DataFrame:
-    """Table II: one row per (scenario, policy): IDF1 IDP IDR and bytes per node per second."""
+    """Table II: one row per (scenario, policy, seed): IDF1 IDP IDR and bytes per node per
+    second."""
     rows = []
     for name in MULTICAM_FILES:
         for policy in POLICIES:
-            opts.log(f"multi camera: {name} {policy}")
-            sets = [f"fusion.policy={policy}", f"seed={opts.seed}"]
-            if opts.quick:
-                sets += ["duration=15", "fusion.period_frames=20"]
-            metrics = _run(SCENARIOS / name, sets, out / f"{Path(name).stem}-{policy}")
-            multi, net = metrics["multicam"], metrics.get("network", {})
-            rows.append(
-                {
-                    "scenario": Path(name).stem,
-                    "policy": policy,
-                    "IDF1": multi["IDF1"],
-                    "IDP": multi["IDP"],
-                    "IDR": multi["IDR"],
-                    "bytes_per_node_s": float(net.get("bytes_on_air_per_node_per_s_mean", 0.0)),
-                }
-            )
+            for seed in opts.seeds:
+                opts.log(f"multi camera: {name} {policy} seed {seed}")
+                rows.append(_multicam_row(name, policy, seed, out, opts.quick))
     return pd.DataFrame(rows)
+
+
+def _multicam_row(name: str, policy: str, seed: int, out: Path, quick: bool) -> dict[str, Any]:
+    sets = [f"fusion.policy={policy}", f"seed={seed}"]
+    if quick:
+        sets += ["duration=15", "fusion.period_frames=20"]
+    metrics = _run(SCENARIOS / name, sets, out / f"{Path(name).stem}-{policy}-s{seed}")
+    multi, net = metrics["multicam"], metrics.get("network", {})
+    return {
+        "scenario": Path(name).stem,
+        "policy": policy,
+        "seed": seed,
+        "IDF1": multi["IDF1"],
+        "IDP": multi["IDP"],
+        "IDR": multi["IDR"],
+        "bytes_per_node_s": float(net.get("bytes_on_air_per_node_per_s_mean", 0.0)),
+    }
 
 
 # --- report ---------------------------------------------------------------------------------
@@ -234,13 +252,27 @@ def _percent(df: pd.DataFrame, columns: list[str]) -> pd.DataFrame:
     return out
 
 
+def seed_means(df: pd.DataFrame, by: list[str]) -> pd.DataFrame:
+    """Mean over seeds of every numeric column, per group of ``by`` (first-seen order)."""
+    values = [c for c in df.columns if c not in (*by, "seed")]
+    return df.groupby(by, sort=False)[values].mean().reset_index()
+
+
+def _idf1_spread(df: pd.DataFrame, by: list[str]) -> pd.Series:
+    """``"mean ± std"`` of IDF1 (percent) over seeds, per group of ``by``."""
+    g = df.groupby(by, sort=False)["IDF1"]
+    mean, std = 100.0 * g.mean(), 100.0 * g.std(ddof=1).fillna(0.0)
+    return pd.Series([f"{m:.1f} ± {d:.1f}" for m, d in zip(mean, std, strict=True)], mean.index)
+
+
 def _table1_layout(df: pd.DataFrame) -> pd.DataFrame:
-    """The paper's layout: rows = sequence, columns = tracker, cells IDF1/IDP/…/MOTP."""
-    pct = _percent(df, ["IDF1", "IDP", "IDR", "MOTA", "MOTP"])
+    """The paper's layout: rows = sequence, columns = tracker, cells IDF1/IDP/…/MOTP (seed
+    means; FP, FN and IDs rounded to integers)."""
+    pct = _percent(seed_means(df, ["sequence", "tracker"]), ["IDF1", "IDP", "IDR", "MOTA", "MOTP"])
 
     def cell(r: pd.Series) -> str:
         return "/".join(
-            str(int(r[k])) if k in ("FP", "FN", "IDSW") else f"{r[k]:.1f}" for k in TABLE1
+            str(round(r[k])) if k in ("FP", "FN", "IDSW") else f"{r[k]:.1f}" for k in TABLE1
         )
 
     pct["cell"] = pct.apply(cell, axis=1)
@@ -265,10 +297,10 @@ def write_paper_report(out: Path, data_root: Path, opts: StudyOptions) -> Path:
     reid.to_csv(out / "reid.csv", index=False)
     single.to_csv(out / "single_camera.csv", index=False)
     multi.to_csv(out / "multi_camera.csv", index=False)
-    plot_rank1_bars(reid, out / "reid_rank1")
+    plot_rank1_bars(seed_means(reid, ["sequence", "representation"]), out / "reid_rank1")
     for name in multi["scenario"].unique():
         part = multi[(multi["scenario"] == name) & (multi["bytes_per_node_s"] > 0)].copy()
-        part["setting"], part["seed"] = "", opts.seed
+        part["setting"] = ""
         plot_accuracy_vs_bandwidth(part, out / f"bandwidth_{name}")
     text = _report_text(reid, single, multi, opts, time.perf_counter() - start)
     report = out / "report.md"
@@ -285,19 +317,25 @@ def _report_text(
         if opts.quick
         else "full runs: whole sequences, full scenario durations."
     )
-    r = reid.copy()
+    r = seed_means(reid, ["sequence", "representation"])
     r["rank1"] = (100.0 * r["rank1"]).round(2)
     r["mAP"] = (100.0 * r["mAP"]).round(2)
     rank_wide = r.pivot(index="representation", columns="sequence", values="rank1")
     rank_wide = rank_wide.reindex(index=list(dict.fromkeys(r["representation"])))
     size_wide = r.pivot(index="representation", columns="sequence", values="gallery_size")
     size_wide = size_wide.reindex(index=rank_wide.index)
-    m = _percent(multi, ["IDF1", "IDP", "IDR"])
+    m = _percent(seed_means(multi, ["scenario", "policy"]), ["IDF1", "IDP", "IDR"])
     m["bytes_per_node_s"] = m["bytes_per_node_s"].round(1)
+    m.insert(2, "IDF1 ± std", _idf1_spread(multi, ["scenario", "policy"]).to_numpy())
+    spread = _idf1_spread(single, ["sequence", "tracker"]).rename("IDF1").reset_index()
+    spread = spread.pivot(index="sequence", columns="tracker", values="IDF1")
+    spread = spread.reindex(index=list(SEQUENCES), columns=list(PRESETS.values()))
+    seeds = opts.seeds
+    seed_text = f"seed {seeds[0]}" if len(seeds) == 1 else f"seeds {seeds[0]}–{seeds[-1]}"
     parts = [
         "# simnet study paper",
         "",
-        f"Seed {opts.seed}; {mode} Wall time {wall:.0f} s.",
+        f"{seed_text.capitalize()} (tables: means over seeds); {mode} Wall time {wall:.0f} s.",
         "",
         "## Re-ID: rank-1 (%) by gallery representation (paper Fig. 3)",
         "",
@@ -321,6 +359,10 @@ def _report_text(
         "(percent for rates, MOTP = mean IoU of matches).",
         "",
         markdown_table(_table1_layout(single)),
+        "",
+        f"IDF1 (%), mean ± standard deviation over {len(seeds)} seed(s):",
+        "",
+        markdown_table(spread),
         "",
         "## Multi camera (paper Table II), every sharing policy",
         "",

@@ -15,7 +15,7 @@ from simnet.study import PRESETS, SEQUENCES
 def test_study_paper_quick_writes_every_table_and_figure(data_root: Path, tmp_path: Path) -> None:
     out = tmp_path / "study"
     result = CliRunner().invoke(
-        study_app, ["paper", "--out", str(out), "--quick", "--data", str(data_root)]
+        study_app, ["paper", "--out", str(out), "--quick", "--seeds", "2", "--data", str(data_root)]
     )
     assert result.exit_code == 0, result.output
     report = (out / "report.md").read_text(encoding="utf-8")
@@ -25,21 +25,27 @@ def test_study_paper_quick_writes_every_table_and_figure(data_root: Path, tmp_pa
         assert f"]({figure})" in report
         assert (out / figure).stat().st_size > 1000
     single = pd.read_csv(out / "single_camera.csv")
-    assert len(single) == len(SEQUENCES) * len(PRESETS)
+    assert len(single) == len(SEQUENCES) * len(PRESETS) * 2
+    assert set(single["seed"]) == {1, 2}
     assert set(single["tracker"]) == set(PRESETS.values())
     # Table I cells: eight slash-separated numbers per sequence and preset
     row = next(line for line in report.splitlines() if line.startswith("| PETS09-S2L1 |"))
     cells = [c.strip() for c in row.strip("|").split("|")][1:]
+    cells_order = list(PRESETS.values())
     assert len(cells) == 4 and all(len(c.split("/")) == 8 for c in cells)
     multi = pd.read_csv(out / "multi_camera.csv")
-    assert len(multi) == 2 * len(POLICIES)
+    assert len(multi) == 2 * len(POLICIES) * 2
+    # the report's numbers are the seed means of the CSV rows
+    pets = single[(single["sequence"] == "PETS09-S2L1") & (single["tracker"] == cells_order[0])]
+    assert cells[0].split("/")[0] == f"{100 * pets['IDF1'].mean():.1f}"
     bytes_by_policy = multi.groupby("policy")["bytes_per_node_s"].mean()
     assert bytes_by_policy["none"] == 0.0
     # a mean gallery is one vector per track, a full one up to 200: it must cost less
     assert 0 < bytes_by_policy["mean"] < bytes_by_policy["full"]
     reid = pd.read_csv(out / "reid.csv")
     assert set(reid["sequence"]) == set(SEQUENCES)
-    sizes = reid.set_index(["sequence", "representation"])["gallery_size"]
+    assert set(reid["seed"]) == {1, 2}
+    sizes = reid[reid["seed"] == 1].set_index(["sequence", "representation"])["gallery_size"]
     for seq in SEQUENCES:
         # mean: one bin per identity; full: every gallery crop
         assert sizes[(seq, "mean")] < sizes[(seq, "orientation-2")] <= sizes[(seq, "full")]
