@@ -117,7 +117,14 @@ class GallerySpec:
         """
         s2t = np.asarray(s2t, dtype=np.float64).reshape(-1)
         if self.kind == "orientation":
-            return orientation_bin(s2t, self.bin_edges())
+            # orientation_bin with the validated interior edges, cached on first use
+            inner = self.__dict__.get("_inner_edges")
+            if inner is None:
+                edges = self.bin_edges()
+                orientation_bin(np.zeros(0), edges)  # validates
+                inner = edges[1:-1].copy()
+                object.__setattr__(self, "_inner_edges", inner)
+            return np.where(np.isnan(s2t), -1, inner.searchsorted(s2t, side="right"))
         if self.kind == "random":
             return rng.integers(0, self.n_bins, len(s2t)).astype(np.int64)
         return np.zeros(len(s2t), np.int64)
@@ -250,6 +257,22 @@ def _running_mean_at(
     new = counts[ui] + hits
     means[ui] = means[ui] + (sums - hits[:, None] * means[ui]) / new[:, None]
     counts[ui] = new
+
+
+def running_mean_rows(
+    means: np.ndarray, counts: np.ndarray, rows: np.ndarray, f: np.ndarray
+) -> np.ndarray:
+    """Fold ``f (k, D)`` into the distinct rows ``rows (k,)`` of ``means (M, D)`` and
+    ``counts (M,)`` in place; returns the updated means ``(k, D)``.
+
+    The same numbers as :func:`gallery_add`'s ``unique=True`` path, with one gather fewer.
+    """
+    new = counts[rows] + 1
+    m = means[rows]
+    m += (f - m) / new[:, None]
+    means[rows] = m
+    counts[rows] = new
+    return m
 
 
 def _pairwise_sq(a: np.ndarray, b: np.ndarray) -> np.ndarray:

@@ -12,6 +12,8 @@ pixels), transition ``x_t = x_{t-1} + δt·ẋ`` with sizes carried over, and me
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 #: Measurement matrix ``C`` of the CV model: picks ``(x, y, w, h)`` from ``[x, ẋ, y, ẏ, w, h]``.
@@ -24,6 +26,10 @@ CV_H: np.ndarray = np.array(
     ]
 )
 CV_H.setflags(write=False)
+
+#: Indices of the measured components ``(x, y, w, h)`` in the CV state (``C`` as a selection).
+CV_MEASURED: np.ndarray = np.array([0, 2, 4, 5])
+CV_MEASURED.setflags(write=False)
 
 
 def kf_predict(
@@ -227,3 +233,106 @@ def cv_measurement_noise(sigma_pos: np.ndarray, sigma_size: np.ndarray) -> np.nd
     R[..., 2, 2] = ss2
     R[..., 3, 3] = ss2
     return R
+
+
+@lru_cache(maxsize=32)
+def _cv_matrices(dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``A``, ``Aᵀ`` and the unit process-noise templates ``(2, 36)`` of a ``dt``-second CV
+    step (row 0: white acceleration, row 1: size random walk; flattened 6×6)."""
+    F = cv_transition(dt)
+    block = np.array([[dt**4 / 4.0, dt**3 / 2.0], [dt**3 / 2.0, dt**2]])
+    q = np.zeros((2, 6, 6))
+    q[0, 0:2, 0:2] = block
+    q[0, 2:4, 2:4] = block
+    q[1, 4, 4] = q[1, 5, 5] = dt
+    out = (F, np.swapaxes(F, -1, -2), q.reshape(2, 36))
+    for a in out:
+        a.setflags(write=False)
+    return out
+
+
+def cv_predict(
+    x: np.ndarray, P: np.ndarray, dt: float, sigma: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """CV time update; the same numbers as :func:`kf_predict` with :func:`cv_transition` and
+    :func:`cv_process_noise`, in fewer operations (matrices cached per ``dt``).
+
+    Parameters
+    ----------
+    x : ndarray, shape (..., 6)
+    P : ndarray, shape (..., 6, 6)
+    dt : float
+        Step in seconds.
+    sigma : ndarray, shape (..., 2)
+        Per track, ``σ_a`` (px/s²) and ``σ_s`` (px/√s) of :func:`cv_process_noise`.
+
+    Returns
+    -------
+    x_pred : ndarray, shape (..., 6)
+    P_pred : ndarray, shape (..., 6, 6)
+    """
+    x_pred, P_pred = x.copy(), P.copy()
+    cv_predict_inplace(x_pred, P_pred, dt, sigma)
+    return x_pred, P_pred
+
+
+def cv_predict_inplace(x: np.ndarray, P: np.ndarray, dt: float, sigma: np.ndarray) -> None:
+    """:func:`cv_predict` overwriting ``x`` and ``P`` (C-contiguous) with the prediction."""
+    F, FT, q = _cv_matrices(float(dt))
+    x[..., 0:4:2] += dt * x[..., 1:4:2]
+    np.matmul(F @ P, FT, out=P)
+    # Q = σ_a² q_acc + σ_s² q_size: the templates do not overlap, so every entry is a
+    # single product and the matrix product is exact.
+    P += (sigma**2 @ q).reshape(P.shape)
+
+
+def cv_update(
+    x: np.ndarray, P: np.ndarray, z: np.ndarray, r: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """CV measurement update (Joseph form) for covariances that keep the CV block structure.
+
+    The CV model with a diagonal ``R`` keeps ``P`` block-diagonal over ``(x, ẋ)``,
+    ``(y, ẏ)``, ``w`` and ``h`` (:func:`cv_initiate` starts it diagonal, the transition
+    and process noise couple only position with velocity), so ``S = C P Cᵀ + R`` is
+    diagonal and the gain is ``K = P Cᵀ S⁻¹`` column by column. Results equal
+    :func:`kf_update` with ``H = CV_H`` and ``R = diag(r)`` for such ``P``.
+
+    Parameters
+    ----------
+    x : ndarray, shape (k, 6)
+    P : ndarray, shape (k, 6, 6)
+        Block-diagonal as above (not checked).
+    z : ndarray, shape (k, 4)
+        Measurements ``(x, y, w, h)`` in pixels.
+    r : ndarray, shape (k, 4)
+        Diagonal of the measurement noise ``R`` (px²).
+
+    Returns
+    -------
+    x_post : ndarray, shape (k, 6)
+    P_post : ndarray, shape (k, 6, 6)
+    """
+    sel = CV_MEASURED
+    PCt = P[:, :, sel]  # (k, 6, 4)
+    s = PCt.reshape(-1, 24)[:, _PCT_DIAG] + r  # diag(S), (k, 4)
+    Kt = np.multiply(PCt.swapaxes(1, 2), (1.0 / s)[:, :, None], order="C")  # (k, 4, 6)
+    K = Kt.swapaxes(1, 2)  # (k, 6, 4)
+    # Each state component is corrected by its own measured component only (K is
+    # block-structured), so K (z - C x) is one product per component, exactly.
+    gain = Kt.reshape(-1, 24)[:, _GAIN]  # K[i, m(i)], the only non-zero entry of row i
+    x_post = x + gain * (z - x[:, sel])[:, _MEASURED_BY]
+    I_KC = np.empty(P.shape)
+    I_KC[...] = _EYE6
+    I_KC.reshape(-1, 36)[:, _KC] = _EYE6.reshape(36)[_KC] - gain  # I - K C: K C is non-zero
+    # only at (i, C column of m(i))
+    KR = np.multiply(K, r[:, None, :], order="C")
+    P_post = I_KC @ P @ I_KC.swapaxes(1, 2) + KR @ Kt
+    return x_post, P_post
+
+
+_EYE6 = np.eye(6)
+_EYE6.setflags(write=False)
+_PCT_DIAG = np.array([0, 9, 18, 23])  # (C P Cᵀ)_ii inside a flat (6, 4) P Cᵀ
+_MEASURED_BY = np.array([0, 0, 1, 1, 2, 3])  # measured component correcting each state one
+_GAIN = _MEASURED_BY * 6 + np.arange(6)  # K[i, m(i)] inside a flat (4, 6) Kᵀ
+_KC = np.arange(6) * 6 + CV_MEASURED[_MEASURED_BY]  # (i, C column of m(i)) in a flat 6×6

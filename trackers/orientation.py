@@ -37,17 +37,15 @@ def s2t_ratio(keypoints: np.ndarray) -> np.ndarray:
     if k.shape[-2:] != (4, 3):
         raise ValueError(f"keypoints must have shape (..., 4, 3), got {k.shape}")
     x, y, c = k[..., 0], k[..., 1], k[..., 2]
-    total = c.sum(axis=-1)
-    p_w = (c[..., RS] + c[..., LS]) * (x[..., RS] - x[..., LS]) + (c[..., RH] + c[..., LH]) * (
-        x[..., RH] - x[..., LH]
-    )
-    p_h = (c[..., RS] + c[..., RH]) * (y[..., RH] - y[..., RS]) + (c[..., LS] + c[..., LH]) * (
-        y[..., LH] - y[..., LS]
-    )
+    # Pairs (Rs, Ls) and (Rh, Lh) for the width, (Rs, Rh) and (Ls, Lh) for the height.
+    w = (c[..., 0::2] + c[..., 1::2]) * (x[..., 0::2] - x[..., 1::2])
+    p_w = w[..., 0] + w[..., 1]
+    h = (c[..., :2] + c[..., 2:]) * (y[..., 2:] - y[..., :2])
+    p_h = h[..., 0] + h[..., 1]
     # The common factor 1/Σc cancels in the ratio; it only matters for the sign test on p_h,
     # where Σc > 0 leaves the sign unchanged.
-    valid = (total > 0) & (p_h > 0)
-    out = np.full(total.shape, np.nan)
+    valid = (c[..., 0] + c[..., 1] + c[..., 2] + c[..., 3] > 0) & (p_h > 0)
+    out = np.full(p_h.shape, np.nan)
     np.divide(p_w, p_h, out=out, where=valid)
     return out
 

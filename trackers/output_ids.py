@@ -56,29 +56,38 @@ class StableIds:
         ndarray, shape (k,), int64
             Output ids, unique within the frame.
         """
-        labels = np.asarray(labels, np.int64)
-        ids = np.full(len(labels), -1, np.int64)
+        labs = np.asarray(labels, np.int64).tolist()
+        ids = np.full(len(labs), -1, np.int64)
+        known = self._label_to_id
         claimed: set[int] = set()
-        for i, lab in enumerate(labels.tolist()):
-            oid = self._label_to_id.get(lab)
+        todo = []
+        for i, lab in enumerate(labs):
+            oid = known.get(lab)
             if oid is not None and oid not in claimed:
                 ids[i] = oid
                 claimed.add(oid)
-        todo = np.flatnonzero(ids < 0)
-        if len(todo):
-            self._inherit(ids, todo, boxes, claimed)
-        for i in np.flatnonzero(ids < 0):
-            ids[i] = self._next_id
-            self._next_id += 1
-        for lab, oid in zip(labels.tolist(), ids.tolist(), strict=True):
-            self._label_to_id[lab] = oid
-        self._prev_ids, self._prev_boxes = ids.copy(), np.asarray(boxes, np.float64).copy()
+            else:
+                todo.append(i)
+        if todo:
+            self._inherit(ids, np.array(todo, np.int64), boxes, claimed)
+            for i in todo:
+                if ids[i] < 0:
+                    ids[i] = self._next_id
+                    self._next_id += 1
+        known.update(zip(labs, ids.tolist(), strict=True))
+        self._prev_ids, self._prev_boxes = ids.copy(), np.array(boxes, np.float64)
         return ids
 
     def forget(self, labels: np.ndarray) -> None:
         """Drop the mappings of labels that no hypothesis holds any more."""
         for lab in np.asarray(labels, np.int64).tolist():
             self._label_to_id.pop(lab, None)
+
+    def retain(self, labels: np.ndarray) -> None:
+        """Drop the mappings of every label not in ``labels`` (those some hypothesis holds)."""
+        keep = set(np.asarray(labels, np.int64).tolist())
+        for lab in [lab for lab in self._label_to_id if lab not in keep]:
+            del self._label_to_id[lab]
 
     def mapping(self) -> dict[int, int]:
         """A copy of the current label → output id map."""

@@ -2,14 +2,79 @@
 
 An association of one frame assigns each detection either to one of the particle's tracks
 (each track takes at most one detection) or to a new track (a birth). The proposal visits
-the detections in a fixed order and draws each one's assignment from a softmax over the
-tracks still free plus a "birth" option. All particles are sampled in one vectorized step
-per detection, and all detections that share no candidate track with another in one step.
+the detections in a fixed order and draws each one's assignment, by inverse CDF with its own
+uniform, from a softmax over its candidate tracks still free plus a "birth" option.
+
+A frame's choices are laid out as :class:`Options` (each detection's candidate slots, a
+birth last, options on the leading axis). All particles and detections are drawn in one
+vectorized step as if no track were taken; only from the first detection where an earlier
+draw took one of its options are detections redrawn one at a time with those masked, which
+gives exactly the sequential draws.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from functools import lru_cache
+
 import numpy as np
+
+
+@dataclass(frozen=True)
+class Options:
+    """One frame's association options, by draw position ``i`` (detection ``order[i]``).
+
+    Attributes
+    ----------
+    order : ndarray, shape (N,), int64
+        Detections in draw order.
+    slot : ndarray, shape (N, K), int64
+        Options of each draw position: its candidate track slots (ascending), padding
+        ``T``, then the birth ``-1`` (last column).
+    logit : ndarray, shape (K, N, H)
+        Unnormalized log-proposal of each option under each hypothesis (``-inf`` for
+        impossible ones; options first, so reductions over them are cheap).
+    possible : ndarray, shape (H, T, N), bool
+        Possible (hypothesis, slot, detection) pairs, by detection index.
+    """
+
+    order: np.ndarray
+    slot: np.ndarray
+    logit: np.ndarray
+    possible: np.ndarray
+
+
+def option_slots(cand: np.ndarray, n_t: int) -> np.ndarray:
+    """Each detection's options ``(N, K)``: its candidate slots (ascending), padding ``n_t``
+    up to the most candidates of any detection, then the birth ``-1``.
+
+    Parameters
+    ----------
+    cand : ndarray, shape (T, N), bool
+        Candidate (slot, detection) pairs, detections in the order wanted.
+    n_t : int
+        Number of slots ``T``.
+    """
+    n_cand = np.add.reduce(cand, axis=0)
+    width = int(np.maximum.reduce(n_cand, initial=0))
+    col = np.empty((cand.shape[1], width + 1), np.int64)
+    if width:
+        first = (~cand).argsort(axis=0, kind="stable")[:width].T  # candidates first
+        col[:, :width] = np.where(np.arange(width) < n_cand[:, None], first, n_t)
+    col[:, width] = -1
+    return col
+
+
+def options_from_logits(logits: np.ndarray, birth_logits: np.ndarray, order: np.ndarray) -> Options:
+    """:class:`Options` from dense logits ``(H, T, N)`` and birth logits ``(H, N)``."""
+    n_h, n_t, n_d = logits.shape
+    order = np.asarray(order, np.int64)
+    possible = np.isfinite(logits)
+    cand = np.logical_or.reduce(possible, axis=0)
+    slot = option_slots(cand[:, order], n_t)
+    ext = np.concatenate([logits, np.full((n_h, 1, n_d), -np.inf), birth_logits[:, None]], 1)
+    logit = ext.transpose(1, 2, 0)[slot.T, order]  # (K, N, H)
+    return Options(order, slot, logit, possible)
 
 
 def sample_assignments(
@@ -20,6 +85,9 @@ def sample_assignments(
     rows: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Draw one exclusive association per particle.
+
+    Detection ``order[i]`` chooses, by inverse CDF with its own uniform, from a softmax over
+    its candidate tracks not taken by ``order[:i]`` (ascending slot order) and a birth.
 
     Parameters
     ----------
@@ -42,110 +110,134 @@ def sample_assignments(
     log_q : ndarray, shape (n_p,)
         Log-probability of the drawn association under the proposal.
     """
-    n_h, _, n_d = logits.shape
-    rows_h = np.arange(n_h) if rows is None else np.asarray(rows, np.int64)
-    n_p = len(rows_h)
-    assign = np.full((n_p, n_d), -1, np.int64)
-    log_q = np.zeros(n_p)
-    if n_d == 0:
-        return assign, log_q
-    order = np.asarray(order, np.int64)
-    u = np.empty((n_p, n_d))
-    u[:, order] = rng.random((n_d, n_p)).T  # one uniform per (particle, detection)
-    birth = birth_logits[rows_h]  # (n_p, N)
-    # Detections whose candidate tracks no other detection can take are independent of the
-    # order: draw them all at once. The rest go one at a time, excluding taken tracks.
-    cand = np.isfinite(logits).any(axis=0)  # (T, N)
-    contested = cand.sum(axis=1) > 1
-    coupled = (cand & contested[:, None]).any(axis=0)
-    free = np.flatnonzero(~coupled)
-    if len(free):
-        # Compact each free detection's options to its candidate tracks (few, after gating).
-        n_cand = cand[:, free].sum(axis=0)
-        width = int(n_cand.max()) if len(n_cand) else 0
-        slot_of = np.argsort(~cand[:, free], axis=0, kind="stable")[:width].T  # (M, width)
-        valid = np.arange(width)[None, :] < n_cand[:, None]
-        lg = logits[rows_h[:, None, None], slot_of[None], free[None, :, None]]  # (n_p, M, w)
-        lg = np.where(valid[None], lg, -np.inf)
-        lg = np.concatenate([lg, birth[:, free, None]], axis=2).transpose(0, 2, 1)
-        k, lp = _draw(lg, u[:, free])
-        track = (
-            np.take_along_axis(
-                np.broadcast_to(slot_of[None], (n_p, *slot_of.shape)),
-                np.minimum(k, max(width - 1, 0))[..., None],
-                axis=2,
-            )[..., 0]
-            if width
-            else np.zeros_like(k)
-        )
-        assign[:, free] = np.where(k < width, track, -1)
-        log_q += lp.sum(axis=1)
-    seq = order[coupled[order]]
-    if len(seq) == 0:
-        return assign, log_q
-    # The coupled detections compete only for the union of their candidate tracks.
-    cols = np.flatnonzero(cand[:, seq].any(axis=1))
-    n_c = len(cols)
-    sub = logits[:, cols, :]  # (H, K, N)
-    taken = np.zeros((n_p, n_c), dtype=bool)
-    prow = np.arange(n_p)
-    lg = np.empty((n_p, n_c + 1))
-    for j in seq.tolist():
-        np.copyto(lg[:, :n_c], sub[rows_h, :, j])
-        lg[:, :n_c][taken] = -np.inf
-        lg[:, n_c] = birth[:, j]
-        top = lg.max(axis=1)
-        prob = np.exp(lg - top[:, None])
-        cdf = np.cumsum(prob, axis=1)
-        total = cdf[:, -1]
-        k = np.minimum((cdf < (u[:, j] * total)[:, None]).sum(axis=1), n_c)
-        k = np.where(prob[prow, k] > 0, k, n_c)
-        log_q += lg[prow, k] - top - np.log(total)
-        is_track = k < n_c
-        taken[prow[is_track], k[is_track]] = True
-        assign[:, j] = np.where(is_track, cols[np.minimum(k, n_c - 1)], -1)
+    assign, log_q, _ = sample_options(options_from_logits(logits, birth_logits, order), rng, rows)
     return assign, log_q
 
 
-def _draw(lg: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Inverse-CDF draws from softmax(lg) along axis 1.
-
-    Parameters
-    ----------
-    lg : ndarray, shape (n, K, M)
-        Logits of K options for M independent choices; the last option must be finite.
-    u : ndarray, shape (n, M)
-        Uniforms in [0, 1).
+def sample_options(
+    opts: Options, rng: np.random.Generator, rows: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`sample_assignments` on prepared options; also returns the drawn options.
 
     Returns
     -------
-    k : ndarray, shape (n, M), int64
-        Chosen option.
-    log_prob : ndarray, shape (n, M)
-        Its log-probability.
+    assign : ndarray, shape (n_p, N), int64
+        Track slot of each detection (by detection index), -1 for a birth.
+    log_q : ndarray, shape (n_p,)
+    pick : ndarray, shape (N, n_p), int64
+        Drawn option (column of ``opts.slot``) per draw position and particle.
+
+    Notes
+    -----
+    All detections are first drawn at once as if no track were taken. A detection none of
+    whose options (in any particle) was taken by an earlier one keeps that draw, exactly;
+    from the first detection where that fails, the detections are redrawn one at a time
+    with the taken tracks masked (only where some particle is affected).
     """
-    top = lg.max(axis=1, keepdims=True)
-    prob = np.exp(lg - top)
-    cdf = np.cumsum(prob, axis=1)
-    total = cdf[:, -1, :]
-    last = lg.shape[1] - 1
-    k = np.minimum((cdf < (u * total)[:, None, :]).sum(axis=1), last)
-    chosen = np.take_along_axis(prob, k[:, None, :], axis=1)[:, 0, :]
-    # Never land on a zero-probability option through rounding at the CDF's edge.
-    k = np.where(chosen > 0, k, last)
-    lk = np.take_along_axis(lg, k[:, None, :], axis=1)[:, 0, :]
-    return k, lk - top[:, 0, :] - np.log(total)
+    n_opt, n_d, n_h = opts.logit.shape
+    n_t = opts.possible.shape[1]
+    rows_h = np.arange(n_h) if rows is None else np.asarray(rows, np.int64)
+    n_p = len(rows_h)
+    if n_d == 0:
+        return np.full((n_p, 0), -1, np.int64), np.zeros(n_p), np.zeros((0, n_p), np.int64)
+    u = rng.random((n_d, n_p))  # row i: one uniform per particle for detection order[i]
+    lg_all = opts.logit[:, :, rows_h]  # (K, N, n_p)
+    # Penalty rows: a drawn track sets its own; a birth sets the last one (-1, never read).
+    write = opts.slot.reshape(-1)
+    offset = n_opt * np.arange(n_d)[:, None]
+    check_zero = np.count_nonzero(u) < u.size
+    top, cdf, pick = _draw(lg_all, u)
+    total = cdf[-1]  # (a view; redraws below overwrite it)
+    if check_zero:
+        _no_zero_pick(cdf, pick)
+    chosen = write[pick + offset]  # (N, n_p): drawn track, or -1 for a birth
+    first = _first_conflict(opts.possible, rows_h, opts.order, chosen)
+    if first < n_d:
+        prow = np.arange(n_p)
+        read = opts.slot.T.copy()  # (K, N) penalty row read by each option: row n_t is
+        read[read < 0] = n_t  # never set, for padding and birth
+        penalty = np.zeros((n_t + 2, n_p))  # 0 or -inf per (track, particle)
+        penalty[chosen[:first], prow] = -np.inf
+        for i in range(first, n_d):
+            masked = penalty[read[:, i]]  # (K, n_p)
+            if np.count_nonzero(masked):
+                t, c, k = _draw((lg_all[:, i] + masked)[:, None], u[i : i + 1])
+                if check_zero:
+                    _no_zero_pick(c, k)
+                top[i], total[i], pick[i] = t[0], c[-1, 0], k[0]
+            if i + 1 < n_d:
+                penalty[write[pick[i] + n_opt * i], prow] = -np.inf
+        chosen = write[pick + offset]
+    at_pick = pick * (n_d * n_p) + _flat_index(n_d, n_p)
+    lp = lg_all.reshape(-1)[at_pick] - top - np.log(total)  # (N, n_p)
+    assign = np.empty((n_p, n_d), np.int64)
+    assign[:, opts.order] = chosen.T
+    return assign, np.add.reduce(lp, axis=0), pick
+
+
+def _first_conflict(
+    possible: np.ndarray, rows_h: np.ndarray, order: np.ndarray, chosen: np.ndarray
+) -> int:
+    """First draw position where, in some particle, a track drawn earlier is an option.
+
+    ``possible (H, T, N)`` candidate pairs, ``chosen (N, n_p)`` the drawn track per draw
+    position (``-1`` for a birth); ``N`` if there is no such position.
+    """
+    n_h, n_t, n_d = possible.shape
+    if n_d < 2:
+        return n_d
+    option = np.zeros((n_h, n_t + 1, n_d), bool)  # a last row for births (-1)
+    option[:, :n_t] = possible
+    # hit[i', p, i]: the track drawn at position i' is an option of the detection at i
+    hit = option[rows_h[:, None], chosen[:, :, None], order]
+    hit &= _earlier(n_d)[:, None, :]
+    conflict = np.logical_or.reduce(hit, axis=(0, 1))
+    return int(conflict.argmax()) if np.count_nonzero(conflict) else n_d
+
+
+@lru_cache(maxsize=64)
+def _flat_index(n: int, m: int) -> np.ndarray:
+    """``arange(n * m).reshape(n, m)`` (read-only, cached)."""
+    out = np.arange(n * m).reshape(n, m)
+    out.setflags(write=False)
+    return out
+
+
+@lru_cache(maxsize=64)
+def _earlier(n: int) -> np.ndarray:
+    """``(n, n)`` bool, ``[i', i]`` true where ``i' < i`` (read-only, cached)."""
+    out = np.arange(n)[:, None] < np.arange(n)
+    out.setflags(write=False)
+    return out
+
+
+def _draw(lg: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Inverse-CDF draws from softmax over the first axis of ``lg (K, M, n_p)`` with
+    uniforms ``u (M, n_p)``: the maxima ``(M, n_p)``, the CDFs of ``exp(lg - max)``
+    ``(K, M, n_p)`` and the drawn options ``(M, n_p)``."""
+    top = np.maximum.reduce(lg, axis=0)
+    cdf = np.add.accumulate(np.exp(lg - top), axis=0)
+    pick = (cdf >= u * cdf[-1]).argmax(axis=0)
+    return top, cdf, pick
+
+
+def _no_zero_pick(cdf: np.ndarray, pick: np.ndarray) -> None:
+    """With ``u = 0`` the first option is drawn even at zero probability: draw the last
+    option (the birth) instead, in place."""
+    n_opt, m, n_p = cdf.shape
+    zero = cdf[pick, np.arange(m)[:, None], np.arange(n_p)] == 0
+    pick[zero] = n_opt - 1
 
 
 def normalized_weights(log_w: np.ndarray) -> np.ndarray:
     """Normalized particle weights ``(n_p,)`` from log-weights ``(n_p,)``."""
-    w = np.exp(log_w - log_w.max())
-    return w / w.sum()
+    w = np.exp(log_w - np.maximum.reduce(log_w))
+    return w / np.add.reduce(w)
 
 
 def effective_sample_size(weights: np.ndarray) -> float:
     """``1 / Σ w²`` of normalized weights."""
-    return float(1.0 / np.sum(np.square(weights)))
+    return float(1.0 / np.add.reduce(weights * weights))
 
 
 def systematic_resample(weights: np.ndarray, rng: np.random.Generator) -> np.ndarray:
@@ -170,13 +262,32 @@ def branch(rows: np.ndarray, assign: np.ndarray) -> tuple[np.ndarray, np.ndarray
     Returns
     -------
     parent : ndarray, shape (H',), int64
-        Current hypothesis each new one extends.
+        Current hypothesis each new one extends (new hypotheses numbered in order of their
+        first particle).
     new_rows : ndarray, shape (n_p,), int64
         New hypothesis of each particle.
     new_assign : ndarray, shape (H', N), int64
         The association each new hypothesis applies.
     """
-    key = np.ascontiguousarray(np.column_stack([rows, assign]).astype(np.int64))
-    flat = key.view(np.dtype((np.void, 8 * key.shape[1]))).reshape(-1)
-    _, first, inverse = np.unique(flat, return_index=True, return_inverse=True)
-    return rows[first], inverse.reshape(-1).astype(np.int64), assign[first]
+    n_d = assign.shape[1]
+    base = int(assign.max(initial=-1)) + 2  # choices + 1 are digits in [0, base)
+    if (int(rows.max(initial=0)) + 1) * float(base) ** n_d < 2.0**62:
+        key = (assign + 1) @ (base ** np.arange(n_d, dtype=np.int64)) + rows * base**n_d
+        seen: dict[int, int] = {}
+        first_l: list[int] = []
+        inverse = []
+        for p, k in enumerate(key.tolist()):
+            h = seen.setdefault(k, len(first_l))
+            if h == len(first_l):
+                first_l.append(p)
+            inverse.append(h)
+        first = np.array(first_l, np.int64)
+        return rows[first], np.array(inverse, np.int64), assign[first]
+    # Too many digits for one integer key.
+    same = rows[:, None] == rows[None, :]
+    same &= np.logical_and.reduce(assign[:, None, :] == assign[None, :, :], axis=2)
+    first_of = same.argmax(axis=1)  # first particle with the same choices
+    is_first = first_of == np.arange(len(rows))
+    first = is_first.nonzero()[0]
+    new_rows = (is_first.cumsum() - 1)[first_of]
+    return rows[first], new_rows.astype(np.int64, copy=False), assign[first]

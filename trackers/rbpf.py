@@ -12,7 +12,7 @@ a constant-velocity Kalman filter (:class:`trackers.rbpf_model.MotionModel`) wit
    distance ``birth_distance`` (:class:`trackers.rbpf_model.AssociationModel`);
 3. each particle draws an association, detection by detection in decreasing score order,
    from those scores normalized over the tracks still free plus birth
-   (:func:`trackers.proposal.sample_assignments`), and its importance weight is multiplied
+   (:func:`trackers.proposal.sample_options`), and its importance weight is multiplied
    by ``P / q``: the target ``P = Π_assigned p_D·N(z; Cx, S)·A · Π_births λ_b·N_b·A_b ·
    Π_missed (1 - p_D)`` over the proposal probability ``q``;
 4. assigned tracks are updated (Kalman and gallery), unassigned detections become tentative
@@ -24,9 +24,12 @@ a constant-velocity Kalman filter (:class:`trackers.rbpf_model.MotionModel`) wit
 6. particles are resampled (systematic) when the effective sample size drops below
    ``resample_threshold · n_particles``.
 
-Particles that made the same choices share one stored *hypothesis*: the state arrays hold
-the ``H <= n_particles`` distinct hypotheses, and the cost of a frame grows with ``H``
-rather than with ``n_particles`` when the scene is unambiguous.
+Particles that made the same choices share one stored *hypothesis* (``H <= n_particles``),
+and hypotheses share their identical tracks: a hypothesis is a table of slots referring to
+rows of one pool of distinct track states (:mod:`trackers.particles`). Prediction, gating
+and appearance distances run once per pool row; an update writes one new row per distinct
+(row, detection) pair, a birth one row per detection. So the cost of a frame grows with the
+number of distinct tracks rather than with ``H`` times the tracks per hypothesis.
 """
 
 from __future__ import annotations
@@ -34,9 +37,9 @@ from __future__ import annotations
 import numpy as np
 
 from trackers.base import Tracker
-from trackers.gallery import GALLERY_KINDS, GallerySpec, gallery_add
+from trackers.gallery import GALLERY_KINDS, GallerySpec
 from trackers.geometry import cxcywh_to_ltwh, ltwh_to_cxcywh
-from trackers.kalman import CV_H, kf_project, kf_update
+from trackers.kalman import CV_MEASURED, cv_update
 from trackers.orientation import s2t_ratio
 from trackers.output_ids import StableIds
 from trackers.particles import ParticleTracks
@@ -44,12 +47,16 @@ from trackers.proposal import (
     branch,
     effective_sample_size,
     normalized_weights,
-    sample_assignments,
+    sample_options,
     systematic_resample,
 )
 from trackers.rbpf_model import AssociationModel, MotionModel, PairScores
 from trackers.registry import register_preset, register_tracker
 from trackers.types import Detections, GallerySnapshot, TrackFrame
+
+_PRUNE_EVERY = 16  # frames between clean-ups of the label → output id map
+_COMPACT_ROWS = 48  # pool rows (or twice the last live count) beyond which rows no
+# hypothesis refers to are dropped
 
 
 @register_tracker("rbpf")
@@ -171,6 +178,7 @@ class RBPFTracker(Tracker):
         self.report_coasting = int(report_coasting)
         self.min_score = min_score
         self.resample_threshold = float(resample_threshold)
+        self._log_miss = np.log1p(-self.assoc.p_detect)
         self.reset()
 
     def reset(self) -> None:
@@ -181,13 +189,14 @@ class RBPFTracker(Tracker):
         self._log_w = np.full(self.n_particles, -np.log(self.n_particles))
         self._log_post = np.zeros(self.n_particles)
         self._next_label = 0
+        self._live_rows = 0
         self._ids = StableIds()
         self._best = 0
 
     @property
     def n_hypotheses(self) -> int:
         """Distinct association hypotheses currently held by the particles."""
-        return self._state.alive.shape[0]
+        return self._state.ref.shape[0]
 
     # ------------------------------------------------------------------ step
     def step(self, detections: Detections, dt: float) -> TrackFrame:
@@ -195,32 +204,35 @@ class RBPFTracker(Tracker):
         if not dt > 0:
             raise ValueError(f"dt must be > 0 seconds, got {dt}")
         self.frame += 1
-        rows = np.arange(len(detections))
+        rows = None
         if self.min_score is not None:
-            rows = rows[detections.scores >= self.min_score]
+            rows = (detections.scores >= self.min_score).nonzero()[0]
             detections = detections.subset(rows)
         z = ltwh_to_cxcywh(detections.boxes)
         feats, slots = self._features(detections)
-        s = self._state
-        s.x, s.P = self.motion.predict(s.x, s.P, dt)
-        s.since += s.alive
-        scores = self.assoc.scores(s, z, feats, self.motion)
-        order = np.argsort(-detections.scores, kind="stable")
-        assign, log_q = sample_assignments(
-            scores.logits, scores.birth_logit, order, self.rng, rows=self._hyp
-        )
-        log_p = self._log_target(assign, scores)
+        pool = self._state.pool
+        n = pool.n
+        self.motion.predict_inplace(pool.x[:n], pool.P[:n], dt)
+        pool.since[:n] += 1
+        order = (-detections.scores).argsort(kind="stable")
+        scores = self.assoc.scores(self._state, z, feats, self.motion, order)
+        assign, log_q, pick = sample_options(scores.options, self.rng, rows=self._hyp)
+        log_p = self._log_target(pick, scores)
         self._log_w += log_p - log_q
         self._log_post += log_p
-        self._log_post -= self._log_post.max()
+        self._log_post -= np.maximum.reduce(self._log_post)
         parent, self._hyp, hyp_assign = branch(self._hyp, assign)
-        self._state = self._state.take(parent)
+        if parent.tolist() != list(range(self.n_hypotheses)):  # not every one kept as is
+            self._state = self._state.take(parent)
         matched = self._update(hyp_assign, z, feats, slots)
         matched = self._birth(hyp_assign, z, feats, slots, matched)
         self._kill()
-        self._best = int(self._hyp[np.argmax(self._log_post)])
+        self._best = int(self._hyp[self._log_post.argmax()])
         out = self._report(matched[self._best], rows)
         self._resample()
+        if pool.n > max(_COMPACT_ROWS, 2 * self._live_rows):
+            self._state.compact()
+            self._live_rows = self._state.pool.n
         return out
 
     def _features(self, detections: Detections) -> tuple[np.ndarray | None, np.ndarray | None]:
@@ -228,27 +240,25 @@ class RBPFTracker(Tracker):
         feats = detections.features
         if feats is None:
             return None, None
-        have = self._state.mean.shape[-1]
-        if have != feats.shape[1]:
-            if have != 0:
-                raise ValueError(f"feature dimension changed from {have} to {feats.shape[1]}")
-            self._state = self._state.with_feature_dim(self.spec, feats.shape[1])
-        if detections.keypoints is None:
-            s2t = np.full(len(detections), np.nan)
-        else:
-            s2t = s2t_ratio(detections.keypoints)
-        return feats, self.spec.assign(s2t, self.rng)
+        pool = self._state.pool
+        if pool.dim != feats.shape[1]:
+            if pool.dim != 0:
+                raise ValueError(f"feature dimension changed from {pool.dim} to {feats.shape[1]}")
+            self._state.pool = pool.with_feature_dim(self.spec, feats.shape[1])
+        if self.spec.kind != "orientation" or detections.keypoints is None:
+            return feats, self.spec.assign(np.full(len(detections), np.nan), self.rng)
+        return feats, self.spec.assign(s2t_ratio(detections.keypoints), self.rng)
 
-    def _log_target(self, assign: np.ndarray, scores: PairScores) -> np.ndarray:
-        """Log target probability ``(n_p,)`` of each particle's drawn association."""
-        n_p = len(assign)
+    def _log_target(self, pick: np.ndarray, scores: PairScores) -> np.ndarray:
+        """Log target probability ``(n_p,)`` of each particle's drawn association: its
+        options' factors (``p_D N A`` per assigned detection, ``λ_b N_b A_b`` per birth)
+        times ``1 - p_D`` per missed track."""
         hyp = self._hyp
-        p, j = np.nonzero(assign >= 0)
-        ll = scores.loglik[hyp[p], assign[p, j], j]
-        out = np.bincount(p, weights=ll, minlength=n_p).astype(np.float64)
-        out += np.where(assign < 0, scores.birth_loglik[hyp], 0.0).sum(axis=1)
-        n_missed = self._state.alive[hyp].sum(axis=1) - (assign >= 0).sum(axis=1)
-        return out + n_missed * np.log1p(-self.assoc.p_detect)
+        n_d = len(scores.options.order)
+        n_assigned = np.add.reduce(pick < scores.loglik.shape[0] - 1, axis=0)  # birth: last
+        n_alive = np.add.reduce(self._state.ref >= 0, axis=1)
+        factors = scores.loglik[pick, np.arange(n_d)[:, None], hyp]  # (N, n_p)
+        return np.add.reduce(factors, axis=0) + (n_alive[hyp] - n_assigned) * self._log_miss
 
     def _update(
         self,
@@ -257,35 +267,48 @@ class RBPFTracker(Tracker):
         feats: np.ndarray | None,
         slots: np.ndarray | None,
     ) -> np.ndarray:
-        """Update assigned tracks; return the detection each slot took ``(H, C)`` (-1)."""
-        s = self._state
-        matched = np.full(s.alive.shape, -1, np.int64)
-        h, j = np.nonzero(assign >= 0)
+        """Update assigned tracks; return the detection each slot took ``(H, C)`` (-1).
+
+        Each distinct (pool row, detection) pair is updated once, into a new pool row.
+        """
+        state = self._state
+        pool, ref = state.pool, state.ref
+        matched = np.empty(ref.shape, np.int64)
+        matched.fill(-1)
+        h, j = (assign >= 0).nonzero()
         if len(h) == 0:
             return matched
         t = assign[h, j]
-        R = self.motion.measurement_noise(s.x[h, t, 5])
-        x, P = s.x[h, t], s.P[h, t]
+        row = ref[h, t]
+        first, inverse = _distinct(row * len(z) + j, pool.n * len(z))
+        src, det = row[first], j[first]
+        start = pool.reserve(len(first))
+        new = slice(start, pool.n)
+        x, P = pool.x[src], pool.P[src]
+        r = self.motion.measurement_var(x[:, 5:6])
         if not self.assoc.use_position:
-            self._restart_far(x, P, z[j], R)
-        s.x[h, t], s.P[h, t] = kf_update(x, P, z[j], CV_H, R)
-        s.x[h, t, 4:6] = np.maximum(s.x[h, t, 4:6], 1.0)
-        s.since[h, t] = 0
-        s.hits[h, t] += 1
-        s.last_frame[h, t] = self.frame
-        s.confirmed[h, t] |= s.hits[h, t] >= self.min_hits
-        matched[h, t] = j
+            self._restart_far(x, P, z[det], r)
+        x, P = cv_update(x, P, z[det], r)
+        np.maximum(x[:, 4:6], 1.0, out=x[:, 4:6])
+        pool.copy_rows(new, src)
+        pool.x[new], pool.P[new] = x, P
+        pool.hits[new] += 1
+        pool.since[new] = 0
         if feats is not None and slots is not None:
-            gallery_add(s.gallery, (h, t), feats[j], slots[j], self.spec, unique=True)
+            pool.add_features(new, feats[det], slots[det], self.spec)
+        ref[h, t] = start + inverse
+        matched[h, t] = j
         return matched
 
-    def _restart_far(self, x: np.ndarray, P: np.ndarray, z: np.ndarray, R: np.ndarray) -> None:
+    def _restart_far(self, x: np.ndarray, P: np.ndarray, z: np.ndarray, r: np.ndarray) -> None:
         """Appearance-only association may jump anywhere: a detection beyond the spatial
-        gate restarts the track's motion state (in place) instead of dragging the filter."""
-        z_pred, S = kf_project(x, P, CV_H, R)
-        diff = z - z_pred
-        d2 = np.einsum("ki,ki->k", diff, np.linalg.solve(S, diff[..., None])[..., 0])
-        far = d2 > self.assoc.gate**2
+        gate restarts the track's motion state (in place) instead of dragging the filter.
+
+        ``S`` is diagonal (see :meth:`trackers.rbpf_model.MotionModel.innovations`).
+        """
+        s = P[:, CV_MEASURED, CV_MEASURED] + r
+        diff = z - x[:, CV_MEASURED]
+        far = (diff * (1.0 / s) * diff).sum(axis=1) > self.assoc.gate**2
         if far.any():
             x[far], P[far] = self.motion.initiate(z[far])
 
@@ -297,83 +320,119 @@ class RBPFTracker(Tracker):
         slots: np.ndarray | None,
         matched: np.ndarray,
     ) -> np.ndarray:
-        """Start a track per unassigned detection; return ``matched`` grown to the capacity."""
+        """Start a track per unassigned detection; return ``matched`` grown to the capacity.
+
+        The hypotheses that start a track from the same detection share its pool row.
+        """
         births = assign < 0
         if not births.any():
             return matched
-        new = births.any(axis=0)
-        labels = np.full(len(z), -1, np.int64)
-        labels[new] = self._next_label + np.arange(new.sum())
-        self._next_label += int(new.sum())
-        s, h, t = self._state.free_slots(births)
-        if s.capacity != matched.shape[1]:
-            grown = np.full(s.alive.shape, -1, np.int64)
+        state = self._state
+        pool = state.pool
+        dets = np.logical_or.reduce(births, axis=0).nonzero()[0]
+        start = pool.reserve(len(dets))
+        new = slice(start, pool.n)
+        labels = np.arange(self._next_label, self._next_label + len(dets))
+        self._next_label += len(dets)
+        pool.new_tracks(new, *self.motion.initiate(z[dets]), labels)
+        if feats is not None and slots is not None:
+            pool.add_features(new, feats[dets], slots[dets], self.spec)
+        row_of = np.empty(len(z), np.int64)
+        row_of[dets] = np.arange(start, pool.n)
+        h, t = state.free_slots(births)
+        if state.capacity != matched.shape[1]:
+            grown = np.full(state.ref.shape, -1, np.int64)
             grown[:, : matched.shape[1]] = matched
             matched = grown
-        self._state = s
-        j = np.nonzero(births)[1]
-        s.x[h, t], s.P[h, t] = self.motion.initiate(z[j])
-        s.alive[h, t] = True
-        s.label[h, t] = labels[j]
-        s.hits[h, t] = 1
-        s.since[h, t] = 0
-        s.confirmed[h, t] = self.min_hits <= 1
-        s.last_frame[h, t] = self.frame
-        s.clear_gallery(h, t)
+        j = births.nonzero()[1]
+        state.ref[h, t] = row_of[j]
         matched[h, t] = j
-        if feats is not None and slots is not None:
-            gallery_add(s.gallery, (h, t), feats[j], slots[j], self.spec, unique=True)
         return matched
 
     def _kill(self) -> None:
-        s = self._state
-        dead = (~s.confirmed & (s.since > 0)) | (s.since > self.max_age)
-        s.alive &= ~dead
+        """Free the slots of tentative tracks missed this frame and of confirmed tracks
+        missed for more than ``max_age`` frames."""
+        state = self._state
+        pool, ref = state.pool, state.ref
+        hits, since = pool.hits, pool.since  # (rows beyond pool.n are never referred to)
+        dead = ((hits < self.min_hits) & (since > 0)) | (since > self.max_age)
+        alive = ref >= 0
+        ref[alive & dead[np.maximum(ref, 0)]] = -1
 
     def _resample(self) -> None:
         """Resample on low ESS, then drop hypotheses no particle holds any more."""
         weights = normalized_weights(self._log_w)
-        if effective_sample_size(weights) < self.resample_threshold * self.n_particles:
-            ancestors = systematic_resample(weights, self.rng)
-            self._hyp = self._hyp[ancestors]
-            self._log_post = self._log_post[ancestors]
-            self._log_w = np.full(self.n_particles, -np.log(self.n_particles))
-        else:
+        if effective_sample_size(weights) >= self.resample_threshold * self.n_particles:
             self._log_w = np.log(weights)
-        used, inverse = np.unique(self._hyp, return_inverse=True)
-        self._hyp = inverse.reshape(-1).astype(np.int64)
-        if len(used) < self._state.alive.shape[0]:
-            self._state = self._state.take(used)
-        self._best = int(self._hyp[np.argmax(self._log_post)])
+            return  # every hypothesis still has its particles; the best one is unchanged
+        ancestors = systematic_resample(weights, self.rng)
+        self._hyp = self._hyp[ancestors]
+        self._log_post = self._log_post[ancestors]
+        self._log_w = np.full(self.n_particles, -np.log(self.n_particles))
+        held = np.bincount(self._hyp, minlength=self.n_hypotheses) > 0
+        if not held.all():
+            self._hyp = (held.cumsum() - 1)[self._hyp]
+            self._state = self._state.take(held.nonzero()[0])
+        self._best = int(self._hyp[self._log_post.argmax()])
 
     # ---------------------------------------------------------------- output
-    def _report(self, matched: np.ndarray, rows: np.ndarray) -> TrackFrame:
-        s, b = self._state, self._best
-        show = np.flatnonzero(s.alive[b] & s.confirmed[b] & (s.since[b] <= self.report_coasting))
-        boxes = cxcywh_to_ltwh(s.x[b, show][:, [0, 2, 4, 5]])
-        ids = self._ids.assign(s.label[b, show], boxes)
-        known = self._ids.known_labels()
-        self._ids.forget(known[~np.isin(known, s.label[s.alive])])
+    def _shown(self, b: int, coasting: int | None) -> tuple[np.ndarray, np.ndarray]:
+        """Slots and pool rows of hypothesis ``b``'s confirmed tracks (missed for at most
+        ``coasting`` frames, if given)."""
+        pool, ref = self._state.pool, self._state.ref[b]
+        rows = np.maximum(ref, 0)
+        keep = (ref >= 0) & (pool.hits[rows] >= self.min_hits)
+        if coasting is not None:
+            keep &= pool.since[rows] <= coasting
+        slots = keep.nonzero()[0]
+        return slots, ref[slots]
+
+    def _report(self, matched: np.ndarray, rows: np.ndarray | None) -> TrackFrame:
+        pool = self._state.pool
+        show, prow = self._shown(self._best, self.report_coasting)
+        boxes = cxcywh_to_ltwh(pool.x[prow[:, None], CV_MEASURED])
+        ids = self._ids.assign(pool.label[prow], boxes)
+        if self.frame % _PRUNE_EVERY == 0:  # labels no hypothesis holds never come back
+            ref = self._state.ref
+            self._ids.retain(pool.label[ref[ref >= 0]])
         det = matched[show]
-        det_rows = rows[np.maximum(det, 0)] if len(rows) else np.zeros(len(det), np.int64)
-        return TrackFrame(ids, boxes, np.where(det >= 0, det_rows, -1))
+        if rows is not None:  # detections were filtered: back to input rows
+            det = np.where(det >= 0, rows[np.maximum(det, 0)], -1) if len(rows) else det
+        return TrackFrame(ids, boxes, det)
 
     def gallery(self) -> GallerySnapshot:
         """Galleries of the most likely particle's confirmed tracks that have an output id."""
-        s, b = self._state, self._best
-        slots = np.flatnonzero(s.alive[b] & s.confirmed[b])
+        pool = self._state.pool
+        _, prow = self._shown(self._best, None)
         mapping = self._ids.mapping()
-        ids = np.array([mapping.get(int(lab), -1) for lab in s.label[b, slots]], np.int64)
+        ids = np.array([mapping.get(int(lab), -1) for lab in pool.label[prow]], np.int64)
         keep = ids >= 0
-        slots, ids = slots[keep], ids[keep]
+        prow, ids = prow[keep], ids[keep]
         return GallerySnapshot(
             track_ids=ids,
-            bins=s.bins[b, slots].astype(np.float32),
-            counts=s.counts[b, slots].copy(),
-            last_boxes=cxcywh_to_ltwh(s.x[b, slots][:, [0, 2, 4, 5]]),
-            last_frames=s.last_frame[b, slots].copy(),
+            bins=pool.bins(prow).astype(np.float32),
+            counts=pool.gal_n[prow, :-1].copy(),
+            last_boxes=cxcywh_to_ltwh(pool.x[prow][:, CV_MEASURED]),
+            last_frames=self.frame - pool.since[prow],
             kind=self.spec.kind,
         )
+
+
+def _distinct(key: np.ndarray, size: int) -> tuple[np.ndarray, np.ndarray]:
+    """Representatives and grouping of equal keys in ``[0, size)``.
+
+    Returns
+    -------
+    first : ndarray, shape (U,), int64
+        One position per distinct key (increasing).
+    inverse : ndarray, shape (k,), int64
+        Index into ``first`` of each position's key.
+    """
+    table = np.empty(size, np.int64)
+    table[key] = np.arange(len(key))  # the last position of each key wins
+    rep = table[key]
+    is_rep = rep == np.arange(len(key))
+    return is_rep.nonzero()[0], (is_rep.cumsum() - 1)[rep]
 
 
 def _check_params(

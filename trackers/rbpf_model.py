@@ -2,8 +2,10 @@
 
 :class:`MotionModel` is the constant-velocity Kalman model with noise proportional to each
 box's height ``h`` (one setting serves near and far people). :class:`AssociationModel`
-scores every (hypothesis, track, detection) triple for the proposal and for the target
-likelihood. Arrays have leading axes ``(H, C)``: H association hypotheses of C track slots.
+scores every association option of every hypothesis for the proposal and for the target
+likelihood. Track-only quantities are computed per pool row ``(R, ...)``
+(:class:`trackers.particles.TrackPool`); the options are laid out ``(K, N, H)``: K options
+(candidate slots, then a birth) of N detections in draw order under H hypotheses.
 """
 
 from __future__ import annotations
@@ -13,17 +15,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from trackers.kalman import (
-    CV_H,
-    cv_initiate,
+    CV_MEASURED,
     cv_measurement_noise,
-    cv_process_noise,
-    cv_transition,
-    kf_predict,
-    kf_project,
+    cv_predict,
+    cv_predict_inplace,
 )
-from trackers.particles import ParticleTracks
+from trackers.particles import ParticleTracks, TrackPool
+from trackers.proposal import Options, option_slots
 
 _LOG_2PI = float(np.log(2.0 * np.pi))
+_S_DIAG = CV_MEASURED * 7  # flat (i, i) entries of the 6×6 P picked by C
 
 
 @dataclass(frozen=True)
@@ -48,57 +49,79 @@ class MotionModel:
     size_walk: float = 0.1
     init_vel: float = 0.5
 
+    def __post_init__(self) -> None:
+        # Per-component multipliers of h (not fields: derived, for speed).
+        sigma_meas = np.array([self.meas_pos, self.meas_pos, self.meas_size, self.meas_size])
+        object.__setattr__(self, "_sigma_meas", sigma_meas)
+        object.__setattr__(self, "_sigma_proc", np.array([self.accel, self.size_walk]))
+        p, v, s = self.meas_pos, self.init_vel, self.meas_size
+        object.__setattr__(self, "_sigma_init", np.array([p, v, p, v, s, s]))
+
     def measurement_noise(self, h: np.ndarray) -> np.ndarray:
         """``R (..., 4, 4)`` for boxes of height ``h (...,)`` pixels."""
         return cv_measurement_noise(self.meas_pos * h, self.meas_size * h)
 
+    def measurement_var(self, h: np.ndarray) -> np.ndarray:
+        """Diagonal of ``R``, ``(..., 4)`` in px², for boxes of height ``h (..., 1)`` pixels."""
+        return (self._sigma_meas * h) ** 2
+
     def initiate(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """New-track states ``(k, 6)`` and covariances ``(k, 6, 6)`` from boxes ``z (k, 4)``."""
-        h = z[:, 3]
-        return cv_initiate(z, self.meas_pos * h, self.init_vel * h, self.meas_size * h)
+        """New-track states ``(k, 6)`` and covariances ``(k, 6, 6)`` from boxes ``z (k, 4)``
+        (the numbers of :func:`trackers.kalman.cv_initiate`)."""
+        k = len(z)
+        x = np.zeros((k, 6))
+        x[:, CV_MEASURED] = z
+        P = np.zeros((k, 36))
+        P[:, ::7] = (self._sigma_init * z[:, 3:4]) ** 2
+        return x, P.reshape(k, 6, 6)
 
     def predict(self, x: np.ndarray, P: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
         """Predict stacked states ``(..., 6)`` by ``dt`` seconds; sizes stay >= 1 px."""
-        h = np.maximum(x[..., 5], 1.0)
-        Q = cv_process_noise(dt, self.accel * h, self.size_walk * h)
-        x, P = kf_predict(x, P, cv_transition(dt), Q)
-        x[..., 4:6] = np.maximum(x[..., 4:6], 1.0)
+        h = np.maximum(x[..., 5:6], 1.0)
+        x, P = cv_predict(x, P, dt, self._sigma_proc * h)
+        np.maximum(x[..., 4:6], 1.0, out=x[..., 4:6])
         return x, P
 
-    def innovations(
-        self, state: ParticleTracks, z: np.ndarray, gate: float
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """Squared Mahalanobis distances ``(H, C, N)`` and ``log|S|`` ``(H, C)``.
+    def predict_inplace(self, x: np.ndarray, P: np.ndarray, dt: float) -> None:
+        """:meth:`predict` overwriting ``x (k, 6)`` and ``P (k, 6, 6)`` (C-contiguous)."""
+        h = np.maximum(x[:, 5:6], 1.0)
+        cv_predict_inplace(x, P, dt, self._sigma_proc * h)
+        np.maximum(x[:, 4:6], 1.0, out=x[:, 4:6])
+
+    def innovations(self, pool: TrackPool, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Squared Mahalanobis distances ``(R, N)`` and ``log|S|`` ``(R,)`` of the pool's
+        first ``R = max(n, 1)`` rows.
 
         ``S = C P Cᵀ + R`` with ``R`` at the track's predicted height (as in the update).
-        Pairs of dead slots, and pairs provably beyond ``gate`` (centre offset² larger than
-        ``gate² · trace(S)``, a bound since ``d² >= ‖Δ‖² / λ_max(S)``), are ``inf`` without
-        being computed.
+        The model keeps ``P`` block-diagonal over ``(x, ẋ)``, ``(y, ẏ)``, ``w``, ``h``
+        (:func:`trackers.kalman.cv_update`), so ``S`` is diagonal and
+        ``d² = Σ_i Δ_i² / S_ii``.
         """
-        R = self.measurement_noise(state.x[..., 5])
-        z_pred, S = kf_project(state.x, state.P, CV_H, R)
-        trace = np.einsum("...ii->...", S)
-        dxy2 = (z[None, None, :, 0] - z_pred[..., 0, None]) ** 2
-        dxy2 += (z[None, None, :, 1] - z_pred[..., 1, None]) ** 2
-        near = state.alive[..., None] & (dxy2 <= gate * gate * trace[..., None])
-        h, t, j = np.nonzero(near)
-        d2 = np.full(near.shape, np.inf)
-        if len(h):
-            diff = z[j] - z_pred[h, t]
-            S_inv = np.linalg.inv(S[h, t])
-            d2[h, t, j] = np.maximum(np.einsum("ki,kij,kj->k", diff, S_inv, diff), 0.0)
-        logdet = np.linalg.slogdet(S)[1]
-        return d2, logdet
+        n = max(pool.n, 1)
+        x, P = pool.x[:n], pool.P[:n]
+        s = P.reshape(n, 36)[:, _S_DIAG] + self.measurement_var(x[:, 5:6])  # diag S
+        diff = z - x[:, None, CV_MEASURED]  # (R, N, 4)
+        terms = diff * (1.0 / s)[:, None, :] * diff
+        log_s = np.log(s)
+        # Sequential sums over the four components (what a reduction does, in fewer steps).
+        d2 = terms[..., 0] + terms[..., 1] + terms[..., 2] + terms[..., 3]
+        return d2, log_s[:, 0] + log_s[:, 1] + log_s[:, 2] + log_s[:, 3]
 
 
 @dataclass(frozen=True)
 class PairScores:
-    """Scores of one frame. ``logits`` / ``loglik``: ``(H, C, N)``; births ``(H, N)``."""
+    """Scores of one frame, per association option (:class:`trackers.proposal.Options`).
 
-    logits: np.ndarray
+    Attributes
+    ----------
+    options : Options
+        Proposal logits per option ``(K, N, H)`` (the birth last) and the layout.
+    loglik : ndarray, shape (K, N, H)
+        Log target factor of each option (``p_D N(z; Cx, S) A`` or ``λ_b N_b A_b``).
+    """
+
+    options: Options
     loglik: np.ndarray
-    birth_logit: np.ndarray
-    birth_loglik: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -125,8 +148,9 @@ class AssociationModel:
         z: np.ndarray,
         feats: np.ndarray | None,
         motion: MotionModel,
+        order: np.ndarray,
     ) -> PairScores:
-        """Score every (hypothesis, track, detection) triple and every birth.
+        """Score every association option of every hypothesis.
 
         Parameters
         ----------
@@ -138,43 +162,80 @@ class AssociationModel:
             Appearance features (None: position only this frame, even for an
             appearance-only model).
         motion : MotionModel
+        order : ndarray, shape (N,), int64
+            Draw order of the detections.
+
+        Notes
+        -----
+        What depends on a track only (gating, spatial scores, appearance distances) is
+        computed once per pool row, then gathered per option: a detection's options are the
+        track slots it may join in some hypothesis, and a birth.
         """
-        n_h, n_det = state.alive.shape[0], len(z)
-        appearance = self.use_appearance and feats is not None and state.mean.shape[-1] > 0
+        pool, ref = state.pool, state.ref
+        n_h, n_slots = ref.shape
+        n_det = len(z)
+        appearance = self.use_appearance and feats is not None and pool.dim > 0
         position = self.use_position or not appearance  # no features: position alone
+        alive = ref >= 0
         if position:
-            d2, logdet = motion.innovations(state, z, self.gate)
-            ok = d2 <= self.gate**2
+            d2, logdet = motion.innovations(pool, z)  # per pool row
+            ok_row = d2 <= self.gate**2
+            possible = ok_row[np.maximum(ref, 0)] & alive[..., None]  # (H, C, N)
         else:
-            ok = np.repeat(state.alive[..., None], n_det, axis=2)
-        logits = np.zeros(ok.shape)
-        loglik = np.full(ok.shape, np.log(self.p_detect))
-        birth_logit = np.zeros((n_h, n_det))
-        birth_ll = np.full((n_h, n_det), np.log(self.birth_prior))
+            possible = np.repeat(alive[..., None], n_det, axis=2)
+        cand = np.logical_or.reduce(possible, axis=0)
+        slot = option_slots(cand[:, order], n_slots)  # (N, K)
+        # Pool row of each (option, draw position, hypothesis); -1: padding, birth, no track.
+        ref_ext = np.empty((n_slots + 1, n_h), np.int64)  # slots (and a free one) first
+        ref_ext[:n_slots] = ref.T
+        ref_ext[n_slots] = -1
+        opt_row = ref_ext[slot.T]  # (K, N, H)
+        row = np.maximum(opt_row, 0)
+        det = order[:, None]
         if position:
-            d2 = np.where(ok, d2, 0.0)
-            logdet_b = np.linalg.slogdet(2.0 * motion.measurement_noise(z[:, 3]))[1]
+            valid = (opt_row >= 0) & ok_row[row, det]
+            d2_ld = d2 + logdet[:, None]  # d² + log|S|
+            log_var_b = np.log(2.0 * motion.measurement_var(z[order, 3:4]))  # a birth's S = 2R
+            # birth d² + log|S|, (N, 1) in draw order
+            d2_ld_b = self.birth_distance**2 + (
+                log_var_b[:, 0:1] + log_var_b[:, 1:2] + log_var_b[:, 2:3] + log_var_b[:, 3:4]
+            )
+            per_row = np.empty((2, *d2.shape))  # proposal logit, target log-factor
             if self.spatial == "gaussian":
-                logits -= 0.5 * self.beta * (d2 + logdet[..., None])
-                birth_logit -= 0.5 * self.beta * (self.birth_distance**2 + logdet_b)
+                np.multiply(-0.5 * self.beta, d2_ld, out=per_row[0])
+                birth_logit = (-0.5 * self.beta) * d2_ld_b
             else:
-                logits -= self.beta * np.sqrt(d2)
-                birth_logit -= self.beta * self.birth_distance
-            loglik -= 0.5 * (d2 + logdet[..., None] + 4 * _LOG_2PI)
-            birth_ll -= 0.5 * (self.birth_distance**2 + logdet_b + 4 * _LOG_2PI)
+                np.multiply(-self.beta, np.sqrt(d2), out=per_row[0])
+                birth_logit = np.full((n_det, 1), -self.beta * self.birth_distance)
+            np.subtract(np.log(self.p_detect), 0.5 * (d2_ld + 4 * _LOG_2PI), out=per_row[1])
+            logit, loglik = per_row[:, row, det]
+            birth_ll = np.log(self.birth_prior) - 0.5 * (d2_ld_b + 4 * _LOG_2PI)
+        else:
+            valid = opt_row >= 0
+            logit = np.zeros(valid.shape)
+            loglik = np.full(valid.shape, np.log(self.p_detect))
+            birth_logit = np.zeros((n_det, 1))
+            birth_ll = np.full((n_det, 1), np.log(self.birth_prior))
         if appearance:
-            app, app_birth = self._appearance(state, feats, ok)
-            logits += app
+            app, app_birth = self._appearance(pool, row, det, feats, valid)
+            logit += app
             loglik += app
-            birth_logit += app_birth
-            birth_ll += app_birth
-        logits[~ok] = -np.inf
-        return PairScores(logits, loglik, birth_logit, birth_ll)
+            birth_logit = birth_logit + app_birth
+            birth_ll = birth_ll + app_birth
+        logit[~valid] = -np.inf
+        logit[-1] = birth_logit
+        loglik[-1] = birth_ll
+        return PairScores(Options(order, slot, logit, possible), loglik)
 
     def _appearance(
-        self, state: ParticleTracks, feats: np.ndarray, ok: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """Log appearance factors of every pair ``(H, C, N)`` and of a birth ``(H, N)``.
+        self,
+        pool: TrackPool,
+        row: np.ndarray,
+        det: np.ndarray,
+        feats: np.ndarray,
+        valid: np.ndarray,
+    ) -> tuple[np.ndarray, np.ndarray | float]:
+        """Log appearance factors of every option ``(K, N, H)`` and of a birth ``(N, H)``.
 
         With position on, the factor is the paper's softmin over the detection's candidate
         tracks, ``exp(-γ d_A) / Σ_candidates exp(-γ d_A)``, and a birth gets the neutral
@@ -183,53 +244,77 @@ class AssociationModel:
         distance depends on how many features it has averaged, so an absolute appearance
         threshold would turn young tracks away). Appearance-only trackers compare
         ``exp(-γ d_A)`` with the birth score ``exp(-γ τ_A)`` instead.
+
+        A detection with a single candidate gets the factor 1 whatever the distance, so
+        distances are computed for detections with several candidates only, once per
+        (pool row, detection).
+
+        Parameters
+        ----------
+        pool : TrackPool
+        row : ndarray, shape (K, N, H), int64
+            Pool row of each option (anything where not ``valid``).
+        det : ndarray, shape (N, 1), int64
+            Detection of each draw position.
+        feats : ndarray, shape (N, D)
+        valid : ndarray, shape (K, N, H), bool
+            Options that are candidate tracks.
         """
-        score = -self.gamma * closest_bin_distance(state, feats, ok, self.birth_appearance)
+        need = np.zeros((max(pool.n, 1), len(feats)), bool)  # (pool row, detection) pairs
         if not self.use_position:
-            return score, np.full(ok.shape[::2], -self.gamma * self.birth_appearance)
-        masked = np.where(ok, score, -np.inf)
-        top = masked.max(axis=1, keepdims=True)
-        top = np.where(np.isfinite(top), top, 0.0)
-        total = np.exp(masked - top).sum(axis=1, keepdims=True)
-        norm = np.log(np.maximum(total, 1e-300)) + top  # (H, 1, N)
-        n_cand = ok.sum(axis=1)  # (H, N)
-        birth = -np.log(np.maximum(n_cand, 1)).astype(np.float64)
-        return np.where(ok, score - norm, 0.0), birth
+            i = valid.nonzero()[1]
+            need[row[valid], det[i, 0]] = True
+            dist = closest_bin_distance(pool, feats, need, self.birth_appearance)
+            return (-self.gamma) * dist[row, det], -self.gamma * self.birth_appearance
+        n_cand = np.add.reduce(valid, axis=0)  # (N, H)
+        multi = valid & (n_cand > 1)
+        if not np.count_nonzero(multi):  # no detection has two candidates: all factors 1
+            return 0.0, 0.0
+        i = multi.nonzero()[1]
+        need[row[multi], det[i, 0]] = True
+        dist = closest_bin_distance(pool, feats, need, self.birth_appearance)
+        score = np.where(multi, (-self.gamma) * dist[row, det], -np.inf)
+        top = np.maximum.reduce(score, axis=0, initial=-1e300)
+        total = np.add.reduce(np.exp(score - top), axis=0)
+        norm = np.log(np.maximum(total, 1e-300)) + top  # (N, H)
+        return np.where(multi, score - norm, 0.0), -np.log(np.maximum(n_cand, 1))
 
 
 def closest_bin_distance(
-    state: ParticleTracks, feats: np.ndarray, ok: np.ndarray, neutral: float
+    pool: TrackPool, feats: np.ndarray, pairs: np.ndarray, neutral: float
 ) -> np.ndarray:
-    """Distance from each detection to each candidate track's closest non-empty bin.
+    """Distance from each detection to each pool track's closest non-empty bin.
 
     Parameters
     ----------
-    state : ParticleTracks
+    pool : TrackPool
     feats : ndarray, shape (N, D)
-    ok : ndarray, shape (H, C, N), bool
-        Pairs to compute (others are 0).
+    pairs : ndarray, shape (R, N), bool
+        (pool row, detection) pairs to compute.
     neutral : float
         Distance given to tracks without any feature.
 
     Returns
     -------
-    ndarray, shape (H, C, N)
-        As :func:`trackers.gallery.min_bin_distance`, evaluated on the candidate pairs only
-        (the spatial gate leaves few per detection, so this is the cheap way).
+    ndarray, shape (R, N)
+        As :func:`trackers.gallery.min_bin_distance` on ``pairs`` (``inf`` elsewhere), with
+        the bins' squared norms taken from ``pool.bin_sq``.
     """
-    out = np.zeros(ok.shape)
-    h, t, j = np.nonzero(ok)
-    if len(h) == 0:
+    out = np.empty(pairs.shape)
+    out.fill(np.inf)
+    r, j = pairs.nonzero()
+    if len(r) == 0:
         return out
-    bins = state.bins[h, t]  # (k, L, D)
+    bins = pool.bins(r)  # (k, L, D)
     f = feats[j]  # (k, D)
-    d2 = (bins * bins).sum(-1) + (f * f).sum(-1)[:, None] - 2 * np.einsum("kld,kd->kl", bins, f)
-    filled = state.counts[h, t] > 0
-    best = np.where(filled, d2, np.inf).min(axis=1)
-    no_bin = ~filled.any(axis=1)
+    # Bins first, (L, k): the minimum over bins is then a cheap elementwise step.
+    d2 = np.add(pool.bin_sq[r].T, np.add.reduce(f * f, axis=1), order="C")
+    d2 -= 2 * np.einsum("kld,kd->lk", bins, f)
+    best = np.minimum.reduce(d2, axis=0)  # empty bins have ‖η‖² = inf
+    no_bin = np.isinf(best)
     if no_bin.any():
-        m = state.mean[h[no_bin], t[no_bin]]
-        dm = ((m - f[no_bin]) ** 2).sum(-1)
-        best[no_bin] = np.where(state.n_mean[h[no_bin], t[no_bin]] > 0, dm, neutral**2)
-    out[h, t, j] = np.sqrt(np.maximum(best, 0.0))
+        r_no = r[no_bin]
+        dm = ((pool.gal[r_no, -1] - f[no_bin]) ** 2).sum(-1)
+        best[no_bin] = np.where(pool.gal_n[r_no, -1] > 0, dm, neutral**2)
+    out[r, j] = np.sqrt(np.maximum(best, 0.0))
     return out

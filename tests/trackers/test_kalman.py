@@ -8,8 +8,11 @@ from trackers.kalman import (
     CV_H,
     cv_initiate,
     cv_measurement_noise,
+    cv_predict,
+    cv_predict_inplace,
     cv_process_noise,
     cv_transition,
+    cv_update,
     kf_predict,
     kf_project,
     kf_update,
@@ -118,3 +121,50 @@ def test_process_noise_and_initiation_shapes() -> None:
     z_pred, S = kf_project(x, P, CV_H, cv_measurement_noise(np.ones(1), np.ones(1)))
     np.testing.assert_array_equal(z_pred, [[1, 2, 3, 4]])
     np.testing.assert_array_equal(np.diag(S[0]), [2, 2, 10, 10])
+
+
+def _block_diagonal_covariances(rng: np.random.Generator, k: int) -> np.ndarray:
+    """Random SPD covariances with the CV block structure ``(x, ẋ)``, ``(y, ẏ)``, w, h."""
+    P = np.zeros((k, 6, 6))
+    for lo in (0, 2):
+        L = rng.normal(size=(k, 2, 2))
+        P[:, lo : lo + 2, lo : lo + 2] = L @ np.swapaxes(L, 1, 2) * 50.0 + np.eye(2)
+    P[:, 4, 4], P[:, 5, 5] = rng.uniform(1, 9, k), rng.uniform(1, 9, k)
+    return P
+
+
+def test_cv_predict_is_kf_predict_with_cv_matrices() -> None:
+    rng = np.random.default_rng(5)
+    x = rng.normal(size=(7, 6)) * 50
+    P = _block_diagonal_covariances(rng, 7)
+    sigma = rng.uniform(0.5, 5.0, (7, 2))
+    dt = 0.04
+    Q = cv_process_noise(dt, sigma[:, 0], sigma[:, 1])
+    x_ref, P_ref = kf_predict(x, P, cv_transition(dt), Q)
+    x_new, P_new = cv_predict(x, P, dt, sigma)
+    # Same operations on the same numbers (Q's two templates never overlap): exact.
+    np.testing.assert_array_equal(x_new, x_ref)
+    np.testing.assert_array_equal(P_new, P_ref)
+    cv_predict_inplace(x, P, dt, sigma)
+    np.testing.assert_array_equal(x, x_ref)
+    np.testing.assert_array_equal(P, P_ref)
+
+
+def test_cv_update_is_kf_update_and_keeps_the_block_structure() -> None:
+    rng = np.random.default_rng(6)
+    x = rng.normal(size=(9, 6)) * 50
+    P = _block_diagonal_covariances(rng, 9)
+    z = x[:, [0, 2, 4, 5]] + rng.normal(size=(9, 4))
+    r = rng.uniform(1, 4, (9, 4))
+    R = cv_measurement_noise(np.sqrt(r[:, 0]), np.sqrt(r[:, 2]))
+    r[:, 1], r[:, 3] = r[:, 0], r[:, 2]  # cv_measurement_noise's layout: (σp, σp, σs, σs)
+    x_ref, P_ref = kf_update(x, P, z, CV_H, R)
+    x_new, P_new = cv_update(x, P, z, r)
+    np.testing.assert_allclose(x_new, x_ref, rtol=1e-13, atol=1e-12)
+    np.testing.assert_allclose(P_new, P_ref, rtol=1e-12, atol=1e-12)
+    block = np.zeros((6, 6), bool)
+    block[:2, :2] = block[2:4, 2:4] = True
+    block[4, 4] = block[5, 5] = True
+    assert (P_new[:, ~block] == 0.0).all()
+    _, P2 = cv_predict(x_new, P_new, 0.1, np.ones((9, 2)))
+    assert (P2[:, ~block] == 0.0).all()

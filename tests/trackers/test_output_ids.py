@@ -36,3 +36,11 @@ def test_ids_unique_even_with_conflicting_labels() -> None:
     assert len(set(out.tolist())) == 2
     ids.forget(np.array([2, 3]))
     assert ids.known_labels().tolist() == [1]
+
+
+def test_retain_drops_every_other_label() -> None:
+    ids = StableIds()
+    ids.assign(np.array([1, 2, 3]), np.array([[0, 0, 10, 20], [50, 0, 10, 20], [99, 0, 1, 2]]))
+    ids.retain(np.array([3, 1, 1, 8]))
+    assert sorted(ids.known_labels().tolist()) == [1, 3]
+    assert ids.mapping() == {1: 1, 3: 3}

@@ -12,6 +12,7 @@ from trackers.proposal import (
     branch,
     effective_sample_size,
     normalized_weights,
+    option_slots,
     sample_assignments,
     systematic_resample,
 )
@@ -100,3 +101,73 @@ def test_branch_groups_equal_choices() -> None:
         assert parent[new_rows[p]] == rows[p]
         np.testing.assert_array_equal(new_assign[new_rows[p]], assign[p])
     assert all(isinstance(v, int) for v in itertools.chain(new_rows.tolist()))
+
+
+def _reference_draws(logits, birth, order, rows, u) -> np.ndarray:
+    """Sequential inverse-CDF draws, one particle and one detection at a time.
+
+    ``u[i, p]`` is particle ``p``'s uniform for detection ``order[i]``; the options of a
+    detection are its finite, not yet taken tracks in ascending order, then the birth.
+    """
+    n_p, n_d = len(rows), logits.shape[2]
+    assign = np.full((n_p, n_d), -1)
+    for p in range(n_p):
+        taken: set[int] = set()
+        for i, j in enumerate(order):
+            opts = [t for t in range(logits.shape[1]) if np.isfinite(logits[rows[p], t, j])]
+            opts = [t for t in opts if t not in taken] + [-1]
+            lg = np.array([logits[rows[p], t, j] if t >= 0 else birth[rows[p], j] for t in opts])
+            cdf = np.cumsum(np.exp(lg - lg.max()))
+            k = int(np.argmax(cdf >= u[i, p] * cdf[-1]))
+            assign[p, j] = opts[k]
+            if opts[k] >= 0:
+                taken.add(opts[k])
+    return assign
+
+
+@settings(max_examples=30, deadline=None)
+@given(n_t=st.integers(0, 6), n_d=st.integers(0, 7), seed=st.integers(0, 2**31 - 1))
+def test_draws_equal_one_at_a_time_sequential_sampling(n_t, n_d, seed) -> None:
+    rng = np.random.default_rng(seed)
+    logits = rng.normal(size=(3, n_t, n_d)) * 2
+    logits[rng.random(logits.shape) < 0.5] = -np.inf
+    birth = rng.normal(size=(3, n_d))
+    rows = rng.integers(0, 3, 9)
+    order = rng.permutation(n_d)
+    assign, log_q = sample_assignments(logits, birth, order, np.random.default_rng(seed), rows)
+    u = np.random.default_rng(seed).random((n_d, 9))  # the uniforms the sampler drew
+    np.testing.assert_array_equal(assign, _reference_draws(logits, birth, order, rows, u))
+    for p in range(9):
+        ref = _sequential_probability(logits[rows[p]], birth[rows[p]], order, assign[p])
+        assert np.isclose(np.exp(log_q[p]), ref, rtol=1e-9)
+
+
+class _ZeroUniforms:
+    """A stand-in generator whose uniforms are all exactly 0."""
+
+    def random(self, shape):
+        return np.zeros(shape)
+
+
+def test_zero_uniform_never_draws_an_impossible_option() -> None:
+    # With u = 0 the inverse CDF lands on the first option, which may be impossible for the
+    # particle (another hypothesis's candidate) or taken: a birth is drawn instead.
+    rng = np.random.default_rng(4)
+    logits = rng.normal(size=(3, 4, 5))
+    logits[rng.random(logits.shape) < 0.5] = -np.inf
+    rows = np.array([0, 1, 2, 0, 1])
+    assign, log_q = sample_assignments(
+        logits, rng.normal(size=(3, 5)), rng.permutation(5), _ZeroUniforms(), rows=rows
+    )
+    assert np.isfinite(log_q).all()
+    for p in range(5):
+        tracks = assign[p][assign[p] >= 0]
+        assert len(tracks) == len(set(tracks.tolist()))
+        for j, t in enumerate(assign[p]):
+            assert t < 0 or np.isfinite(logits[rows[p], t, j])
+
+
+def test_option_slots_layout() -> None:
+    cand = np.array([[True, False, True], [False, False, True], [True, False, False]])
+    slot = option_slots(cand, 3)
+    assert slot.tolist() == [[0, 2, -1], [3, 3, -1], [0, 1, -1]]

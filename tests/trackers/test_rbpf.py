@@ -83,3 +83,72 @@ def test_bad_parameters_raise() -> None:
         make_tracker("rbpf", {"n_partcles": 3})
     with pytest.raises(ValueError, match="dt"):
         RBPFTracker().step(Detections.empty(), 0.0)
+
+
+def _crossing_walkers(n_frames: int, rng: np.random.Generator) -> list[Detections]:
+    """Two walkers crossing each other (ambiguous associations, many hypotheses)."""
+    frames = []
+    for f in range(n_frames):
+        x = np.array([100.0 + 6 * f, 400.0 - 6 * f, 250.0])
+        boxes = np.c_[x, [300.0, 310.0, 600.0], [40.0] * 3, [100.0] * 3]
+        keep = rng.random(3) < 0.9
+        feats = np.eye(3, 8)[keep].astype(np.float32) + 0.05
+        frames.append(
+            Detections(
+                boxes[keep] + rng.normal(0, 2, (keep.sum(), 4)), np.full(keep.sum(), 0.9), feats
+            )
+        )
+    return frames
+
+
+def test_pool_compaction_does_not_change_the_output(monkeypatch) -> None:
+    import trackers.rbpf as rbpf_module
+    from trackers.particles import ParticleTracks
+
+    calls = []
+    compact = ParticleTracks.compact
+    monkeypatch.setattr(ParticleTracks, "compact", lambda s: calls.append(1) or compact(s))
+    frames = _crossing_walkers(60, np.random.default_rng(5))
+    outs = []
+    for rows in (1, 10_000):  # compact whenever the pool doubled / never
+        calls.clear()
+        monkeypatch.setattr(rbpf_module, "_COMPACT_ROWS", rows)
+        tracker = make_tracker("pos-mean", rng=np.random.default_rng(2))
+        outs.append([tracker.step(d, 0.1) for d in frames])
+        assert (len(calls) > 10) == (rows == 1)
+    assert max(len(o) for o in outs[0]) == 3
+    for a, b in zip(*outs, strict=True):
+        np.testing.assert_array_equal(a.track_ids, b.track_ids)
+        np.testing.assert_array_equal(a.boxes, b.boxes)
+        np.testing.assert_array_equal(a.det_index, b.det_index)
+
+
+def test_innovations_and_appearance_distances_match_direct_formulas() -> None:
+    from trackers.gallery import GallerySpec, min_bin_distance
+    from trackers.kalman import CV_H, cv_measurement_noise, kf_project, mahalanobis_sq
+    from trackers.particles import TrackPool
+    from trackers.rbpf_model import MotionModel, closest_bin_distance
+
+    rng = np.random.default_rng(7)
+    motion, spec = MotionModel(), GallerySpec(kind="orientation", n_bins=3)
+    pool = TrackPool.empty(spec, 6)
+    rows = slice(pool.reserve(4), pool.n)
+    z0 = np.c_[rng.uniform(0, 500, (4, 2)), rng.uniform(20, 40, 4), rng.uniform(60, 120, 4)]
+    pool.new_tracks(rows, *motion.initiate(z0), np.arange(4))
+    for _ in range(3):
+        motion.predict_inplace(pool.x[rows], pool.P[rows], 0.1)
+        f = rng.normal(size=(4, 6)).astype(np.float32)
+        pool.add_features(rows, f, np.array([0, 2, -1, 1]), spec)
+    z = z0[[1, 3, 0]] + rng.normal(0, 5, (3, 4))
+    d2, logdet = motion.innovations(pool, z)
+    R = cv_measurement_noise(motion.meas_pos * pool.x[rows, 5], motion.meas_size * pool.x[rows, 5])
+    z_pred, S = kf_project(pool.x[rows], pool.P[rows], CV_H, R)
+    np.testing.assert_allclose(d2, mahalanobis_sq(z, z_pred, S), rtol=1e-10)
+    np.testing.assert_allclose(logdet, np.linalg.slogdet(S)[1], rtol=1e-12)
+    feats = rng.normal(size=(3, 6)).astype(np.float32)
+    pairs = rng.random((4, 3)) < 0.7
+    dist = closest_bin_distance(pool, feats, pairs, 0.7)
+    arrays = (pool.gal[rows, :-1], pool.gal_n[rows, :-1], pool.gal[rows, -1], pool.gal_n[rows, -1])
+    ref = min_bin_distance(arrays, feats)
+    np.testing.assert_allclose(dist[pairs], ref[pairs], rtol=1e-5)
+    assert np.isinf(dist[~pairs]).all()
