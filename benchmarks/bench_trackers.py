@@ -3,7 +3,7 @@
 Figures (``run() -> dict``):
 
 - ``pets_fps``: frames per second of ``sort``, ``appearance`` and ``rbpf`` (20 particles,
-  ``pos-ori``) on the 795 frames of PETS09-S2L1 ``det/det.txt`` (with the tests' synthetic
+  ``pos-ori``) on the 795 frames of PETS09-S2L1 ``det/det.txt`` (with the tests' calibrated
   128-D appearance and keypoints), best of ``repeats`` runs; ``None`` without the data;
 - ``rbpf_over_sort``: the ratio of their per-frame times (goal <= 2);
 - ``rbpf_ms_per_frame``: mean per-frame time of ``rbpf`` (pos-ori, 20 particles) on

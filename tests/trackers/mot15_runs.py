@@ -1,4 +1,11 @@
-"""Running trackers on MOT15 public detections with synthetic appearance (test helper)."""
+"""Running trackers on MOT15 public detections with the simulator's appearance (test helper).
+
+Each sequence is replayed by :func:`simnet.sensing.replay.replay_sequence` on its public
+detections (``det/det.txt``): every detection gets the appearance feature and keypoints of
+the ground-truth identity behind it (one-to-one IoU matching; clutter otherwise) from the
+appearance model calibrated to a CNN's features of real PETS09-S2L1 crops
+(:data:`simnet.sensing.calibrated.CALIBRATED_PETS_CNN`), seeded by 0.
+"""
 
 from __future__ import annotations
 
@@ -8,26 +15,19 @@ from pathlib import Path
 import numpy as np
 
 from analysis.evaluate import evaluate_sequence
-from analysis.motio import read_mot_file, read_seqinfo
-from tests.trackers.synthetic_appearance import features_for_sequence
+from analysis.motio import read_mot_file
+from simnet.sensing.calibrated import CALIBRATED_PETS_CNN
+from simnet.sensing.replay import iter_frames, replay_sequence
 from trackers import Detections, make_tracker
 
 
 @lru_cache(maxsize=8)
 def load_sequence(root: Path, name: str) -> tuple[np.ndarray, list[Detections], float]:
-    """Ground truth, per-frame detections (features seeded by 0) and frame interval (s)."""
-    seq = root / name
-    det = read_mot_file(seq / "det" / "det.txt")
-    gt = read_mot_file(seq / "gt" / "gt.txt")
-    info = read_seqinfo(seq / "seqinfo.ini")
-    feats, kps = features_for_sequence(gt, det, np.random.default_rng(0))
-    n_frames = int(info["seqLength"])
-    frame = det[:, 0].astype(np.int64)
-    frames = []
-    for f in range(1, n_frames + 1):
-        m = frame == f
-        frames.append(Detections(det[m, 2:6], det[m, 6], feats[m], kps[m]))
-    return gt, frames, 1.0 / float(info["frameRate"])
+    """Ground truth, per-frame detections (appearance seeded by 0) and frame interval (s)."""
+    sensor = replay_sequence(root / name, seed=0, detections="det", appearance=CALIBRATED_PETS_CNN)
+    frames = [obs.detections for _, obs in iter_frames(sensor)]
+    gt = read_mot_file(root / name / "gt" / "gt.txt")
+    return gt, frames, 1.0 / sensor.fps
 
 
 def score(root: Path, name: str, tracker: str, seed: int = 0, **params) -> dict[str, float]:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from tests.trackers.synthetic_appearance import synthetic_keypoints
+from tests.trackers.synthetic_keypoints import synthetic_keypoints
 from trackers.types import Detections
 
 

@@ -1,4 +1,4 @@
-"""Accuracy on real MOT15 sequences (public detections, synthetic appearance, IoU 0.5)."""
+"""Accuracy on real MOT15 sequences (public detections, calibrated appearance, IoU 0.5)."""
 
 from __future__ import annotations
 
@@ -29,12 +29,12 @@ def test_pos_ori_beats_sort_idf1(mot15: Path, sequence: str) -> None:
 @pytest.mark.slow
 def test_preset_ordering_on_two_of_three(mot15: Path) -> None:
     # The paper's ordering, per sequence: reid-mean < reid-ori, pos-mean <= pos-ori, and both
-    # position variants above both appearance-only ones. IDF1 is averaged over 3 tracker seeds
-    # (the particle filter's own randomness moves single runs by a few points).
+    # position variants above both appearance-only ones. IDF1 is averaged over 5 tracker seeds
+    # (the particle filter's own randomness moves single runs by up to ±7 points).
     kept = 0
     for seq in PAPER_SEQUENCES:
         idf1 = {
-            p: np.mean([score(mot15, seq, p, seed=s)["IDF1"] for s in range(3)])
+            p: np.mean([score(mot15, seq, p, seed=s)["IDF1"] for s in range(5)])
             for p in ("reid-mean", "reid-ori", "pos-mean", "pos-ori")
         }
         kept += (
