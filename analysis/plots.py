@@ -49,10 +49,13 @@ def _require(df: pd.DataFrame, columns: list[str], what: str) -> None:
 
 
 def _curve(ax: Axes, summary: pd.DataFrame, x: str, label: str, color: str) -> None:
-    """Mean line with markers and a shaded interval, sorted by x."""
+    """Mean line with markers, a shaded interval and error bars (visible on single points),
+    sorted by x."""
     s = summary.sort_values(x)
     ax.plot(s[x], s["mean"], marker="o", color=color, label=label)
     ax.fill_between(s[x], s["lo"], s["hi"], color=color, alpha=0.2, linewidth=0)
+    err = np.vstack([s["mean"] - s["lo"], s["hi"] - s["mean"]]).clip(min=0.0)
+    ax.errorbar(s[x], s["mean"], yerr=err, fmt="none", ecolor=color, capsize=3, linewidth=1)
 
 
 def plot_accuracy_vs_bandwidth(
