@@ -14,9 +14,12 @@ Figures: wall times, ``speedup`` = serial / 2-worker wall time of the whole comm
 (first run started to last run finished, so without interpreter start-up, imports and the
 cluster's start and stop, which ``cluster_startup_s`` measures on its own);
 ``overhead_per_run_ms`` = mean time a worker spends between consecutive runs beyond the
-run itself (dispatch, result transfer, recording; goal < 50 ms); ``rerun_s`` (goal < 2 s);
-whether the two results tables are byte-identical; and the 1-minute load average, since
-on a shared machine other processes take cores from the workers.
+run itself (dispatch, result transfer, recording; goal < 50 ms); ``run_time_ratio`` = the
+runs' summed wall time on the workers over the same sum in the serial sweep (1 when a
+run costs on a worker what it costs in the driver; see :mod:`simnet.sweep.local_cluster`
+for what made it 1.2); ``rerun_s`` (goal < 2 s); whether the two results tables are
+byte-identical; and the 1-minute load average before and after, since on a shared
+machine other processes take cores from the workers.
 """
 
 from __future__ import annotations
@@ -90,6 +93,7 @@ def cluster_startup_s() -> float:
 
 def run() -> dict:
     """Measure and return the figures (see the module docstring)."""
+    load_before = os.getloadavg()[0]
     with tempfile.TemporaryDirectory(prefix="bench-sweep-") as tmp:
         folder = Path(tmp)
         sweep = folder / "bench.yaml"
@@ -102,7 +106,9 @@ def run() -> dict:
         )
         rerun_s = _sweep([str(sweep), "--workers", "2", "--out", str(folder / "parallel")])
         overhead_s, parallel_phase_s, run_total_s = _phase(folder / "parallel" / "results.sqlite")
-        serial_overhead_s, serial_phase_s, _ = _phase(folder / "serial" / "results.sqlite")
+        serial_overhead_s, serial_phase_s, serial_total_s = _phase(
+            folder / "serial" / "results.sqlite"
+        )
         identical = all(
             (folder / "serial" / n).read_bytes() == (folder / "parallel" / n).read_bytes()
             for n in ("results.parquet", "results.csv", "summary.csv")
@@ -118,10 +124,13 @@ def run() -> dict:
         "speedup_execution": round(serial_phase_s / parallel_phase_s, 3),
         "cluster_startup_s": round(cluster_startup_s(), 2),
         "run_time_sum_on_workers_s": round(run_total_s, 2),
+        "run_time_sum_serial_s": round(serial_total_s, 2),
+        "run_time_ratio": round(run_total_s / serial_total_s, 3),
         "overhead_per_run_ms": round(1000 * overhead_s, 1),
         "serial_overhead_per_run_ms": round(1000 * serial_overhead_s, 1),
         "rerun_s": round(rerun_s, 2),
         "identical_tables": identical,
+        "load_avg_1min_before": round(load_before, 2),
         "load_avg_1min": round(os.getloadavg()[0], 2),
         "goals": {"speedup": ">= 1.8", "overhead_per_run_ms": "< 50", "rerun_s": "< 2"},
     }

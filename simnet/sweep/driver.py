@@ -4,8 +4,9 @@ Only the driver writes the results store. A run that fails is retried once (a se
 attempt on any worker); if it fails again its error is recorded and the sweep carries
 on. Rerunning a sweep skips every recorded key (``retry_failed`` re-attempts the failed
 ones), so an interrupted sweep (Ctrl-C, a killed driver) loses at most the runs that
-were in flight. Runs are handed to the executor a few per worker slot at a time, so a
-sweep of any size keeps the scheduler's memory small.
+were in flight. Runs are handed to the executor longest first
+(:mod:`simnet.sweep.schedule`), a few per worker slot at a time, so a sweep of any size
+keeps the scheduler's memory small.
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from simnet.sweep.executors import Executor, TaskSpec
 from simnet.sweep.expand import PlannedRun, SweepPlan
 from simnet.sweep.keys import simnet_version
 from simnet.sweep.progress import SweepProgress
+from simnet.sweep.schedule import longest_first
 from simnet.sweep.store import STORE_NAME, ResultStore
 
 MAX_ATTEMPTS = 2  # a failed run is retried once
@@ -170,9 +172,10 @@ def _execute(
     report: SweepReport,
     progress: SweepProgress,
 ) -> None:
-    """Keep a window of runs submitted (a few per worker slot), record each as it ends."""
+    """Keep a window of runs submitted (a few per worker slot, longest first), record each
+    as it ends."""
     by_key = {r.key: r for r in todo}
-    queue = iter(todo)
+    queue = iter(longest_first(todo))
     window = max(WINDOW_PER_SLOT * executor.slots, MIN_WINDOW)
     in_flight = 0
 

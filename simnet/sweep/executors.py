@@ -5,8 +5,10 @@ finish, in completion order; results are the dicts of :func:`simnet.sweep.task.r
 Tasks may be submitted while results are being consumed (retries).
 
 Dask: by default an embedded ``dask.distributed.LocalCluster`` with one single-threaded
-worker process per core and no dashboard, started and stopped by the executor. With an
-``address`` (or ``DASK_SCHEDULER_ADDRESS``) it connects to a running scheduler instead::
+worker process per core and no dashboard, started and stopped by the executor and set
+up so that a run costs on a worker what it costs in a serial run
+(:mod:`simnet.sweep.local_cluster`). With an ``address`` (or ``DASK_SCHEDULER_ADDRESS``)
+it connects to a running scheduler instead (whose settings are its own)::
 
     dask scheduler --host 0.0.0.0 --port 8786            # on one machine
     dask worker tcp://HOST:8786 --nworkers 4 --nthreads 1  # on each worker machine
@@ -21,7 +23,6 @@ sweep folder on a shared filesystem at the same path: each run writes its own fo
 from __future__ import annotations
 
 import importlib.util
-import logging
 import os
 from abc import ABC, abstractmethod
 from collections import deque
@@ -170,8 +171,12 @@ class DaskExecutor(Executor):
     def start(self) -> None:
         if self._client is not None:  # already started
             return
+        if not self.address and dask_available():
+            from simnet.sweep.local_cluster import start_fork_server
+
+            start_fork_server()  # it imports the run code while distributed loads here
         try:
-            from distributed import Client, LocalCluster, as_completed
+            from distributed import Client, as_completed
         except ImportError:
             raise DaskMissingError() from None
         if self.address:
@@ -187,13 +192,9 @@ class DaskExecutor(Executor):
                 self.close()
                 raise InputError(f"the Dask scheduler at {self.address} has no workers") from None
         else:
-            self._cluster = LocalCluster(
-                n_workers=self.workers,
-                threads_per_worker=1,
-                processes=True,
-                dashboard_address=None,
-                silence_logs=logging.ERROR,
-            )
+            from simnet.sweep.local_cluster import start_local_cluster
+
+            self._cluster = start_local_cluster(self.workers)
             self._client = Client(self._cluster)
         self._check_workers()
         self.slots = max(1, sum(self._client.nthreads().values()))
@@ -255,7 +256,7 @@ class DaskExecutor(Executor):
                 self._client = None
         if self._cluster is not None:
             try:
-                self._cluster.close()
+                self._cluster.close()  # forked workers exit at once (no interpreter teardown)
             finally:
                 self._cluster = None
 

@@ -48,7 +48,8 @@ class RichSweepProgress(SweepProgress):
         )
         if skipped:
             self.console.print(f"{skipped} run(s) already finished, skipped")
-        self._bar = Progress(*columns, console=self.console, transient=False)
+        # twice a second (rich's default is 10): the driver shares the cores with the workers
+        self._bar = Progress(*columns, console=self.console, transient=False, refresh_per_second=2)
         self._bar.start()
         self._task = self._bar.add_task(name, total=total, failed=0, running=0)
 
