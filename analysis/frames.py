@@ -170,19 +170,41 @@ def _relabel(
 
 
 PAIR_CHUNK = 1 << 21
-"""Most (gt, res) pairs whose IoU is computed at once (bounds the temporary memory)."""
+"""Most candidate (gt, res) pairs whose IoU is computed at once (bounds temporary memory)."""
 
 
-def _pair_indices(
-    rows: np.ndarray, r_count: np.ndarray, r_start: np.ndarray, gt_frame_idx: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
-    """All same-frame (gt, res) pairs of the gt ``rows``, in row order, then res order."""
-    reps = r_count[gt_frame_idx[rows]]
-    pair_gt = np.repeat(rows, reps)
-    block_start = np.cumsum(reps) - reps
-    offset = np.arange(len(pair_gt)) - np.repeat(block_start, reps)
-    pair_res = np.repeat(r_start[gt_frame_idx[rows]], reps) + offset
-    return pair_gt, pair_res
+def _candidate_ranges(
+    gt: np.ndarray, res: np.ndarray, res_start: np.ndarray, gt_frame_idx: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per gt row, the range of tracker rows (sorted by frame, then left edge) it may overlap.
+
+    Two boxes overlap horizontally only if the tracker box's left edge lies in
+    ``(gt_left - w_max, gt_right)``, ``w_max`` the widest tracker box; the ranges are found by
+    binary search on a key ``frame * span + left`` (widened by a pixel on each side against
+    rounding, and clipped to the gt row's frame, so they are a superset of the overlaps).
+
+    Returns
+    -------
+    order : ndarray, shape (R,), int64
+        Tracker rows sorted by frame, then left edge.
+    lo, hi : ndarray, shape (G,), int64
+        Candidates of gt row i are ``order[lo[i]:hi[i]]``.
+    """
+    n_frames = len(res_start) - 1
+    res_frame_idx = np.repeat(np.arange(n_frames), np.diff(res_start))
+    left = res[:, 2]
+    order = np.lexsort((left, res_frame_idx))
+    w_max = float(res[:, 4].max())
+    g_left, g_right = gt[:, 2], gt[:, 2] + gt[:, 4]
+    base = min(float(left.min()), float(g_left.min())) - w_max - 2.0
+    span = max(float((left + res[:, 4]).max()), float(g_right.max())) - base + 2.0
+    key = res_frame_idx[order] * span + (left[order] - base)
+    f_off = gt_frame_idx * span - base
+    lo = np.searchsorted(key, f_off + (g_left - w_max - 1.0), side="left")
+    hi = np.searchsorted(key, f_off + (g_right + 1.0), side="right")
+    lo = np.clip(lo, res_start[gt_frame_idx], res_start[gt_frame_idx + 1])
+    hi = np.clip(hi, lo, res_start[gt_frame_idx + 1])
+    return order.astype(np.int64), lo.astype(np.int64), hi.astype(np.int64)
 
 
 def _overlapping_pairs(
@@ -192,24 +214,35 @@ def _overlapping_pairs(
     res_start: np.ndarray,
     gt_frame_idx: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Same-frame pairs with IoU > 0 (gt row, res row, IoU), computed in frame chunks."""
-    g_count, r_count = np.diff(gt_start), np.diff(res_start)
-    per_frame = np.cumsum(g_count * r_count)
-    cuts = np.searchsorted(
-        per_frame, np.arange(PAIR_CHUNK, per_frame[-1] if len(per_frame) else 0, PAIR_CHUNK)
-    )
-    bounds = np.unique(np.concatenate([[0], cuts, [len(g_count)]]))
+    """Same-frame pairs with IoU > 0 (gt row, res row, IoU), ordered by gt row then res row.
+
+    Only pairs whose boxes can overlap horizontally are scored (:func:`_candidate_ranges`),
+    in chunks of at most :data:`PAIR_CHUNK` candidates: O((G + R) log R + P) for P
+    candidate pairs instead of every same-frame pair.
+    """
+    empty = np.zeros(0, np.int64)
+    if len(gt) == 0 or len(res) == 0:
+        return empty, empty, np.zeros(0)
+    order, lo, hi = _candidate_ranges(gt, res, res_start, gt_frame_idx)
+    reps = hi - lo
+    cum = np.cumsum(reps)
+    cuts = np.searchsorted(cum, np.arange(PAIR_CHUNK, cum[-1], PAIR_CHUNK), side="left")
+    bounds = np.unique(np.concatenate([[0], cuts, [len(gt)]]))
     parts_g, parts_r, parts_iou = [], [], []
-    for a, b in pairwise(bounds):
-        rows = np.arange(gt_start[a], gt_start[b])
-        pg, pr = _pair_indices(rows, r_count, res_start[:-1], gt_frame_idx)
+    for a, b in pairwise(bounds.tolist()):
+        n = reps[a:b]
+        pg = np.repeat(np.arange(a, b), n)
+        block = np.cumsum(n) - n
+        pos = np.repeat(lo[a:b] - block, n) + np.arange(len(pg))
+        pr = order[pos]
         iou = iou_pairs(gt[pg, 2:6], res[pr, 2:6])
         keep = iou > 0
-        parts_g.append(pg[keep])
-        parts_r.append(pr[keep])
-        parts_iou.append(iou[keep])
+        pg, pr, iou = pg[keep], pr[keep], iou[keep]
+        sort = np.lexsort((pr, pg))
+        parts_g.append(pg[sort])
+        parts_r.append(pr[sort])
+        parts_iou.append(iou[sort])
     if not parts_g:
-        empty = np.zeros(0, np.int64)
         return empty, empty, np.zeros(0)
     return np.concatenate(parts_g), np.concatenate(parts_r), np.concatenate(parts_iou)
 

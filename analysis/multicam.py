@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from analysis.clear import ClearCounts, clear_counts
-from analysis.frames import align_sequence, keep_gt_rows
+from analysis.frames import AlignedSequence, align_sequence, keep_gt_rows
 from analysis.identity import CoOccurrence, co_occurrence, identity_counts
 
 MULTICAM_KEYS: tuple[str, ...] = (
@@ -80,13 +80,32 @@ def multicam_identity(
         cameras.
     """
     cameras = sorted(set(gt_by_cam) | set(res_by_cam))
+    seqs = {}
+    for cam in cameras:
+        gt = keep_gt_rows(np.asarray(gt_by_cam.get(cam, _EMPTY), dtype=np.float64))
+        seqs[cam] = align_sequence(gt, res_by_cam.get(cam, _EMPTY), allow_duplicate_res_ids=True)
+    return multicam_from_sequences(seqs, iou_threshold)
+
+
+def multicam_from_sequences(
+    seqs: dict[str, AlignedSequence], iou_threshold: float = 0.5
+) -> dict[str, float]:
+    """:func:`multicam_identity` of cameras already aligned (tracker ids = global ids).
+
+    Parameters
+    ----------
+    seqs : dict of str to AlignedSequence
+        Per camera, ground truth (filtered) aligned with the tracker rows labelled by global
+        id (duplicates within a frame allowed).
+    iou_threshold : float
+        Minimum IoU of a co-occurrence / CLEAR match.
+    """
     clear = ClearCounts()
     parts: list[CoOccurrence] = []
     n_gt = n_res = 0
     persons: list[np.ndarray] = []
-    for cam in cameras:
-        gt = keep_gt_rows(np.asarray(gt_by_cam.get(cam, _EMPTY), dtype=np.float64))
-        seq = align_sequence(gt, res_by_cam.get(cam, _EMPTY), allow_duplicate_res_ids=True)
+    for cam in sorted(seqs):
+        seq = seqs[cam]
         clear = clear + clear_counts(seq, iou_threshold)
         parts.append(co_occurrence(seq, iou_threshold))
         n_gt += seq.n_gt
@@ -97,5 +116,5 @@ def multicam_identity(
     out.update(ident.scores())
     out.update(clear.scores())
     n_persons = len(np.unique(np.concatenate(persons))) if persons else 0
-    out.update({"GT_IDs": n_persons, "Dets": n_res, "GT_Dets": n_gt, "Cameras": len(cameras)})
+    out.update({"GT_IDs": n_persons, "Dets": n_res, "GT_Dets": n_gt, "Cameras": len(seqs)})
     return {k: out[k] for k in MULTICAM_KEYS}

@@ -8,14 +8,15 @@ part of ``metrics.json`` comes from :mod:`analysis.communication`, not from here
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from analysis.evaluate import evaluate_sequence
-from analysis.frames import SequenceError
-from analysis.multicam import multicam_identity
+from analysis.evaluate import evaluate_aligned
+from analysis.frames import AlignedSequence, SequenceError, align_sequence, keep_gt_rows
+from analysis.multicam import multicam_from_sequences
 
 TRUTH_COLUMNS = ("camera", "frame", "person_id", "left", "top", "width", "height")
 TRACK_COLUMNS = ("camera", "frame", "track_id", "global_id", "left", "top", "width", "height")
@@ -46,11 +47,38 @@ def _mot_rows(table: pd.DataFrame, id_column: str) -> np.ndarray:
     return out
 
 
+def camera_rows(table: pd.DataFrame) -> dict[str, np.ndarray]:
+    """Per camera (sorted), the row positions of ``table`` in table order, shape (n_c,)."""
+    if len(table) == 0:
+        return {}
+    codes, names = pd.factorize(table["camera"], sort=True)
+    order = np.argsort(codes, kind="stable")
+    bounds = np.searchsorted(codes[order], np.arange(len(names) + 1))
+    return {str(names[k]): order[bounds[k] : bounds[k + 1]] for k in range(len(names))}
+
+
 def rows_by_camera(table: pd.DataFrame, id_column: str) -> dict[str, np.ndarray]:
     """Per camera, (n, 10) MOTChallenge rows of ``table`` with ids from ``id_column``."""
-    return {
-        str(cam): _mot_rows(part, id_column) for cam, part in table.groupby("camera", sort=True)
-    }
+    rows = _mot_rows(table, id_column)
+    return {cam: rows[idx] for cam, idx in camera_rows(table).items()}
+
+
+def with_res_ids(seq: AlignedSequence, res_rows: np.ndarray, ids: np.ndarray) -> AlignedSequence:
+    """``seq`` with its tracker rows relabelled: the alignment of the same boxes, other ids.
+
+    Parameters
+    ----------
+    seq : AlignedSequence
+        Aligned from tracker rows ``res_rows`` (MOTChallenge, in their original order).
+    res_rows : ndarray, shape (m, >=6)
+    ids : ndarray, shape (m,), int64
+        New identity of each of ``res_rows`` (duplicates within a frame allowed).
+    """
+    order = np.argsort(np.asarray(res_rows, np.float64)[:, 0], kind="stable")
+    labels, index = np.unique(
+        np.asarray(ids, np.float64).astype(np.int64)[order], return_inverse=True
+    )
+    return replace(seq, res_id=index.astype(np.int64), res_labels=labels)
 
 
 def metrics_from_tables(
@@ -59,8 +87,12 @@ def metrics_from_tables(
     *,
     iou_threshold: float = 0.5,
     min_visibility: float = 0.0,
+    final_ids: bool = False,
 ) -> dict[str, dict]:
     """Per-camera and multi-camera metrics from in-memory run tables.
+
+    Each camera's truth and track boxes are aligned once (same-frame IoUs); the local,
+    global and final-global scorings share that alignment.
 
     Parameters
     ----------
@@ -68,18 +100,21 @@ def metrics_from_tables(
         Columns ``camera, frame, person_id, left, top, width, height`` (and optionally
         ``visibility`` in 0..1), one row per (camera, frame, visible person); boxes in pixels.
     tracks : pandas.DataFrame
-        Columns ``camera, frame, track_id, global_id, left, top, width, height``.
+        Columns ``camera, frame, track_id, global_id, left, top, width, height`` (and
+        ``final_global_id`` with ``final_ids``).
     iou_threshold : float
         Minimum IoU of a match.
     min_visibility : float
         Ground-truth rows with ``visibility < min_visibility`` are not scored (0 keeps all,
         as MOTChallenge scores occluded people).
+    final_ids : bool
+        Also score ``final_global_id`` across cameras (key ``multicam_final``).
 
     Returns
     -------
     dict
-        ``{"cameras": {camera: evaluate_sequence(...)}, "multicam": multicam_identity(...)}``;
-        cameras are those appearing in either table, sorted.
+        ``{"cameras": {camera: evaluate_sequence(...)}, "multicam": multicam_identity(...)}``
+        (and ``multicam_final``); cameras are those appearing in either table, sorted.
 
     Raises
     ------
@@ -87,27 +122,35 @@ def metrics_from_tables(
         If a required column is missing.
     """
     _require(truth, TRUTH_COLUMNS, "truth")
-    _require(tracks, TRACK_COLUMNS, "tracks")
+    _require(tracks, TRACK_COLUMNS + (("final_global_id",) if final_ids else ()), "tracks")
     if "visibility" in truth.columns and min_visibility > 0:
         truth = truth[truth["visibility"].to_numpy() >= min_visibility]
     gt_by_cam = rows_by_camera(truth, "person_id")
     local = rows_by_camera(tracks, "track_id")
-    global_ = rows_by_camera(tracks, "global_id")
+    track_index = camera_rows(tracks)
     empty = np.zeros((0, 10))
     cameras = sorted(set(gt_by_cam) | set(local))
+    id_columns = ("global_id", "final_global_id") if final_ids else ("global_id",)
+    id_values = {c: tracks[c].to_numpy(np.int64) for c in id_columns}
     per_camera = {}
+    relabelled: dict[str, dict[str, AlignedSequence]] = {c: {} for c in id_columns}
     for cam in cameras:
+        res = local.get(cam, empty)
         try:
-            per_camera[cam] = evaluate_sequence(
-                gt_by_cam.get(cam, empty), local.get(cam, empty), iou_threshold
-            )
+            seq = align_sequence(keep_gt_rows(gt_by_cam.get(cam, empty)), res)
         except SequenceError as exc:
             raise RunOutputError(f"camera {cam}: {exc}") from exc
-    try:
-        multicam = multicam_identity(gt_by_cam, global_, iou_threshold)
-    except SequenceError as exc:
-        raise RunOutputError(f"global ids: {exc}") from exc
-    return {"cameras": per_camera, "multicam": multicam}
+        per_camera[cam] = evaluate_aligned(seq, iou_threshold)
+        idx = track_index.get(cam, np.zeros(0, np.int64))
+        for c in id_columns:
+            relabelled[c][cam] = with_res_ids(seq, res, id_values[c][idx])
+    out: dict[str, dict] = {"cameras": per_camera}
+    out["multicam"] = multicam_from_sequences(relabelled["global_id"], iou_threshold)
+    if final_ids:
+        out["multicam_final"] = multicam_from_sequences(
+            relabelled["final_global_id"], iou_threshold
+        )
+    return out
 
 
 def compute_run_metrics(run_dir: str | Path, **kwargs: float) -> dict[str, dict]:

@@ -5,6 +5,7 @@ Usage::
     python benchmarks/run.py                 # every benchmarks/bench_*.py
     python benchmarks/run.py engine network  # only these
     python benchmarks/run.py --out results.json
+    python benchmarks/run.py scale --quick   # short durations (benchmarks that offer them)
 
 Each ``bench_<name>.py`` exposes ``run() -> dict``; figures are ratios against a
 baseline measured in the same process wherever possible, so they compare across
@@ -20,6 +21,7 @@ for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import argparse  # noqa: E402
 import importlib.util  # noqa: E402
+import inspect  # noqa: E402
 import json  # noqa: E402
 import platform  # noqa: E402
 import sys  # noqa: E402
@@ -36,8 +38,8 @@ def available() -> list[str]:
     return sorted(p.stem.removeprefix("bench_") for p in HERE.glob("bench_*.py"))
 
 
-def run_one(name: str) -> dict:
-    """Import ``bench_<name>.py`` and call its ``run()``."""
+def run_one(name: str, quick: bool = False) -> dict:
+    """Import ``bench_<name>.py`` and call its ``run()`` (with ``quick`` if it takes one)."""
     path = HERE / f"bench_{name}.py"
     spec = importlib.util.spec_from_file_location(f"bench_{name}", path)
     if spec is None or spec.loader is None:
@@ -45,7 +47,8 @@ def run_one(name: str) -> dict:
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     start = time.perf_counter()
-    figures = module.run()
+    takes_quick = "quick" in inspect.signature(module.run).parameters
+    figures = module.run(quick=quick) if takes_quick else module.run()
     figures["_wall_s"] = round(time.perf_counter() - start, 3)
     return figures
 
@@ -54,6 +57,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("names", nargs="*", help=f"benchmarks to run ({', '.join(available())})")
     parser.add_argument("--out", type=Path, default=HERE / "results.json")
+    parser.add_argument("--quick", action="store_true", help="short durations where offered")
     args = parser.parse_args(argv)
     names = args.names or available()
     unknown = sorted(set(names) - set(available()))
@@ -64,7 +68,7 @@ def main(argv: list[str] | None = None) -> int:
     results = dict(previous.get("results", {}))
     for name in names:
         print(f"== {name}", flush=True)
-        results[name] = run_one(name)
+        results[name] = run_one(name, quick=args.quick)
         print(json.dumps(results[name], indent=2), flush=True)
     doc = {
         "machine": {"python": platform.python_version(), "platform": platform.platform()},

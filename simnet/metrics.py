@@ -38,15 +38,16 @@ def clean_json(obj: Any) -> Any:
 def run_metrics(result: RunResult) -> dict[str, Any]:
     """Every section of ``metrics.json`` (see the module doc)."""
     from analysis.agreement import agreement_metrics
-    from analysis.multicam import multicam_identity
-    from analysis.run_metrics import metrics_from_tables, rows_by_camera
+    from analysis.run_metrics import metrics_from_tables
 
     sc = result.scenario
     truth, tracks = result.tables["truth"], result.tables["tracks"]
-    metrics: dict[str, Any] = dict(metrics_from_tables(truth, tracks))
-    gt = rows_by_camera(truth, "person_id")
-    metrics["multicam_online"] = metrics["multicam"]
-    metrics["multicam"] = multicam_identity(gt, rows_by_camera(tracks, "final_global_id"))
+    scored = metrics_from_tables(truth, tracks, final_ids=True)
+    metrics: dict[str, Any] = {
+        "cameras": scored["cameras"],
+        "multicam": scored["multicam_final"],
+        "multicam_online": scored["multicam"],
+    }
     metrics["fusion"] = agreement_metrics(truth, tracks)
     metrics["network"] = dict(result.network_summary)
     metrics["policy"] = sc.fusion.policy

@@ -1,0 +1,171 @@
+"""Same scenario + seed → the same run outputs, checked against digests stored in this file.
+
+The scenario is written here with every setting that matters explicit (not a shipped scenario,
+whose defaults other work may change). The digests were recorded on the engine before the
+scale work (issue 19): logging, streaming, metrics and sensing optimisations must reproduce
+them. A table is hashed by content (column names, then each column's values in row order as
+int64 / float64 bytes or UTF-8 strings), not by its Parquet bytes, so the file layout (row
+groups, dictionary encoding) may change while the data may not.
+
+Intended changes of the stored figures are documented next to them.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+
+from simnet.runner import execute
+from simnet.scenario import load_scenario
+
+SCENARIO: dict[str, Any] = {
+    "name": "digest",
+    "seed": 4242,
+    "duration": 12.0,
+    "world": {
+        "kind": "walkers",
+        "region": [0, 0, 30, 20],
+        "n_walkers": 12,
+        "appearance": {"separability": 1.0, "orientation_strength": 0.5},
+    },
+    "sensors": [
+        {
+            "id": "mast_w",
+            "platform": {
+                "kind": "mast",
+                "pose": {"x": -4, "y": 10, "z": 6, "yaw": 0, "pitch": -22},
+            },
+            "camera": {"fps": 10, "width": 960, "height": 540, "hfov": 70},
+            "detector": {"p_detect": 0.9, "box_noise": 0.05, "clutter_rate": 0.4},
+        },
+        {
+            "id": "mast_e",
+            "platform": {
+                "kind": "mast",
+                "pose": {"x": 34, "y": 10, "z": 6, "yaw": 180, "pitch": -22},
+            },
+            "camera": {"fps": 10, "width": 960, "height": 540, "hfov": 70, "offset": 0.03},
+            "detector": {"p_detect": 0.9, "box_noise": 0.05, "clutter_rate": 0.4},
+        },
+        {
+            "id": "drone",
+            "platform": {
+                "kind": "drone",
+                "pose": {"x": 15, "y": 2, "z": 12, "yaw": 90, "pitch": -50},
+                "mobility": {
+                    "kind": "waypoints",
+                    "waypoints": [[15, 2], [15, 18], [5, 10]],
+                    "speed": 2.0,
+                },
+                "yaw_follows_heading": True,
+            },
+            "camera": {"fps": 5, "width": 960, "height": 720, "hfov": 80},
+            "detector": {"p_detect": 0.85, "box_noise": 0.05, "clutter_rate": 0.2},
+        },
+    ],
+    "network": {
+        "topology": {"kind": "full"},
+        "link": {
+            "latency": 0.01,
+            "jitter": {"kind": "uniform", "max": 0.01},
+            "loss": {"kind": "bernoulli", "p": 0.1},
+        },
+    },
+    "tracker": {"id": "sort", "params": {"max_age": 5, "min_hits": 2}},
+    "fusion": {
+        "policy": "orientation",
+        "period_frames": 10,
+        "precision": "fp16",
+        "bins": 6,
+        "refresh_every": 3,
+        "min_track_features": 3,
+    },
+    "output": {"world_rate": 5.0, "mot": True},
+}
+
+# Recorded before the scale work (issue 19). Tables in row order.
+EXPECTED_TABLES = {
+    "truth": "8519f14646d087d0e84885217144e36d9c174a28f4d3c3033603dbab53c1739f",
+    "detections": "a85f886731d9ff2493f7d93a09710685119e2dabe9e29088ab5c2593f9d5e1d4",
+    "tracks": "50f498664ae9c2359a1a80730423ea1cdb6e7f89e3e2fe44a415d36af71a702e",
+    "messages": "181f32bc0938357aa997ad0bdc7918308201d6009c5099d6fefdfa62a27eca27",
+    "world": "ad7b7249bfa10406c936435870d2c3d6e3d9a1cc680e3f52277da2f79bfa4744",
+    "platforms": "bad7301eae89c56b16fb6ab660e48589dfddb0caace4cbb911beb2993e9dde0a",
+}
+# cameras, multicam, multicam_online and fusion sections of metrics.json
+EXPECTED_METRICS = "b5f2ea29d6e8f6031a19d55bdf38ae84dfb7e3492549a916e498a088f5a48a1c"
+# mot/ and mot_global/ files
+EXPECTED_MOT = "37e5e9b5fae1a5acac466f89937c49f1a9627d0c978e2084a0e288b9aefd4eb8"
+
+
+def table_digest(df: pd.DataFrame) -> str:
+    """sha256 of a table's column names and values (strings as UTF-8, numbers as 8 bytes)."""
+    h = hashlib.sha256()
+    for name in df.columns:
+        h.update(f"{name}\0".encode())
+        col = df[name]
+        if col.dtype.kind in "iub":
+            h.update(col.to_numpy(np.int64).tobytes())
+        elif col.dtype.kind == "f":
+            h.update(col.to_numpy(np.float64).tobytes())
+        else:
+            h.update("\0".join("" if v is None else str(v) for v in col.tolist()).encode())
+        h.update(b"\1")
+    return h.hexdigest()
+
+
+def metrics_digest(metrics: dict[str, Any]) -> str:
+    """sha256 of the tracking sections of ``metrics.json`` (not ``network``, whose
+    definitions are owned by the communication metrics)."""
+    keep = {k: metrics[k] for k in ("cameras", "multicam", "multicam_online", "fusion")}
+    return hashlib.sha256(json.dumps(keep, sort_keys=True).encode()).hexdigest()
+
+
+def mot_digest(folder: Path) -> str:
+    h = hashlib.sha256()
+    for path in sorted(folder.glob("mot*/*.txt")):
+        h.update(f"{path.parent.name}/{path.name}\0".encode())
+        h.update(path.read_bytes())
+    return h.hexdigest()
+
+
+def run_digests(tmp_path: Path) -> tuple[dict[str, str], str, str]:
+    """Run :data:`SCENARIO` through ``simnet run``'s pipeline; digests of its outputs."""
+    file = tmp_path / "digest.yaml"
+    file.write_text(yaml.safe_dump(SCENARIO, sort_keys=False), encoding="utf-8")
+    _, _, folder = execute(load_scenario(file), tmp_path / "run")
+    tables = {
+        name: table_digest(pd.read_parquet(folder / f"{name}.parquet")) for name in EXPECTED_TABLES
+    }
+    metrics = json.loads((folder / "metrics.json").read_text(encoding="utf-8"))
+    return tables, metrics_digest(metrics), mot_digest(folder)
+
+
+def test_outputs_match_stored_digest(tmp_path: Path) -> None:
+    tables, metrics, mot = run_digests(tmp_path)
+    assert tables == EXPECTED_TABLES
+    assert metrics == EXPECTED_METRICS
+    assert mot == EXPECTED_MOT
+
+
+def test_digest_sees_a_one_value_change() -> None:
+    df = pd.DataFrame({"camera": ["a", "b"], "frame": [1, 2], "x": [0.5, 1.5]})
+    before = table_digest(df)
+    df.loc[1, "x"] = np.nextafter(1.5, 2.0)
+    assert table_digest(df) != before
+    assert table_digest(df.astype({"camera": "category"})) == table_digest(df)
+
+
+if __name__ == "__main__":  # print the digests of the current code (to record them)
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        print(json.dumps(run_digests(Path(tmp)), indent=2))
+    pytest.main([__file__, "-q"])
