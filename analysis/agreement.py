@@ -144,13 +144,22 @@ def agreement_metrics(truth: pd.DataFrame, tracks: pd.DataFrame) -> dict[str, fl
         never agreed), ``consistent_pairs`` (fraction, NaN if no person was seen by two
         cameras), ``cross_camera_pairs``.
     """
-    cov = covered_rows(truth, tracks)
+    return agreement_from_covered(covered_rows(truth, tracks))
+
+
+def agreement_from_covered(cov: pd.DataFrame) -> dict[str, float]:
+    """:func:`agreement_metrics` from the :func:`covered_rows` of every camera.
+
+    ``cov`` needs ``camera`` (names, or integer codes numbered in the sorted order of the
+    names), ``time``, ``person_id``, ``global_id`` and ``final_global_id``; rows of one
+    camera in table order (as :func:`covered_rows` gives them).
+    """
     delays: list[float] = []
     never = 0
     consistent: list[bool] = []
     if len(cov):
         person = cov["person_id"].to_numpy(np.int64)
-        cam_code, cam_names = pd.factorize(cov["camera"].astype(str), sort=True)
+        cam_code, _ = pd.factorize(cov["camera"], sort=True)
         time = cov["time"].to_numpy(np.float64)
         gid = cov["global_id"].to_numpy(np.int64)
         fid = cov["final_global_id"].to_numpy(np.int64)
@@ -171,7 +180,7 @@ def agreement_metrics(truth: pd.DataFrame, tracks: pd.DataFrame) -> dict[str, fl
             segs = list(range(lo, hi))
             final = {s: _mode(fid[starts[s] : ends[s]]) for s in segs}
             first = {s: float(time[starts[s]]) for s in segs}
-            segs.sort(key=lambda s: (first[s], str(cam_names[cam_code[starts[s]]])))
+            segs.sort(key=lambda s: (first[s], int(cam_code[starts[s]])))
             for i, a in enumerate(segs):
                 for b in segs[i + 1 :]:
                     consistent.append(final[a] == final[b])

@@ -19,6 +19,8 @@ per camera-frame.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from analysis.clear import ClearCounts, clear_counts
@@ -87,6 +89,49 @@ def multicam_identity(
     return multicam_from_sequences(seqs, iou_threshold)
 
 
+@dataclass(frozen=True)
+class MulticamPart:
+    """What one camera contributes to the multi-camera scores (small: counts only)."""
+
+    clear: ClearCounts
+    co_occurrence: CoOccurrence
+    n_gt: int
+    n_res: int
+    persons: np.ndarray
+
+
+def multicam_part(seq: AlignedSequence, iou_threshold: float = 0.5) -> MulticamPart:
+    """One camera's counts: ground truth aligned with tracker rows labelled by global id."""
+    return MulticamPart(
+        clear_counts(seq, iou_threshold),
+        co_occurrence(seq, iou_threshold),
+        seq.n_gt,
+        seq.n_res,
+        seq.gt_labels,
+    )
+
+
+def multicam_combine(parts: dict[str, MulticamPart]) -> dict[str, float]:
+    """The :data:`MULTICAM_KEYS` scores from every camera's :class:`MulticamPart`."""
+    clear = ClearCounts()
+    for cam in sorted(parts):
+        clear = clear + parts[cam].clear
+    ident = identity_counts(
+        CoOccurrence.concat([parts[c].co_occurrence for c in sorted(parts)]),
+        sum(p.n_gt for p in parts.values()),
+        sum(p.n_res for p in parts.values()),
+    )
+    persons = [parts[c].persons for c in sorted(parts)]
+    out: dict[str, float] = {}
+    out.update(ident.scores())
+    out.update(clear.scores())
+    n_persons = len(np.unique(np.concatenate(persons))) if persons else 0
+    n_gt = sum(p.n_gt for p in parts.values())
+    n_res = sum(p.n_res for p in parts.values())
+    out.update({"GT_IDs": n_persons, "Dets": n_res, "GT_Dets": n_gt, "Cameras": len(parts)})
+    return {k: out[k] for k in MULTICAM_KEYS}
+
+
 def multicam_from_sequences(
     seqs: dict[str, AlignedSequence], iou_threshold: float = 0.5
 ) -> dict[str, float]:
@@ -100,21 +145,4 @@ def multicam_from_sequences(
     iou_threshold : float
         Minimum IoU of a co-occurrence / CLEAR match.
     """
-    clear = ClearCounts()
-    parts: list[CoOccurrence] = []
-    n_gt = n_res = 0
-    persons: list[np.ndarray] = []
-    for cam in sorted(seqs):
-        seq = seqs[cam]
-        clear = clear + clear_counts(seq, iou_threshold)
-        parts.append(co_occurrence(seq, iou_threshold))
-        n_gt += seq.n_gt
-        n_res += seq.n_res
-        persons.append(seq.gt_labels)
-    ident = identity_counts(CoOccurrence.concat(parts), n_gt, n_res)
-    out: dict[str, float] = {}
-    out.update(ident.scores())
-    out.update(clear.scores())
-    n_persons = len(np.unique(np.concatenate(persons))) if persons else 0
-    out.update({"GT_IDs": n_persons, "Dets": n_res, "GT_Dets": n_gt, "Cameras": len(seqs)})
-    return {k: out[k] for k in MULTICAM_KEYS}
+    return multicam_combine({c: multicam_part(seq, iou_threshold) for c, seq in seqs.items()})

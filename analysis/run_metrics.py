@@ -16,7 +16,7 @@ import pandas as pd
 
 from analysis.evaluate import evaluate_aligned
 from analysis.frames import AlignedSequence, SequenceError, align_sequence, keep_gt_rows
-from analysis.multicam import multicam_from_sequences
+from analysis.multicam import MulticamPart, multicam_combine, multicam_part
 
 TRUTH_COLUMNS = ("camera", "frame", "person_id", "left", "top", "width", "height")
 TRACK_COLUMNS = ("camera", "frame", "track_id", "global_id", "left", "top", "width", "height")
@@ -81,6 +81,57 @@ def with_res_ids(seq: AlignedSequence, res_rows: np.ndarray, ids: np.ndarray) ->
     return replace(seq, res_id=index.astype(np.int64), res_labels=labels)
 
 
+class RunScorer:
+    """Per-camera and multi-camera metrics of a run, accumulated one camera at a time.
+
+    Each camera's truth and track boxes are aligned once (same-frame IoUs); the local,
+    global and final-global scorings share that alignment, and only counts are kept
+    between cameras, so memory is bounded by one camera's rows.
+
+    Parameters
+    ----------
+    iou_threshold : float
+        Minimum IoU of a match.
+    min_visibility : float
+        Ground-truth rows with ``visibility < min_visibility`` are not scored.
+    final_ids : bool
+        Also score ``final_global_id`` across cameras (key ``multicam_final``).
+    """
+
+    def __init__(
+        self, iou_threshold: float = 0.5, min_visibility: float = 0.0, final_ids: bool = False
+    ) -> None:
+        self.iou_threshold = iou_threshold
+        self.min_visibility = min_visibility
+        self.id_columns = ("global_id", "final_global_id") if final_ids else ("global_id",)
+        self.cameras: dict[str, dict] = {}
+        self.parts: dict[str, dict[str, MulticamPart]] = {c: {} for c in self.id_columns}
+
+    def add(self, camera: str, truth: pd.DataFrame, tracks: pd.DataFrame) -> None:
+        """Score one camera from its truth and track rows (table order)."""
+        _require(truth, TRUTH_COLUMNS, "truth")
+        _require(tracks, TRACK_COLUMNS + self.id_columns[1:], "tracks")
+        if "visibility" in truth.columns and self.min_visibility > 0:
+            truth = truth[truth["visibility"].to_numpy() >= self.min_visibility]
+        res = _mot_rows(tracks, "track_id")
+        try:
+            seq = align_sequence(keep_gt_rows(_mot_rows(truth, "person_id")), res)
+        except SequenceError as exc:
+            raise RunOutputError(f"camera {camera}: {exc}") from exc
+        self.cameras[camera] = evaluate_aligned(seq, self.iou_threshold)
+        for c in self.id_columns:
+            relabelled = with_res_ids(seq, res, tracks[c].to_numpy(np.int64))
+            self.parts[c][camera] = multicam_part(relabelled, self.iou_threshold)
+
+    def result(self) -> dict[str, dict]:
+        """``cameras`` (sorted), ``multicam`` and, with final ids, ``multicam_final``."""
+        out: dict[str, dict] = {"cameras": {c: self.cameras[c] for c in sorted(self.cameras)}}
+        out["multicam"] = multicam_combine(self.parts["global_id"])
+        if "final_global_id" in self.parts:
+            out["multicam_final"] = multicam_combine(self.parts["final_global_id"])
+        return out
+
+
 def metrics_from_tables(
     truth: pd.DataFrame,
     tracks: pd.DataFrame,
@@ -90,9 +141,6 @@ def metrics_from_tables(
     final_ids: bool = False,
 ) -> dict[str, dict]:
     """Per-camera and multi-camera metrics from in-memory run tables.
-
-    Each camera's truth and track boxes are aligned once (same-frame IoUs); the local,
-    global and final-global scorings share that alignment.
 
     Parameters
     ----------
@@ -125,32 +173,12 @@ def metrics_from_tables(
     _require(tracks, TRACK_COLUMNS + (("final_global_id",) if final_ids else ()), "tracks")
     if "visibility" in truth.columns and min_visibility > 0:
         truth = truth[truth["visibility"].to_numpy() >= min_visibility]
-    gt_by_cam = rows_by_camera(truth, "person_id")
-    local = rows_by_camera(tracks, "track_id")
-    track_index = camera_rows(tracks)
-    empty = np.zeros((0, 10))
-    cameras = sorted(set(gt_by_cam) | set(local))
-    id_columns = ("global_id", "final_global_id") if final_ids else ("global_id",)
-    id_values = {c: tracks[c].to_numpy(np.int64) for c in id_columns}
-    per_camera = {}
-    relabelled: dict[str, dict[str, AlignedSequence]] = {c: {} for c in id_columns}
-    for cam in cameras:
-        res = local.get(cam, empty)
-        try:
-            seq = align_sequence(keep_gt_rows(gt_by_cam.get(cam, empty)), res)
-        except SequenceError as exc:
-            raise RunOutputError(f"camera {cam}: {exc}") from exc
-        per_camera[cam] = evaluate_aligned(seq, iou_threshold)
-        idx = track_index.get(cam, np.zeros(0, np.int64))
-        for c in id_columns:
-            relabelled[c][cam] = with_res_ids(seq, res, id_values[c][idx])
-    out: dict[str, dict] = {"cameras": per_camera}
-    out["multicam"] = multicam_from_sequences(relabelled["global_id"], iou_threshold)
-    if final_ids:
-        out["multicam_final"] = multicam_from_sequences(
-            relabelled["final_global_id"], iou_threshold
-        )
-    return out
+    scorer = RunScorer(iou_threshold, min_visibility, final_ids)
+    t_rows, h_rows = camera_rows(truth), camera_rows(tracks)
+    none = np.zeros(0, np.int64)
+    for cam in sorted(set(t_rows) | set(h_rows)):
+        scorer.add(cam, truth.iloc[t_rows.get(cam, none)], tracks.iloc[h_rows.get(cam, none)])
+    return scorer.result()
 
 
 def compute_run_metrics(run_dir: str | Path, **kwargs: float) -> dict[str, dict]:

@@ -8,15 +8,17 @@ Message deliveries are network callbacks, not processes.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
+import pyarrow.parquet as pq
 import simpy
 
-from simnet.logs import MESSAGE_COLUMNS, RunLogs
+from simnet.logs import MESSAGE_COLUMNS, STREAMED, RunLogs, TableSink, TableStore, spool_name
 from simnet.network.base import Network
 from simnet.network.factory import build_network
 from simnet.node import SensorNode
@@ -36,7 +38,7 @@ class RunResult:
     """Everything a run produced, in memory."""
 
     scenario: Scenario
-    tables: dict[str, pd.DataFrame]
+    tables: Mapping[str, pd.DataFrame]
     network_summary: dict[str, Any]
     node_stats: dict[str, dict[str, int]]
     wall_time: float
@@ -65,14 +67,19 @@ class Simulation:
     ----------
     loaded : LoadedScenario
         A validated scenario and its base folder.
+    spool : Path, optional
+        Existing folder the truth, detections, tracks, world and platforms tables stream to
+        as Parquet row groups while the run goes (bounded memory; ``RunResult.tables`` then
+        reads them from there). None keeps every table in memory.
     """
 
-    def __init__(self, loaded: LoadedScenario) -> None:
+    def __init__(self, loaded: LoadedScenario, spool: Path | None = None) -> None:
         sc = loaded.scenario
         self.scenario = sc
         self.env = simpy.Environment()
         self.rngs = RngFactory(sc.seed)
-        self.logs = RunLogs()
+        self.spool = None if spool is None else Path(spool)
+        self.logs = RunLogs(self.spool)
         base = loaded.base_dir
         self.world = build_world(sc.world, self.rngs, base)
         self.world_cache = _WorldCache(self.world)
@@ -194,16 +201,42 @@ class Simulation:
         )
         return table.sort_values(["sent_at", "id", "dst"], kind="stable").reset_index(drop=True)
 
-    def _result(self, wall: float) -> RunResult:
+    def _spooled_tracks(self) -> Path:
+        """Rewrite the streamed tracks row group by row group with ``final_global_id``."""
+        assert self.spool is not None
+        partial = self.spool / spool_name("tracks")
+        out = self.spool / "tracks.parquet"
+        sink = TableSink(out)
+        source = pq.ParquetFile(partial)
+        for k in range(source.num_row_groups):
+            sink.write(self._final_ids(source.read_row_group(k).to_pandas()))
+        if source.num_row_groups == 0:
+            sink.write(self._final_ids(source.read().to_pandas()))
+        sink.close()
+        partial.unlink()
+        return out
+
+    def _tables(self) -> Mapping[str, pd.DataFrame]:
         logs = self.logs
-        tables = {
-            "truth": logs.truth.to_frame(),
-            "detections": logs.detections.to_frame(),
-            "tracks": self._final_ids(logs.tracks.to_frame()),
-            "messages": self._messages(),
-            "world": logs.world.to_frame(),
-            "platforms": logs.platforms.to_frame(),
-        }
+        if self.spool is None:
+            return {
+                "truth": logs.truth.to_frame(),
+                "detections": logs.detections.to_frame(),
+                "tracks": self._final_ids(logs.tracks.to_frame()),
+                "messages": self._messages(),
+                "world": logs.world.to_frame(),
+                "platforms": logs.platforms.to_frame(),
+            }
+        logs.close()
+        files = {n: self.spool / spool_name(n) for n in STREAMED if n != "tracks"}
+        files["tracks"] = self._spooled_tracks()
+        order = ("truth", "detections", "tracks", "messages", "world", "platforms")
+        return TableStore(
+            {"messages": self._messages()}, {n: files[n] for n in order if n in files}
+        )
+
+    def _result(self, wall: float) -> RunResult:
+        tables = self._tables()
         stats = {n.id: {**vars(n.stats), **vars(n.agent.stats)} for n in self.nodes}
         return RunResult(
             self.scenario,

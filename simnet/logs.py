@@ -2,25 +2,69 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator, Mapping
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+CHUNK_ROWS = 1 << 16
+"""Rows per buffer chunk (and per Parquet row group when a log streams to a file)."""
 
 
 class ColumnLog:
-    """Rows appended in blocks of numpy arrays, turned into one DataFrame at the end.
+    """Rows appended in blocks, kept in growable typed column buffers.
+
+    Numeric columns are filled into preallocated chunks of :data:`CHUNK_ROWS` rows (a scalar
+    is written into its slice, never expanded with ``np.full``); string columns (dtype
+    ``object``) are dictionary-encoded as ``int32`` codes. With a ``sink`` every full chunk
+    is written to it as one Parquet row group and freed, so a log's memory stays bounded by
+    one chunk whatever the run length.
 
     Parameters
     ----------
     columns : dict
         Column name → numpy dtype (``object`` for strings). Fixes column order and types.
+    sink : TableSink, optional
+        Where full chunks go; None keeps them in memory for :meth:`to_frame`.
+    chunk_rows : int, optional
+        Rows per chunk (default :data:`CHUNK_ROWS`).
     """
 
-    def __init__(self, columns: dict[str, Any]) -> None:
+    def __init__(
+        self,
+        columns: dict[str, Any],
+        sink: TableSink | None = None,
+        chunk_rows: int | None = None,
+    ) -> None:
         self.columns = dict(columns)
-        self._blocks: dict[str, list[np.ndarray]] = {c: [] for c in self.columns}
+        self.sink = sink
+        self.chunk_rows = int(CHUNK_ROWS if chunk_rows is None else chunk_rows)
+        self._codes: dict[str, dict[Any, int]] = {
+            c: {} for c, t in self.columns.items() if t is object
+        }
+        self._values: dict[str, list[Any]] = {c: [] for c in self._codes}
+        self._chunks: list[dict[str, np.ndarray]] = []
+        self._buf = self._new_chunk()
+        self._fill = 0
         self._rows = 0
+
+    def _new_chunk(self) -> dict[str, np.ndarray]:
+        return {
+            c: np.empty(self.chunk_rows, np.int32 if t is object else t)
+            for c, t in self.columns.items()
+        }
+
+    def _code(self, name: str, value: Any) -> int:
+        table = self._codes[name]
+        code = table.get(value)
+        if code is None:
+            code = table[value] = len(table)
+            self._values[name].append(value)
+        return code
 
     def append(self, n: int, **values: Any) -> None:
         """Append ``n`` rows; each value is an array of length ``n`` or a scalar broadcast to it."""
@@ -29,24 +73,110 @@ class ColumnLog:
         missing = set(self.columns) - set(values)
         if missing:
             raise KeyError(f"missing columns {sorted(missing)}")
+        cols: dict[str, Any] = {}
         for name, dtype in self.columns.items():
             v = values[name]
-            arr = np.full(n, v, dtype=dtype) if np.ndim(v) == 0 else np.asarray(v, dtype=dtype)
+            if np.ndim(v) == 0:
+                cols[name] = self._code(name, v) if dtype is object else v
+                continue
+            if dtype is object:
+                arr = np.array([self._code(name, x) for x in v], np.int32)
+            else:
+                arr = np.asarray(v, dtype=dtype)
             if len(arr) != n:
                 raise ValueError(f"column {name}: {len(arr)} values for {n} rows")
-            self._blocks[name].append(arr)
+            cols[name] = arr
+        done = 0
+        while done < n:
+            take = min(n - done, self.chunk_rows - self._fill)
+            a, b = self._fill, self._fill + take
+            for name, v in cols.items():
+                self._buf[name][a:b] = v if np.ndim(v) == 0 else v[done : done + take]
+            self._fill = b
+            done += take
+            if self._fill == self.chunk_rows:
+                self._flush()
         self._rows += n
+
+    def _flush(self) -> None:
+        """Hand the current chunk to the sink (or keep it) and start a new one."""
+        if self._fill == 0:
+            return
+        chunk = {c: a[: self._fill] for c, a in self._buf.items()}
+        if self.sink is not None:
+            self.sink.write(self._decoded(chunk))
+        else:
+            self._chunks.append({c: a.copy() for c, a in chunk.items()})
+        self._buf = self._new_chunk() if self._fill == self.chunk_rows else self._buf
+        self._fill = 0
+
+    def _decoded(self, chunk: dict[str, np.ndarray]) -> pd.DataFrame:
+        data = {}
+        for name in self.columns:
+            a = chunk[name]
+            if name in self._codes:
+                lookup = np.empty(len(self._values[name]), object)
+                lookup[:] = self._values[name]
+                a = lookup[a]
+            data[name] = a
+        return pd.DataFrame(data)
 
     def __len__(self) -> int:
         return self._rows
 
+    def close(self) -> None:
+        """Write what is buffered to the sink and close it (streamed logs only)."""
+        if self.sink is None:
+            return
+        if self._rows == 0:
+            self.sink.write(self._empty())
+        self._flush()
+        self.sink.close()
+
+    def _empty(self) -> pd.DataFrame:
+        return pd.DataFrame({n: np.zeros(0, dtype=t) for n, t in self.columns.items()})
+
     def to_frame(self) -> pd.DataFrame:
         """The log as a DataFrame with the declared dtypes (strings as ``object``)."""
-        data = {}
-        for name, dtype in self.columns.items():
-            blocks = self._blocks[name]
-            data[name] = np.concatenate(blocks) if blocks else np.zeros(0, dtype=dtype)
-        return pd.DataFrame(data)
+        if self.sink is not None:
+            raise RuntimeError("a streamed log is read back from its file, not from memory")
+        parts = [*self._chunks]
+        if self._fill:
+            parts.append({c: a[: self._fill] for c, a in self._buf.items()})
+        if not parts:
+            return self._empty()
+        merged = {c: np.concatenate([p[c] for p in parts]) for c in self.columns}
+        return self._decoded(merged)
+
+
+class TableSink:
+    """A Parquet file written one row group at a time (zstd, no index).
+
+    The schema is fixed by the first block, so every row group has the same column types
+    (and the same pandas metadata) as a table written at once by
+    :func:`simnet.outputs.write_table`.
+    """
+
+    def __init__(self, path: Path) -> None:
+        self.path = Path(path)
+        self._writer: pq.ParquetWriter | None = None
+        self._schema: pa.Schema | None = None
+
+    def write(self, df: pd.DataFrame) -> None:
+        """Append ``df`` as one row group."""
+        if self._schema is None:
+            table = pa.Table.from_pandas(df, preserve_index=False)
+            self._schema = table.schema
+            self._writer = pq.ParquetWriter(self.path, self._schema, compression="zstd")
+        else:
+            table = pa.Table.from_pandas(df, schema=self._schema, preserve_index=False)
+        assert self._writer is not None
+        self._writer.write_table(table)
+
+    def close(self) -> None:
+        if self._writer is not None:
+            self._writer.close()
+            self._writer = None
 
 
 TRUTH_COLUMNS = {
@@ -113,15 +243,48 @@ MESSAGE_COLUMNS = {
 }
 
 
-class RunLogs:
-    """All of a run's logs."""
+STREAMED = ("truth", "detections", "tracks", "world", "platforms")
+"""Logs that stream to Parquet files when :class:`RunLogs` is given a spool folder."""
 
-    def __init__(self) -> None:
-        self.truth = ColumnLog(TRUTH_COLUMNS)
-        self.detections = ColumnLog(DETECTION_COLUMNS)
-        self.tracks = ColumnLog(TRACK_COLUMNS)
-        self.world = ColumnLog(WORLD_COLUMNS)
-        self.platforms = ColumnLog(PLATFORM_COLUMNS)
+
+class RunLogs:
+    """All of a run's logs.
+
+    Parameters
+    ----------
+    spool : Path, optional
+        Folder where each log streams to ``<name>.parquet`` (``tracks`` to
+        ``tracks.partial.parquet``: the engine adds the final labels at the end); None keeps
+        every log in memory.
+    """
+
+    def __init__(self, spool: Path | None = None) -> None:
+        self.spool = None if spool is None else Path(spool)
+        specs = {
+            "truth": TRUTH_COLUMNS,
+            "detections": DETECTION_COLUMNS,
+            "tracks": TRACK_COLUMNS,
+            "world": WORLD_COLUMNS,
+            "platforms": PLATFORM_COLUMNS,
+        }
+        for name, columns in specs.items():
+            sink = None if self.spool is None else TableSink(self.spool / spool_name(name))
+            setattr(self, name, ColumnLog(columns, sink))
+        self.truth: ColumnLog
+        self.detections: ColumnLog
+        self.tracks: ColumnLog
+        self.world: ColumnLog
+        self.platforms: ColumnLog
+
+    def close(self) -> None:
+        """Flush and close every streamed log."""
+        for name in STREAMED:
+            getattr(self, name).close()
+
+
+def spool_name(name: str) -> str:
+    """File name a streamed log is written to."""
+    return "tracks.partial.parquet" if name == "tracks" else f"{name}.parquet"
 
 
 def boxes_columns(boxes: np.ndarray) -> dict[str, np.ndarray]:
@@ -136,3 +299,44 @@ def messages_frame(records: list[Any]) -> pd.DataFrame:
         cols = {c: [getattr(r, c) for r in records] for c in MESSAGE_COLUMNS}
         log.append(len(records), **cols)
     return log.to_frame()
+
+
+class TableStore(Mapping[str, pd.DataFrame]):
+    """A run's tables: some in memory, the streamed ones read from their Parquet files.
+
+    ``store[name]`` reads a file table on each access (nothing is cached, so memory is only
+    held by the caller); :meth:`read` reads selected columns or one camera's rows.
+    """
+
+    def __init__(self, memory: dict[str, pd.DataFrame], files: dict[str, Path]) -> None:
+        self.memory = dict(memory)
+        self.files = dict(files)
+
+    def __getitem__(self, name: str) -> pd.DataFrame:
+        if name in self.memory:
+            return self.memory[name]
+        return pd.read_parquet(self.files[name])
+
+    def __iter__(self) -> Iterator[str]:
+        return iter([*self.memory, *(n for n in self.files if n not in self.memory)])
+
+    def __len__(self) -> int:
+        return len(set(self.memory) | set(self.files))
+
+    def read(
+        self, name: str, columns: list[str] | None = None, camera: str | None = None
+    ) -> pd.DataFrame:
+        """Columns of a table, optionally only the rows of one ``camera``."""
+        if name in self.memory:
+            df = self.memory[name]
+            if camera is not None:
+                df = df[df["camera"] == camera]
+            return df if columns is None else df[columns]
+        filters = None if camera is None else [("camera", "==", camera)]
+        return pd.read_parquet(self.files[name], columns=columns, filters=filters)
+
+    def rows(self, name: str) -> int:
+        """Number of rows of a table (file tables from their metadata)."""
+        if name in self.memory:
+            return len(self.memory[name])
+        return pq.ParquetFile(self.files[name]).metadata.num_rows

@@ -15,11 +15,14 @@ Sections:
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator, Mapping
 from typing import Any
 
 import numpy as np
+import pandas as pd
 
 from simnet.engine import RunResult
+from simnet.logs import TableStore
 
 
 def clean_json(obj: Any) -> Any:
@@ -35,20 +38,69 @@ def clean_json(obj: Any) -> Any:
     return obj
 
 
+TRUTH_READ = ["camera", "frame", "time", "person_id", "left", "top", "width", "height"]
+TRACKS_READ = [
+    "camera",
+    "frame",
+    "time",
+    "track_id",
+    "global_id",
+    "final_global_id",
+    "left",
+    "top",
+    "width",
+    "height",
+]
+
+
+def _camera_tables(tables: Mapping[str, pd.DataFrame]) -> Iterator[tuple[str, Any, Any]]:
+    """(camera, truth rows, track rows) for every camera in either table, sorted.
+
+    Streamed tables (:class:`~simnet.logs.TableStore`) are read one camera at a time, only
+    the columns the metrics use.
+    """
+    from analysis.run_metrics import camera_rows
+
+    if isinstance(tables, TableStore):
+        cams = set(tables.read("truth", ["camera"])["camera"].astype(str).unique().tolist())
+        cams |= set(tables.read("tracks", ["camera"])["camera"].astype(str).unique().tolist())
+        for cam in sorted(cams):
+            yield (
+                cam,
+                tables.read("truth", TRUTH_READ, camera=cam),
+                tables.read("tracks", TRACKS_READ, camera=cam),
+            )
+        return
+    truth, tracks = tables["truth"], tables["tracks"]
+    t_rows, h_rows = camera_rows(truth), camera_rows(tracks)
+    none = np.zeros(0, np.int64)
+    for cam in sorted(set(t_rows) | set(h_rows)):
+        yield cam, truth.iloc[t_rows.get(cam, none)], tracks.iloc[h_rows.get(cam, none)]
+
+
 def run_metrics(result: RunResult) -> dict[str, Any]:
-    """Every section of ``metrics.json`` (see the module doc)."""
-    from analysis.agreement import agreement_metrics
-    from analysis.run_metrics import metrics_from_tables
+    """Every section of ``metrics.json`` (see the module doc), one camera's rows at a time."""
+    from analysis.agreement import COVERED_COLUMNS, agreement_from_covered, covered_rows
+    from analysis.run_metrics import RunScorer
 
     sc = result.scenario
-    truth, tracks = result.tables["truth"], result.tables["tracks"]
-    scored = metrics_from_tables(truth, tracks, final_ids=True)
+    scorer = RunScorer(final_ids=True)
+    covered = []
+    for code, (cam, truth, tracks) in enumerate(_camera_tables(result.tables)):
+        scorer.add(cam, truth, tracks)
+        cov = covered_rows(truth, tracks)
+        cov["camera"] = np.full(len(cov), code, np.int64)  # codes in sorted camera order
+        covered.append(cov)
+    scored = scorer.result()
     metrics: dict[str, Any] = {
         "cameras": scored["cameras"],
         "multicam": scored["multicam_final"],
         "multicam_online": scored["multicam"],
     }
-    metrics["fusion"] = agreement_metrics(truth, tracks)
+    cov_all = pd.concat(covered, ignore_index=True) if covered else None
+    if cov_all is None or not len(cov_all):
+        cov_all = pd.DataFrame({c: [] for c in COVERED_COLUMNS})
+    metrics["fusion"] = agreement_from_covered(cov_all)
     metrics["network"] = dict(result.network_summary)
     metrics["policy"] = sc.fusion.policy
     return clean_json(metrics)

@@ -8,6 +8,7 @@ import platform
 import shutil
 import subprocess
 import tempfile
+from collections.abc import Mapping
 from datetime import UTC, datetime
 from importlib import metadata
 from pathlib import Path
@@ -19,6 +20,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from simnet.engine import RunResult
+from simnet.logs import TableStore
 from simnet.scenario import LoadedScenario
 
 TABLES = ("truth", "detections", "tracks", "messages", "world", "platforms")
@@ -59,25 +61,54 @@ def write_table(df: pd.DataFrame, path: Path) -> None:
     pq.write_table(table, path, compression="zstd")
 
 
+MOT_COLUMNS = ["frame", "left", "top", "width", "height"]
+
+
 def write_mot(tracks: pd.DataFrame, folder: Path, cameras: list[str], id_column: str) -> None:
     """One MOTChallenge file per camera: ``frame,id,left,top,width,height,1,-1,-1,-1``."""
     folder.mkdir(parents=True, exist_ok=True)
     for cam in cameras:
-        rows = tracks[tracks["camera"] == cam].sort_values(["frame", id_column], kind="stable")
-        with (folder / f"{cam}.txt").open("w", encoding="utf-8") as fh:
-            if len(rows) == 0:
-                continue
-            arr = np.column_stack(
-                [
-                    rows["frame"],
-                    rows[id_column],
-                    rows["left"],
-                    rows["top"],
-                    rows["width"],
-                    rows["height"],
-                ]
-            )
-            np.savetxt(fh, arr, fmt="%d,%d,%.3f,%.3f,%.3f,%.3f,1,-1,-1,-1")
+        _write_mot_file(tracks[tracks["camera"] == cam], folder / f"{cam}.txt", id_column)
+
+
+def write_mot_from_store(
+    tables: Mapping[str, pd.DataFrame], folders: dict[str, Path], cameras: list[str]
+) -> None:
+    """MOTChallenge files of each id column in ``folders`` (column → folder), camera by camera.
+
+    With streamed tables (:class:`~simnet.logs.TableStore`) only one camera's track rows are
+    read at a time.
+    """
+    if not isinstance(tables, TableStore):
+        for column, folder in folders.items():
+            write_mot(tables["tracks"], folder, cameras, column)
+        return
+    present = set(tables.read("tracks", ["camera"])["camera"].astype(str).unique().tolist())
+    columns = ["camera", *MOT_COLUMNS, *folders]
+    empty = pd.DataFrame({c: np.zeros(0) for c in columns})
+    for cam in cameras:
+        rows = tables.read("tracks", columns, camera=cam) if cam in present else empty
+        for column, folder in folders.items():
+            write_mot(rows, folder, [cam], column)
+
+
+def _write_mot_file(tracks: pd.DataFrame, path: Path, id_column: str) -> None:
+    """One camera's MOTChallenge file from its track rows (in table order)."""
+    rows = tracks.sort_values(["frame", id_column], kind="stable")
+    with path.open("w", encoding="utf-8") as fh:
+        if len(rows) == 0:
+            return
+        arr = np.column_stack(
+            [
+                rows["frame"],
+                rows[id_column],
+                rows["left"],
+                rows["top"],
+                rows["width"],
+                rows["height"],
+            ]
+        )
+        np.savetxt(fh, arr, fmt="%d,%d,%.3f,%.3f,%.3f,%.3f,1,-1,-1,-1")
 
 
 def write_run(
@@ -89,7 +120,9 @@ def write_run(
     """Write every output of ``result`` into ``out_dir`` (replacing it), atomically.
 
     The files are first written into a temporary sibling folder, which is renamed
-    to ``out_dir`` only once complete; a failure leaves no partial folder.
+    to ``out_dir`` only once complete; a failure leaves no partial folder. Tables the run
+    streamed to Parquet already (:class:`~simnet.logs.TableStore`) are moved, not rewritten,
+    and the store then points at their final place.
     """
     out_dir = Path(out_dir)
     out_dir.parent.mkdir(parents=True, exist_ok=True)
@@ -106,6 +139,9 @@ def write_run(
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
+    if isinstance(result.tables, TableStore):
+        for name in result.tables.files:
+            result.tables.files[name] = out_dir / f"{name}.parquet"
     return out_dir
 
 
@@ -114,12 +150,19 @@ def _write_contents(
 ) -> None:
     sc = result.scenario
     (folder / "scenario.yaml").write_text(sc.resolved_yaml(), encoding="utf-8")
-    for name in TABLES:
-        write_table(result.tables[name], folder / f"{name}.parquet")
+    tables = result.tables
+    files = tables.files if isinstance(tables, TableStore) else {}
     cameras = [s.id for s in sc.sensors]
     if sc.output.mot:
-        write_mot(result.tables["tracks"], folder / "mot", cameras, "track_id")
-        write_mot(result.tables["tracks"], folder / "mot_global", cameras, "global_id")
+        mot = {"track_id": folder / "mot", "global_id": folder / "mot_global"}
+        write_mot_from_store(tables, mot, cameras)
+    rows = {name: _rows(tables, name) for name in TABLES}
+    for name in TABLES:
+        if name in files:
+            os.replace(files[name], folder / f"{name}.parquet")
+            files[name] = folder / f"{name}.parquet"
+        else:
+            write_table(tables[name], folder / f"{name}.parquet")
     with (folder / "metrics.json").open("w", encoding="utf-8") as fh:
         json.dump(metrics, fh, indent=2, sort_keys=True, default=_json_default)
         fh.write("\n")
@@ -134,12 +177,16 @@ def _write_contents(
         "git_commit": git_commit(),
         "versions": package_versions(),
         "platform": platform.platform(),
-        "rows": {name: len(result.tables[name]) for name in TABLES},
+        "rows": rows,
         "node_stats": result.node_stats,
     }
     with (folder / "manifest.json").open("w", encoding="utf-8") as fh:
         json.dump(manifest, fh, indent=2, default=_json_default)
         fh.write("\n")
+
+
+def _rows(tables: Mapping[str, pd.DataFrame], name: str) -> int:
+    return tables.rows(name) if isinstance(tables, TableStore) else len(tables[name])
 
 
 def _json_default(obj: Any) -> Any:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import shutil
+import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -10,6 +12,7 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
 from simnet.engine import RunResult, Simulation
+from simnet.logs import TableStore
 from simnet.metrics import run_metrics
 from simnet.outputs import write_run
 from simnet.scenario import LoadedScenario
@@ -24,11 +27,21 @@ def default_out_dir(loaded: LoadedScenario) -> Path:
 def execute(
     loaded: LoadedScenario, out: Path | None, progress: Any = None
 ) -> tuple[RunResult, dict[str, Any], Path]:
-    """Simulate ``loaded``, compute its metrics and write its run folder."""
-    sim = Simulation(loaded)
-    result = sim.run(progress)
-    metrics = run_metrics(result) if loaded.scenario.output.metrics else {}
-    folder = write_run(result, loaded, out or default_out_dir(loaded), metrics)
+    """Simulate ``loaded``, compute its metrics and write its run folder.
+
+    The run's tables stream to Parquet in a temporary sibling of the run folder while the
+    simulation goes (memory bounded in run length); :func:`write_run` moves them in.
+    """
+    out_dir = Path(out or default_out_dir(loaded))
+    out_dir.parent.mkdir(parents=True, exist_ok=True)
+    spool = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.spool-", dir=out_dir.parent))
+    try:
+        sim = Simulation(loaded, spool=spool)
+        result = sim.run(progress)
+        metrics = run_metrics(result) if loaded.scenario.output.metrics else {}
+        folder = write_run(result, loaded, out_dir, metrics)
+    finally:
+        shutil.rmtree(spool, ignore_errors=True)
     return result, metrics, folder
 
 
@@ -61,7 +74,7 @@ def summary_table(result: RunResult, metrics: dict[str, Any]) -> Table:
     for col in ("camera", "frames", "detections", "MOTA", "IDF1", "IDSW", "sent", "received"):
         table.add_column(col, justify="right" if col != "camera" else "left")
     tables, cams = result.tables, metrics.get("cameras", {})
-    det_counts = tables["detections"].groupby("camera").size()
+    det_counts = tables_read(tables, "detections", ["camera"]).groupby("camera").size()
     for sid, stats in result.node_stats.items():
         m = cams.get(sid, {})
         table.add_row(
@@ -82,6 +95,11 @@ def summary_table(result: RunResult, metrics: dict[str, Any]) -> Table:
             f"bytes on air {_fmt(net.get('bytes_on_air_total'), 'd')}"
         )
     return table
+
+
+def tables_read(tables: Any, name: str, columns: list[str]) -> Any:
+    """Columns of a run table, read from its file when the run streamed it."""
+    return tables.read(name, columns) if isinstance(tables, TableStore) else tables[name][columns]
 
 
 def _fmt(v: Any, kind: str = "f") -> str:

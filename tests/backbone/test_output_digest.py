@@ -22,6 +22,7 @@ import pandas as pd
 import pytest
 import yaml
 
+from simnet import logs
 from simnet.runner import execute
 from simnet.scenario import load_scenario
 
@@ -148,7 +149,14 @@ def run_digests(tmp_path: Path) -> tuple[dict[str, str], str, str]:
     return tables, metrics_digest(metrics), mot_digest(folder)
 
 
-def test_outputs_match_stored_digest(tmp_path: Path) -> None:
+@pytest.mark.parametrize("chunk_rows", [None, 97])
+def test_outputs_match_stored_digest(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, chunk_rows: int | None
+) -> None:
+    """Streamed in 64 k-row chunks (one row group here) and in 97-row chunks (many row
+    groups, frames split across them): the same outputs."""
+    if chunk_rows is not None:
+        monkeypatch.setattr(logs, "CHUNK_ROWS", chunk_rows)
     tables, metrics, mot = run_digests(tmp_path)
     assert tables == EXPECTED_TABLES
     assert metrics == EXPECTED_METRICS
