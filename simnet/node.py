@@ -86,7 +86,8 @@ class SensorNode:
             self.max_id = max(self.max_id, int(out.track_ids.max()))
         self.agent.observe(frame, t, out, obs.detections)
         self.stats.frames += 1
-        self._log(frame, t, obs, out)
+        if len(out) or len(obs.detections) or len(obs.truth_ids):
+            self._log(frame, t, obs, out)
         if frame % self.period == 0:
             self.agent.tick(frame, t)
 

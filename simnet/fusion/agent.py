@@ -109,7 +109,7 @@ class FusionAgent:
 
     def observe(self, frame: int, t: float, out: TrackFrame, dets: Detections) -> None:
         """Fold this frame's matched detections into the book; send detections if centralized."""
-        if dets.features is None:
+        if dets.features is None or len(dets) == 0:
             return
         s2t = _s2t(dets)
         matched = out.det_index >= 0

@@ -49,7 +49,10 @@ def people_in_view(
     People behind the camera, outside the image, whose clipped box is shorter than
     ``min_height`` px, or whose visible fraction is below ``min_visibility`` are left out.
     Visibility counts both occlusion by nearer people and truncation at the image border.
+    An empty world costs nothing beyond building the empty result.
     """
+    if len(world.xy) == 0:
+        return _NO_ONE
     proj = project_people(world.xy, world.height, world.width, pose, intr, rot)
     vis = visible_fraction(proj.boxes, proj.depth, (intr.width, intr.height), grid)
     clipped = clip_boxes(proj.boxes, intr.width, intr.height)
@@ -61,6 +64,9 @@ def people_in_view(
     bearing = np.arctan2(d[:, 1], d[:, 0])
     rel = world.heading[rows] - bearing
     return InView(rows, clipped[keep], vis[keep], proj.depth[keep], rel)
+
+
+_NO_ONE = InView(np.zeros(0, np.int64), np.zeros((0, 4)), np.zeros(0), np.zeros(0), np.zeros(0))
 
 
 class SyntheticSensor(Sensor):
@@ -121,6 +127,7 @@ class SyntheticSensor(Sensor):
         self.kp_rng = kp_rng
         self.grid = int(grid)
         self.min_visibility = float(min_visibility)
+        self._empty: Observation | None = None
 
     @property
     def image_size(self) -> tuple[int, int]:
@@ -133,6 +140,8 @@ class SyntheticSensor(Sensor):
             world, pose, self.intr, self.min_height, self.grid, rot, self.min_visibility
         )
         out = run_detector(view.boxes, view.visibility, self.detector, self.image_size, self.rng)
+        if len(view.rows) == 0 and len(out.scores) == 0:
+            return self._nothing()  # the general path would draw no random numbers either
         order = self.rng.permutation(len(out.scores))
         boxes, scores, src = out.boxes[order], out.scores[order], out.source[order]
         true = src >= 0
@@ -155,6 +164,22 @@ class SyntheticSensor(Sensor):
             truth_visibility=view.visibility,
             truth_xy=world.xy[rows],
         )
+
+    def _nothing(self) -> Observation:
+        """The observation of a frame with no one in view and no detection (shared arrays)."""
+        if self._empty is None:
+            dim = None if self.appearance is None else self.appearance.dim
+            feats = None if dim is None else np.zeros((0, dim), np.float32)
+            kps = None if self.keypoints is None else np.zeros((0, 4, 3))
+            self._empty = Observation(
+                detections=Detections(np.zeros((0, 4)), np.zeros(0), feats, kps),
+                det_person=np.zeros(0, np.int64),
+                truth_ids=np.zeros(0, np.int64),
+                truth_boxes=np.zeros((0, 4)),
+                truth_visibility=np.zeros(0),
+                truth_xy=np.zeros((0, 2)),
+            )
+        return self._empty
 
     def _keypoints(
         self,

@@ -11,6 +11,7 @@ from pydantic import TypeAdapter, ValidationError
 from simnet.platform import Platform
 from simnet.rng import RngFactory
 from simnet.sensing.config import SensorConfig, SourceConfig
+from simnet.sensing.detector import run_detector
 from simnet.sensing.factory import build_sensor
 from simnet.sensing.synthetic import SyntheticSensor
 from simnet.world.config import WorldConfig
@@ -110,3 +111,42 @@ def test_disabled_models_report_nothing() -> None:
 def test_source_validation(data: dict, match: str) -> None:
     with pytest.raises(ValidationError, match=match):
         SourceConfig.model_validate(data)
+
+
+def test_empty_view_fast_path_matches_general_path() -> None:
+    """A camera looking away from everyone: frames without clutter take the fast path, and
+    the streams (detector, keypoints, appearance) advance exactly as the general path would
+    (only the detector's clutter and score draws), so later frames are unchanged."""
+    wc = TypeAdapter(WorldConfig).validate_python(WORLD)
+    rngs = RngFactory(9)
+    world = build_world(wc, rngs, Path("."))
+    away = {**SENSOR, "platform": {"pose": {"x": -3, "y": 10, "z": 5, "yaw": 180, "pitch": -20}}}
+    cfg = SensorConfig.model_validate({**away, "detector": {"clutter_rate": 0.7}})
+    sensor = build_sensor(cfg, 0, wc, world, rngs, Path("."))
+    assert isinstance(sensor, SyntheticSensor) and sensor.appearance is not None
+    platform = Platform(cfg.platform, rngs("platform/c0"))
+    shadow = np.random.default_rng()
+    fast = clutter = 0
+    for k in range(1, 60):
+        t = (k - 1) / sensor.fps
+        shadow.bit_generator.state = sensor.rng.bit_generator.state
+        kp, app = sensor.kp_rng.bit_generator.state, sensor.appearance.rng.bit_generator.state
+        obs = sensor.observe(k, t, platform.pose(t), world.state(t))
+        assert len(obs.truth_ids) == 0
+        if len(obs.detections) == 0:
+            fast += 1
+            run_detector(np.zeros((0, 4)), np.zeros(0), sensor.detector, sensor.image_size, shadow)
+            assert shadow.bit_generator.state == sensor.rng.bit_generator.state
+            assert sensor.kp_rng.bit_generator.state == kp
+            assert sensor.appearance.rng.bit_generator.state == app
+            assert obs.detections.features is not None
+            assert obs.detections.features.shape == (0, sensor.appearance.dim)
+            assert obs.detections.keypoints is not None and obs.detections.keypoints.shape == (
+                0,
+                4,
+                3,
+            )
+        else:
+            clutter += 1
+            assert (obs.det_person == -1).all()
+    assert fast > 10 and clutter > 10
