@@ -119,21 +119,30 @@ def _transmission_bytes(m: pd.DataFrame, via: pd.Series, on_air: pd.Series) -> p
 
 
 def _links(m: pd.DataFrame, via: pd.Series, on_air: pd.Series) -> dict[str, dict[str, int]]:
-    frame = pd.DataFrame(
-        {
-            "via": via,
-            "dst": m["dst"],
-            "bytes": m["bytes"].where(on_air, 0),
-            "delivered": m["delivered_at"].notna(),
-        }
-    )
+    """Per directed link ``via -> dst`` (sorted): bytes on air, attempts, deliveries.
+
+    One sort of the rows by link (codes of the sorted node names), then sums per run.
+    """
+    if not len(m):
+        return {}
+    v_code, v_names = pd.factorize(via, sort=True)
+    d_code, d_names = pd.factorize(m["dst"], sort=True)
+    key = v_code.astype(np.int64) * len(d_names) + d_code
+    order = np.argsort(key, kind="stable")
+    key = key[order]
+    starts = np.flatnonzero(np.concatenate([[True], key[1:] != key[:-1]]))
+    nbytes = np.where(on_air.to_numpy(bool), m["bytes"].to_numpy(np.int64), 0)[order]
+    delivered = m["delivered_at"].notna().to_numpy()[order].astype(np.int64)
+    sum_bytes = np.add.reduceat(nbytes, starts)
+    sum_delivered = np.add.reduceat(delivered, starts)
+    attempts = np.diff(np.append(starts, len(key)))
+    first = key[starts]
     out: dict[str, dict[str, int]] = {}
-    for (a, b), g in frame.groupby(["via", "dst"], sort=True):
-        out[f"{a}->{b}"] = {
-            "bytes": int(g["bytes"].sum()),
-            "attempts": len(g),
-            "delivered": int(g["delivered"].sum()),
-        }
+    for k, b, a, d in zip(
+        first.tolist(), sum_bytes.tolist(), attempts.tolist(), sum_delivered.tolist(), strict=True
+    ):
+        src, dst = divmod(k, len(d_names))
+        out[f"{v_names[src]}->{d_names[dst]}"] = {"bytes": b, "attempts": a, "delivered": d}
     return out
 
 
