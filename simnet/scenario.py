@@ -142,7 +142,7 @@ def validate_source(src: YamlSource, overrides: list[str]) -> LoadedScenario:
     if not isinstance(src.data, dict):
         got = type(src.data).__name__
         raise src.error((), f"a scenario must be a mapping of keys (got {_kind(got)})")
-    data = copy.deepcopy(src.data)
+    data = copy.deepcopy(src.data) if overrides else src.data  # validation does not mutate
     overridden: set[KeyPath] = set()
     for item in overrides:
         overridden.add(apply_override(data, item, src.file))

@@ -44,7 +44,19 @@ class YamlSource:
 
     file: Path
     data: Any
-    lines: dict[KeyPath, int] = field(default_factory=dict)
+    _lines: dict[KeyPath, int] | None = field(default=None, repr=False)
+    _node: yaml.Node | None = field(default=None, repr=False, compare=False)
+
+    @property
+    def lines(self) -> dict[KeyPath, int]:
+        """Key path → line, computed from the YAML node tree on first use (errors only)."""
+        if self._lines is None:
+            self._lines = {}
+            if self._node is not None:
+                self._lines[()] = self._node.start_mark.line + 1
+                _walk(self._node, (), self._lines)
+                self._node = None
+        return self._lines
 
     def line_of(self, path: KeyPath) -> int | None:
         """Line of ``path``, or of its nearest ancestor that has one."""
@@ -74,6 +86,21 @@ def _walk(node: yaml.Node, path: KeyPath, lines: dict[KeyPath, int]) -> None:
             _walk(item, sub, lines)
 
 
+_FAST_LOADER: type = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+"""libyaml's safe loader when PyYAML was built with it (same data, ~10x faster)."""
+
+
+def _compose_and_construct(text: str, loader_cls: type) -> tuple[yaml.Node | None, Any]:
+    """Parse ``text`` once: its node tree (for key lines) and the data built from it."""
+    loader = loader_cls(text)
+    try:
+        node = loader.get_single_node()
+        data = None if node is None else loader.construct_document(node)
+    finally:
+        loader.dispose()
+    return node, data
+
+
 def load_yaml(file: str | Path, *, what: str = "file") -> YamlSource:
     """Read ``file`` with ``yaml.SafeLoader``, keeping key lines.
 
@@ -92,8 +119,15 @@ def load_yaml(file: str | Path, *, what: str = "file") -> YamlSource:
     except (OSError, UnicodeDecodeError) as exc:
         raise InputError(f"cannot read: {exc}", path) from None
     try:
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
-        data = yaml.load(text, Loader=yaml.SafeLoader)
+        node, data = _compose_and_construct(text, _FAST_LOADER)
+    except yaml.YAMLError:
+        node = data = None  # report with the pure-Python loader's messages, below
+        fast_failed = True
+    else:
+        fast_failed = False
+    try:
+        if fast_failed:
+            node, data = _compose_and_construct(text, yaml.SafeLoader)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         line = None if mark is None else mark.line + 1
@@ -103,6 +137,4 @@ def load_yaml(file: str | Path, *, what: str = "file") -> YamlSource:
         raise InputError(f"YAML error: {exc}", path) from None
     if node is None or data is None:
         raise InputError(f"empty {what}", path)
-    lines: dict[KeyPath, int] = {(): node.start_mark.line + 1}
-    _walk(node, (), lines)
-    return YamlSource(path, data, lines)
+    return YamlSource(path, data, None, node)
