@@ -136,6 +136,23 @@ def drones_scenario(n: int, duration: float, seed: int = 13) -> dict[str, Any]:
     }
 
 
+def drones_template(n: int, duration: float, seed: int = 13) -> dict[str, Any]:
+    """:func:`drones_scenario` written as ``sensors: {count, template, placement}``."""
+    data = drones_scenario(1, duration, seed)
+    area = 2000.0 * math.sqrt(n / 1000.0)
+    template = {k: v for k, v in data["sensors"][0].items() if k != "id"}
+    template["platform"]["mobility"]["box"] = [0.0, 0.0, area, area]
+    template["platform"]["pose"] = {"z": 30.0, "pitch": -55.0}
+    data["sensors"] = {
+        "count": n,
+        "id_format": "d{index:04d}",
+        "template": template,
+        "placement": {"box": [0.0, 0.0, area, area]},
+    }
+    data["world"]["region"] = [0, 0, area, area]
+    return data
+
+
 def seed_galleries(sim: Any, tracks: int = 5, seed: int = 0) -> None:
     """Give every node's track book ``tracks`` tracks with features in every bin."""
     rng = np.random.default_rng(seed)
@@ -170,6 +187,13 @@ def _child(kind: str, duration: float, n: int, out: Path) -> dict[str, Any]:
     t0 = time.perf_counter()
     loaded = load_scenario(path)
     stages["load"] = time.perf_counter() - t0
+    extra: dict[str, Any] = {}
+    if kind == "drones":
+        tpath = out / "drones_template.yaml"
+        tpath.write_text(yaml.safe_dump(drones_template(n, duration)), encoding="utf-8")
+        t0 = time.perf_counter()
+        load_scenario(tpath)
+        extra["load_template_s"] = round(time.perf_counter() - t0, 3)
     t0 = time.perf_counter()
     sim = Simulation(loaded)
     if kind == "drones":
@@ -202,6 +226,7 @@ def _child(kind: str, duration: float, n: int, out: Path) -> dict[str, Any]:
         "messages_delivered": int(np.isfinite(result.tables["messages"]["delivered_at"]).sum()),
         "bytes_on_air": net.get("bytes_on_air_total"),
         "load_avg_1min": round(os.getloadavg()[0], 2),
+        **extra,
     }
 
 

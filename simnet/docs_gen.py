@@ -23,6 +23,29 @@ dotted paths `simnet run --set` takes: `[]` marks a list item, `{}` a mapping va
 `<kind=x>` the keys that exist when the section's `kind` is `x`. Units are in the
 descriptions (seconds, metres, degrees, pixels, bits per second, bytes).
 
+**Many similar sensors.** Instead of a list, `sensors` may be a template that expands to
+`count` sensors before validation:
+
+```yaml
+sensors:
+  count: 1000
+  id_format: "drone{index:04d}"      # default "s{index}"; index runs 0 .. count-1
+  template:                         # one sensor without its id: every sensors[] key below
+    platform:
+      kind: drone
+      pose: {z: 30, pitch: -55}
+      mobility: {kind: random_waypoint, box: [0, 0, 2000, 2000], vmin: 2, vmax: 10}
+    camera: {fps: 10}
+  placement: {box: [0, 0, 2000, 2000]}   # optional: start x, y uniform in the box
+```
+
+Start positions come from the scenario's seed (the same seed gives the same swarm); each
+platform's own motion stream is separate, as for listed sensors. Errors inside the template
+are reported at the template's keys (`sensors.template.camera.fps`); `--set` reaches the
+template as `sensors.template.…`. The run folder's `scenario.yaml` lists every generated
+sensor. A 1000-sensor scenario, listed or templated, loads and validates in well under a
+second.
+
 | key | type | default | description |
 |---|---|---|---|
 """

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import copy
 import difflib
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -23,6 +24,7 @@ from simnet.fusion.config import FusionConfig
 from simnet.network.config import NetworkConfig
 from simnet.output_config import OutputConfig
 from simnet.sensing.config import SensorConfig
+from simnet.sensor_templates import TemplateError, expand_sensors, is_template, template_path
 from simnet.validation_errors import first_error
 from simnet.world.config import WorldConfig
 from simnet.yamlsource import KeyPath, YamlSource, format_key, load_yaml
@@ -43,7 +45,11 @@ class Scenario(Section):
     seed: int = Field(0, ge=0, description="the run's one random seed")
     duration: float = Field(gt=0, description="simulated time, s")
     world: WorldConfig = Field(default_factory=lambda: {"kind": "walkers"}, validate_default=True)
-    sensors: list[SensorConfig] = Field(min_length=1, description="camera nodes")
+    sensors: list[SensorConfig] = Field(
+        min_length=1,
+        description="camera nodes: a list, or {count, id_format, template, placement} to "
+        "generate count sensors from one template (simnet.sensor_templates)",
+    )
     network: NetworkConfig = Field(default_factory=dict, validate_default=True)
     tracker: TrackerConfig = Field(default_factory=lambda: TrackerConfig())
     fusion: FusionConfig = Field(default_factory=dict, validate_default=True)
@@ -146,16 +152,37 @@ def validate_source(src: YamlSource, overrides: list[str]) -> LoadedScenario:
     overridden: set[KeyPath] = set()
     for item in overrides:
         overridden.add(apply_override(data, item, src.file))
+    templated = is_template(data.get("sensors"))
+    if templated:
+        seed = data.get("seed", 0)
+        try:
+            sensors = expand_sensors(data["sensors"], seed if isinstance(seed, int) else 0)
+        except TemplateError as exc:
+            raise _located(src, exc.path, str(exc), overridden) from None
+        data = {**data, "sensors": sensors}
+    where = template_path if templated else (lambda p: p)
     try:
         scenario = Scenario.model_validate(data)
     except ValidationError as exc:
         path, message = first_error(exc, data, Scenario)
-        raise _located(src, path, message, overridden) from None
+        if templated:  # one error per generated sensor is one error in the template
+            message = _count_template_errors(exc, data, message)
+        raise _located(src, where(path), message, overridden) from None
     located = _check_references(scenario)
     if located is not None:
         path, message = located
-        raise _located(src, path, message, overridden)
+        raise _located(src, where(path), message, overridden)
     return LoadedScenario(scenario, src.file, src.file.resolve().parent)
+
+
+def _count_template_errors(exc: ValidationError, data: dict[str, Any], message: str) -> str:
+    """``message`` with its "(and n more errors)" counting distinct template keys."""
+    from simnet.validation_errors import data_path
+
+    base = re.sub(r" \(and \d+ more errors?\)$", "", message)
+    paths = {template_path(data_path(tuple(e["loc"]), data)) for e in exc.errors()}
+    more = len(paths) - 1
+    return base if more < 1 else f"{base} (and {more} more error{'s' if more > 1 else ''})"
 
 
 def _kind(type_name: str) -> str:
