@@ -18,7 +18,9 @@ cd "$(dirname "$0")/.."
 "$PY" -m pip install -q "${SIMNET_TORCH:-torch==2.13.0}"
 "$PY" -m pip install -q -e ".[vision]"
 "$PY" -m pip install -q --no-deps "mediapipe==0.10.14"
-"$PY" -m pip install -q absl-py attrs flatbuffers "protobuf>=4.25.3,<5"
+# --no-warn-conflicts: pip would otherwise print an "ERROR ... mediapipe requires jax" about the
+# dependencies deliberately left out above; it is harmless, and this keeps the install quiet.
+"$PY" -m pip install -q --no-warn-conflicts absl-py attrs flatbuffers "protobuf>=4.25.3,<5"
 "$PY" - <<'PY'
 import cv2, mediapipe, numpy, torch
 from mediapipe.python.solutions import pose  # the bundled model loads without a download
