@@ -4,7 +4,7 @@
 # node sends: the sharing policy, the number of orientation / random bins L, the feature
 # precision on the wire and the gallery period T (frames between batches), shortened to 120 s:
 # 3 policies x 3 bin counts x 3 precisions x 3 periods x 5 seeds = 405 runs (about 1 hour on
-# 2 cores; use a Dask cluster: --scheduler tcp://host:8786). The mean policy ignores `bins`,
+# 2 cores; use a Dask cluster: --address tcp://host:8786). The mean policy ignores `bins`,
 # so its three bin settings are repeats (kept so the grid stays a product).
 #
 #     simnet sweep scenarios/sweeps/bandwidth.yaml --export

@@ -235,7 +235,13 @@ class DatasetWorldConfig(Section):
         None, description="width, height px (csv only, required there)"
     )
     columns: CsvColumnsConfig = CsvColumnsConfig()
-    duke_cameras: list[int] | None = Field(None, description="Duke cameras to load (1-8)")
+    duke_cameras: list[int] | None = Field(
+        None,
+        description=(
+            "Duke cameras to load (1-8); camera c is named `camera<c>` (`camera1` … `camera8`),"
+            " the name a sensor gives as `source.camera`"
+        ),
+    )
     duke_frames: tuple[int, int] | None = Field(
         None, description="first and last global Duke frame to load"
     )
