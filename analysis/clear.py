@@ -153,6 +153,44 @@ def _run_starts(keys: np.ndarray, steps: np.ndarray) -> np.ndarray:
     return new
 
 
+@dataclass(frozen=True)
+class Coverage:
+    """How much of each ground-truth identity a tracker covered (the basis of MT/PT/ML).
+
+    Attributes
+    ----------
+    labels : ndarray, shape (n,), int64
+        Original ground-truth identity of each entry.
+    gt_frames : ndarray, shape (n,), int64
+        Ground-truth boxes of that identity.
+    tracked : ndarray, shape (n,), int64
+        Of those, the boxes matched by the tracker.
+    """
+
+    labels: np.ndarray
+    gt_frames: np.ndarray
+    tracked: np.ndarray
+
+    @staticmethod
+    def concat(parts: list[Coverage]) -> Coverage:
+        """Sum the coverage of several sequences per identity (identities merged by label)."""
+        if not parts:
+            empty = np.zeros(0, dtype=np.int64)
+            return Coverage(empty, empty, empty)
+        labels = np.concatenate([p.labels for p in parts])
+        uniq, inv = np.unique(labels, return_inverse=True)
+        gt = np.bincount(inv, np.concatenate([p.gt_frames for p in parts]), len(uniq))
+        tr = np.bincount(inv, np.concatenate([p.tracked for p in parts]), len(uniq))
+        return Coverage(uniq, gt.astype(np.int64), tr.astype(np.int64))
+
+    def mt_pt_ml(self) -> tuple[int, int, int]:
+        """Identities tracked for > 80 %, 20-80 % and < 20 % of their boxes."""
+        ratio = self.tracked / np.maximum(self.gt_frames, 1)
+        n_mt = int(np.count_nonzero(ratio > 0.8))
+        n_pt = int(np.count_nonzero(ratio >= 0.2)) - n_mt
+        return n_mt, n_pt, len(ratio) - n_mt - n_pt
+
+
 def clear_counts(seq: AlignedSequence, threshold: float = 0.5) -> ClearCounts:
     """CLEAR MOT counts of one aligned sequence.
 
@@ -166,8 +204,28 @@ def clear_counts(seq: AlignedSequence, threshold: float = 0.5) -> ClearCounts:
     -------
     ClearCounts
     """
+    return clear_counts_and_coverage(seq, threshold)[0]
+
+
+def clear_counts_and_coverage(
+    seq: AlignedSequence, threshold: float = 0.5
+) -> tuple[ClearCounts, Coverage]:
+    """CLEAR MOT counts of one aligned sequence and the per-identity coverage behind MT/PT/ML.
+
+    Parameters
+    ----------
+    seq : AlignedSequence
+    threshold : float
+        Minimum IoU of a match.
+
+    Returns
+    -------
+    ClearCounts, Coverage
+    """
+    gt_frames = np.bincount(seq.gt_id, minlength=seq.n_gt_ids)
     if seq.n_res == 0 or seq.n_gt == 0:
-        return ClearCounts(fn=seq.n_gt, fp=seq.n_res, ml=seq.n_gt_ids, trivial=True)
+        cover = Coverage(seq.gt_labels, gt_frames, np.zeros_like(gt_frames))
+        return ClearCounts(fn=seq.n_gt, fp=seq.n_res, ml=seq.n_gt_ids, trivial=True), cover
     m = clear_matches(seq, threshold)
     mg = seq.gt_id[seq.pair_gt[m]]
     mt = seq.res_id[seq.pair_res[m]]
@@ -180,12 +238,9 @@ def clear_counts(seq: AlignedSequence, threshold: float = 0.5) -> ClearCounts:
     idsw = int(np.count_nonzero(same_g[1:] & (t_sorted[1:] != t_sorted[:-1])))
     runs = int(np.count_nonzero(_run_starts(g_sorted, s_sorted)))
     frag = runs - len(np.unique(mg))
-    gt_frames = np.bincount(seq.gt_id, minlength=seq.n_gt_ids)
-    tracked = np.bincount(mg, minlength=seq.n_gt_ids)
-    ratio = tracked / gt_frames
-    n_mt = int(np.count_nonzero(ratio > 0.8))
-    n_pt = int(np.count_nonzero(ratio >= 0.2)) - n_mt
-    return ClearCounts(
+    cover = Coverage(seq.gt_labels, gt_frames, np.bincount(mg, minlength=seq.n_gt_ids))
+    n_mt, n_pt, n_ml = cover.mt_pt_ml()
+    counts = ClearCounts(
         tp=len(m),
         fn=seq.n_gt - len(m),
         fp=seq.n_res - len(m),
@@ -193,6 +248,7 @@ def clear_counts(seq: AlignedSequence, threshold: float = 0.5) -> ClearCounts:
         frag=frag,
         mt=n_mt,
         pt=n_pt,
-        ml=seq.n_gt_ids - n_mt - n_pt,
+        ml=n_ml,
         motp_sum=float(seq.pair_iou[m].sum()),
     )
+    return counts, cover

@@ -7,9 +7,11 @@ one-to-one identity matching gives IDTP, hence IDF1 / IDP / IDR. A person tracke
 different global ids in two cameras therefore loses identity precision and recall here, while
 each camera on its own may be perfect.
 
-CLEAR counts (TP, FP, FN, IDSW, Frag, MT/PT/ML, IoU sum) are computed per camera with the
-global ids (so IDSW counts changes of a person's global id within a camera) and summed; MOTA,
-MOTP, recall and precision are then recomputed from the sums.
+CLEAR counts (TP, FP, FN, IDSW, Frag, IoU sum) are computed per camera with the global ids
+(so IDSW counts changes of a person's global id within a camera) and summed; MOTA, MOTP,
+recall and precision are then recomputed from the sums. MT/PT/ML count global persons, not
+(camera, person) pairs: a person's coverage is the fraction of all its boxes, over every
+camera that saw it, that were matched (so MT + PT + ML = GT_IDs).
 
 Fusion can give two local tracks of one camera the same global id at the same time (label
 unions are transitive). Multi-camera scoring accepts that: each such box is still a tracker
@@ -19,9 +21,11 @@ per camera-frame.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
-from analysis.clear import ClearCounts, clear_counts
+from analysis.clear import ClearCounts, Coverage, clear_counts_and_coverage
 from analysis.frames import align_sequence, keep_gt_rows
 from analysis.identity import CoOccurrence, co_occurrence, identity_counts
 
@@ -82,20 +86,25 @@ def multicam_identity(
     cameras = sorted(set(gt_by_cam) | set(res_by_cam))
     clear = ClearCounts()
     parts: list[CoOccurrence] = []
+    covers: list[Coverage] = []
     n_gt = n_res = 0
-    persons: list[np.ndarray] = []
     for cam in cameras:
         gt = keep_gt_rows(np.asarray(gt_by_cam.get(cam, _EMPTY), dtype=np.float64))
         seq = align_sequence(gt, res_by_cam.get(cam, _EMPTY), allow_duplicate_res_ids=True)
-        clear = clear + clear_counts(seq, iou_threshold)
+        counts, cover = clear_counts_and_coverage(seq, iou_threshold)
+        clear = clear + counts
+        covers.append(cover)
         parts.append(co_occurrence(seq, iou_threshold))
         n_gt += seq.n_gt
         n_res += seq.n_res
-        persons.append(seq.gt_labels)
+    coverage = Coverage.concat(covers)
+    n_mt, n_pt, n_ml = coverage.mt_pt_ml()
+    clear = replace(clear, mt=n_mt, pt=n_pt, ml=n_ml)
     ident = identity_counts(CoOccurrence.concat(parts), n_gt, n_res)
     out: dict[str, float] = {}
     out.update(ident.scores())
     out.update(clear.scores())
-    n_persons = len(np.unique(np.concatenate(persons))) if persons else 0
-    out.update({"GT_IDs": n_persons, "Dets": n_res, "GT_Dets": n_gt, "Cameras": len(cameras)})
+    out.update(
+        {"GT_IDs": len(coverage.labels), "Dets": n_res, "GT_Dets": n_gt, "Cameras": len(cameras)}
+    )
     return {k: out[k] for k in MULTICAM_KEYS}

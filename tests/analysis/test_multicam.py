@@ -148,3 +148,17 @@ def test_duplicate_global_id_within_a_camera_is_scored() -> None:
     out = multicam_identity({"a": gt}, {"a": res})
     assert (out["IDTP"], out["IDFP"], out["IDFN"]) == (10, 10, 10)
     assert (out["FP"], out["FN"]) == (0, 0)
+
+
+def test_mt_pt_ml_count_global_persons_over_cameras() -> None:
+    """Coverage is pooled over the cameras that saw a person; MT + PT + ML = GT_IDs."""
+    frames = range(1, 11)
+    gt_a = rows(walker(1, frames, 0) + walker(2, frames, 200))
+    gt_b = rows(walker(1, frames, 0) + walker(3, frames, 200))
+    # person 1: 9/10 boxes tracked in a, 0/10 in b -> 9/20 = 45 % overall: PT (per camera
+    # it would be MT in a and ML in b); person 2: 10/10 in a -> MT; person 3: 1/10 in b -> ML.
+    res_a = gt_a[~((gt_a[:, 1] == 1) & (gt_a[:, 0] == 10))].copy()
+    res_b = gt_b[(gt_b[:, 1] == 3) & (gt_b[:, 0] == 1)].copy()
+    multi = multicam_identity({"a": gt_a, "b": gt_b}, {"a": res_a, "b": res_b})
+    assert (multi["MT"], multi["PT"], multi["ML"]) == (1, 1, 1)
+    assert multi["GT_IDs"] == 3
