@@ -287,25 +287,33 @@ def axis_label(column: str) -> str:
 # --- named figures -------------------------------------------------------------------------
 
 
-def _find(settings: list[str], word: str, given: str | None, what: str) -> str:
+def _swept(settings: list[str]) -> str:
+    return ", ".join(settings) if settings else "nothing"
+
+
+def _find(
+    settings: list[str], word: str, given: str | None, what: str, figure: str = "this figure"
+) -> str:
     """``given`` if set, else the first setting whose key contains ``word``."""
     if given is not None:
         if given not in settings:
-            raise InputError(f"{what} {given!r}: not a swept key (swept: {', '.join(settings)})")
+            raise InputError(f"{what} {given!r}: not a swept key (swept: {_swept(settings)})")
         return given
     for s in settings:
         if word in s:
             return s
     raise InputError(
-        f"this figure needs a swept key containing {word!r} (swept: {', '.join(settings)}); "
-        f"name one with {what}"
+        f"--figure {figure} needs a swept key containing {word!r} for {what} "
+        f"(this sweep varies: {_swept(settings)}); name one with {what}"
     )
 
 
-def _group_column(settings: list[str], word: str, given: str | None) -> str:
+def _group_column(
+    settings: list[str], word: str, given: str | None, figure: str = "this figure"
+) -> str:
     if given is None and "variant" in settings and not any(word in s for s in settings):
         return "variant"
-    return _find(settings, word, given, "--hue")
+    return _find(settings, word, given, "--hue", figure)
 
 
 def _joined(table: pd.DataFrame, keys: list[str], first: str) -> pd.Series:
@@ -366,17 +374,22 @@ def plot_figure(
     frame, metric = _metric_frame(table, y)
     target = Path(out) if out else sweep_dir / "plots" / figure
     if figure == "accuracy-vs-bandwidth":
-        group = _group_column(settings, "policy", hue)
+        group = _group_column(settings, "policy", hue, figure)
         rest = [s for s in settings if s != group]
         setting = frame.apply(lambda r: _label(r, rest), axis=1) if rest else "all"
         frame = frame.assign(policy=frame[group].map(_fmt), setting=setting)
         return plots.plot_accuracy_vs_bandwidth(frame, target, metric=metric)
     word = "loss" if figure == "dropout-topology" else "latency"
-    factor = _find(settings, word, x, "--x")
-    group = _group_column([s for s in settings if s != factor], "topology", hue)
-    others = [s for s in settings if s not in (factor, group)]
-    legend = group.removeprefix("network.").removesuffix(".kind")  # the legend title
-    frame = frame.assign(**{legend: _joined(frame, others, group)})
+    factor = _find(settings, word, x, "--x", figure)
+    rest = [s for s in settings if s != factor]
+    if figure == "latency" and not rest and hue is None:
+        legend = "sweep"  # a one-axis latency sweep: one curve
+        frame = frame.assign(sweep="all runs")
+    else:
+        group = _group_column(rest, "topology", hue, figure)
+        others = [s for s in settings if s not in (factor, group)]
+        legend = group.removeprefix("network.").removesuffix(".kind")  # the legend title
+        frame = frame.assign(**{legend: _joined(frame, others, group)})
     if figure == "dropout-topology":
         frame = frame.assign(loss=frame[factor].astype(float))
         return plots.plot_metric_vs_factor(

@@ -186,3 +186,19 @@ def test_plots_write_non_empty_images(sweep_dir: Path) -> None:
         plot_figure(sweep_dir, "latency")
     with pytest.raises(InputError, match="no finished runs"):
         plot_xy(sweep_dir, "loss.p", where=["fusion.policy=none"])
+
+
+def test_named_figures_on_a_one_axis_sweep(tmp_path: Path) -> None:
+    """latency works on a latency-only sweep; dropout-topology says what it needs."""
+    with ResultStore(tmp_path / "results.sqlite") as store:
+        store.set_meta({"axes": ["network.link.latency"], "variants": []})
+        for n, (lat, seed) in enumerate((a, s) for a in (0.01, 0.1, 1.0) for s in range(2)):
+            row = _row(f"k{n:02d}", "mean", 0.0, seed, 0.9 - 0.1 * lat, 1000.0)
+            row["params"] = {"network.link.latency": lat}
+            store.record(row)
+    out = plot_figure(tmp_path, "latency", out=tmp_path / "fig" / "latency")
+    assert out[0].suffix == ".png" and out[0].stat().st_size > 5000
+    with pytest.raises(InputError) as err:
+        plot_figure(tmp_path, "dropout-topology")
+    assert str(err.value).startswith("--figure dropout-topology needs a swept key containing")
+    assert "this sweep varies: network.link.latency" in str(err.value)
