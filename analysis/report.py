@@ -35,19 +35,31 @@ class ReportError(ValueError):
     """A folder that is neither a run nor a sweep, or a run that cannot be read."""
 
 
+COUNT_COLUMNS = frozenset(
+    {"FP", "FN", "IDSW", "Frag", "MT", "PT", "ML", "IDTP", "IDFP", "IDFN", "TP", "GT_IDs",
+     "Dets", "GT_Dets", "Cameras", "n", "seed", "messages", "dropped", "bytes"}
+)  # fmt: skip
+"""Columns holding counts: printed as integers even when pandas made them floats (NaN rows)."""
+
+
 def markdown_table(df: pd.DataFrame, index: bool = True, digits: int = 4) -> str:
-    """A GitHub Markdown table; floats with ``digits`` decimals, ints as ints."""
+    """A GitHub Markdown table; floats with ``digits`` decimals, ints and counts as ints."""
     frame = df.reset_index() if index else df
     cols = [str(c) for c in frame.columns]
 
-    def cell(v: object) -> str:
+    def cell(v: object, col: str) -> str:
         if isinstance(v, float | np.floating):
-            return "" if not np.isfinite(v) else f"{v:.{digits}f}"
+            if not np.isfinite(v):
+                return ""
+            if col in COUNT_COLUMNS and float(v).is_integer():
+                return str(int(v))
+            return f"{v:.{digits}f}"
         return str(v)
 
     lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
     lines += [
-        "| " + " | ".join(cell(v) for v in row) + " |" for row in frame.itertuples(index=False)
+        "| " + " | ".join(cell(v, c) for v, c in zip(row, cols, strict=True)) + " |"
+        for row in frame.itertuples(index=False)
     ]
     return "\n".join(lines)
 

@@ -5,10 +5,12 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
+import pandas as pd
 import pytest
 
 from analysis.mot_eval import evaluate_mot_dirs
-from analysis.report import collect_runs, write_report
+from analysis.report import collect_runs, markdown_table, write_report
 from simnet.cli_eval import COMMANDS, eval_cmd, report_cmd
 from simnet.errors import InputError
 from tests.analysis.fake_run import make_run
@@ -121,3 +123,12 @@ def test_cli_exit_status(mot15: Path, results: Path, capsys: pytest.CaptureFixtu
     assert main(["eval", str(mot15), str(results), "--seq", "TUD-Campus"]) == 2
     assert capsys.readouterr().err.strip() == "TUD-Campus.txt:1: expected 6 to 10 columns, got 5"
     assert main(["eval", str(mot15), str(results), "--seq", "TUD-Stadtmitte"]) == 0
+
+
+def test_markdown_table_prints_counts_as_integers() -> None:
+    """A count column made float by a missing value still prints 13, not 13.0000."""
+    df = pd.DataFrame({"camera": ["a", "b"], "FP": [13.0, np.nan], "IDF1": [1.0, 0.5]})
+    assert markdown_table(df, index=False).splitlines()[2:] == [
+        "| a | 13 | 1.0000 |",
+        "| b |  | 0.5000 |",
+    ]
