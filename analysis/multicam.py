@@ -7,9 +7,11 @@ one-to-one identity matching gives IDTP, hence IDF1 / IDP / IDR. A person tracke
 different global ids in two cameras therefore loses identity precision and recall here, while
 each camera on its own may be perfect.
 
-CLEAR counts (TP, FP, FN, IDSW, Frag, MT/PT/ML, IoU sum) are computed per camera with the
-global ids (so IDSW counts changes of a person's global id within a camera) and summed; MOTA,
-MOTP, recall and precision are then recomputed from the sums.
+CLEAR counts (TP, FP, FN, IDSW, Frag, IoU sum) are computed per camera with the global ids
+(so IDSW counts changes of a person's global id within a camera) and summed; MOTA, MOTP,
+recall and precision are then recomputed from the sums. MT/PT/ML count global persons, not
+(camera, person) pairs: a person's coverage is the fraction of all its boxes, over every
+camera that saw it, that were matched (so MT + PT + ML = GT_IDs).
 
 Fusion can give two local tracks of one camera the same global id at the same time (label
 unions are transitive). Multi-camera scoring accepts that: each such box is still a tracker
@@ -19,11 +21,11 @@ per camera-frame.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
-from analysis.clear import ClearCounts, clear_counts
+from analysis.clear import ClearCounts, Coverage, clear_counts_and_coverage
 from analysis.frames import AlignedSequence, align_sequence, keep_gt_rows
 from analysis.identity import CoOccurrence, co_occurrence, identity_counts
 
@@ -91,44 +93,41 @@ def multicam_identity(
 
 @dataclass(frozen=True)
 class MulticamPart:
-    """What one camera contributes to the multi-camera scores (small: counts only)."""
+    """What one camera contributes to the multi-camera scores (counts only, no rows)."""
 
     clear: ClearCounts
+    coverage: Coverage
     co_occurrence: CoOccurrence
     n_gt: int
     n_res: int
-    persons: np.ndarray
 
 
 def multicam_part(seq: AlignedSequence, iou_threshold: float = 0.5) -> MulticamPart:
     """One camera's counts: ground truth aligned with tracker rows labelled by global id."""
-    return MulticamPart(
-        clear_counts(seq, iou_threshold),
-        co_occurrence(seq, iou_threshold),
-        seq.n_gt,
-        seq.n_res,
-        seq.gt_labels,
-    )
+    counts, cover = clear_counts_and_coverage(seq, iou_threshold)
+    return MulticamPart(counts, cover, co_occurrence(seq, iou_threshold), seq.n_gt, seq.n_res)
 
 
 def multicam_combine(parts: dict[str, MulticamPart]) -> dict[str, float]:
     """The :data:`MULTICAM_KEYS` scores from every camera's :class:`MulticamPart`."""
+    cams = sorted(parts)
     clear = ClearCounts()
-    for cam in sorted(parts):
+    for cam in cams:
         clear = clear + parts[cam].clear
+    coverage = Coverage.concat([parts[c].coverage for c in cams])
+    n_mt, n_pt, n_ml = coverage.mt_pt_ml()
+    clear = replace(clear, mt=n_mt, pt=n_pt, ml=n_ml)
+    n_gt = sum(parts[c].n_gt for c in cams)
+    n_res = sum(parts[c].n_res for c in cams)
     ident = identity_counts(
-        CoOccurrence.concat([parts[c].co_occurrence for c in sorted(parts)]),
-        sum(p.n_gt for p in parts.values()),
-        sum(p.n_res for p in parts.values()),
+        CoOccurrence.concat([parts[c].co_occurrence for c in cams]), n_gt, n_res
     )
-    persons = [parts[c].persons for c in sorted(parts)]
     out: dict[str, float] = {}
     out.update(ident.scores())
     out.update(clear.scores())
-    n_persons = len(np.unique(np.concatenate(persons))) if persons else 0
-    n_gt = sum(p.n_gt for p in parts.values())
-    n_res = sum(p.n_res for p in parts.values())
-    out.update({"GT_IDs": n_persons, "Dets": n_res, "GT_Dets": n_gt, "Cameras": len(parts)})
+    out.update(
+        {"GT_IDs": len(coverage.labels), "Dets": n_res, "GT_Dets": n_gt, "Cameras": len(cams)}
+    )
     return {k: out[k] for k in MULTICAM_KEYS}
 
 

@@ -100,8 +100,10 @@ EXPECTED_TABLES = {
     "world": "ad7b7249bfa10406c936435870d2c3d6e3d9a1cc680e3f52277da2f79bfa4744",
     "platforms": "bad7301eae89c56b16fb6ab660e48589dfddb0caace4cbb911beb2993e9dde0a",
 }
-# cameras, multicam, multicam_online and fusion sections of metrics.json
-EXPECTED_METRICS = "b5f2ea29d6e8f6031a19d55bdf38ae84dfb7e3492549a916e498a088f5a48a1c"
+# cameras, multicam, multicam_online and fusion sections of metrics.json. Re-recorded on main
+# (the unoptimised code) when multi-camera MT/PT/ML changed to count global persons
+# (an intended change of their definition, not of the scale work).
+EXPECTED_METRICS = "5db67db362510e9bf833be1c6c1864a9e32485eb46e764d7c6dc08c29ec1235f"
 # mot/ and mot_global/ files
 EXPECTED_MOT = "37e5e9b5fae1a5acac466f89937c49f1a9627d0c978e2084a0e288b9aefd4eb8"
 
