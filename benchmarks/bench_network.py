@@ -1,11 +1,12 @@
-"""Network benchmarks (DESIGN.md §3): speed of a large mobile network, cost per delivery.
+"""Network benchmarks (DESIGN.md §3): a large mobile network on the real engine, and the
+cost per delivery.
 
-(a) ``mobile``: 1000 random-waypoint platforms, range-based links (updated at 1 Hz),
-    time-based Gilbert–Elliott loss, 8 kB gallery broadcasts at 1 Hz per node, and a
-    10 Hz frame tick per node running the null tracker (one SimPy timeout per frame,
-    as the engine's per-sensor process does). Figure: simulated seconds per second of
-    this process's CPU time (goal >= 20), and per wall second (depends on the load of
-    the shared machine, reported with the load average).
+(a) ``mobile``: the scale benchmark's swarm (:func:`benchmarks.bench_scale.drones_scenario`)
+    run by :class:`simnet.engine.Simulation` itself: 1000 random-waypoint drones with 10 Hz
+    cameras (sensing, SORT, fusion and logging every frame), range links re-evaluated at 1 Hz,
+    time-based Gilbert–Elliott loss and a real ~8 kB gallery broadcast per node per second.
+    Figure: simulated seconds per second of this process's CPU time, and per wall second
+    (which depends on the load of the shared machine, reported with the load average).
 (b) ``delivery``: CPU time per delivered message through the network against a bare
     SimPy timeout + callback in the same process (goal: ratio <= 3).
 
@@ -16,109 +17,49 @@ from __future__ import annotations
 
 import json
 import os
+import tempfile
 import time
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import simpy
+import yaml
 
-from simnet.mobility import MobilityConfig, build_mobility
+from benchmarks.bench_scale import drones_scenario, seed_galleries
+from simnet.engine import Simulation
 from simnet.network.base import Delivery
 from simnet.network.config import NetworkConfig
 from simnet.network.factory import build_network
 from simnet.rng import RngFactory
-from trackers.null import NullTracker
-from trackers.types import Detections
+from simnet.scenario import load_scenario
 
 N_NODES = 1000
-AREA_M = 2000.0  # square side; with RANGE_M gives ~7.9 neighbours on average
-RANGE_M = 100.0
-GALLERY_BYTES = 8 * 1024
-FPS = 10
-SEND_EVERY = 10  # frames: 1 Hz
-SIM_S = 20.0
+SIM_S = 5.0
 
 
-def _mobile_network(env: simpy.Environment, seed: int) -> tuple[Any, list[str]]:
-    nodes = [f"d{i}" for i in range(N_NODES)]
-    rngs = RngFactory(seed)
-    mcfg = MobilityConfig.model_validate(
-        {"kind": "random_waypoint", "box": [0, 0, AREA_M, AREA_M], "vmin": 2.0, "vmax": 10.0}
-    )
-    place = rngs("bench/placement")
-    mobs = {
-        n: build_mobility(
-            mcfg, np.array([*place.uniform(0, AREA_M, 2), 30.0]), rngs(f"platform/{n}")
-        )
-        for n in nodes
-    }
-    cfg = NetworkConfig.model_validate(
-        {
-            "topology": {"kind": "range", "range_m": RANGE_M, "period": 1.0},
-            "link": {
-                "latency": 0.002,
-                "rate_bps": 12e6,
-                "loss": {"kind": "gilbert_elliott_time", "mean_good": 20.0, "mean_bad": 2.0},
-            },
-            "interface": {"mtu_bytes": 1500, "header_bytes": 28, "buffer_bytes": 262144},
-        }
-    )
-    net = build_network(env, cfg, nodes, rngs, lambda n, t: mobs[n].position(t), Path("."))
-    return net, nodes
-
-
-def bench_mobile(sim_s: float = SIM_S, seed: int = 1, tracker: bool = False) -> dict[str, float]:
-    """Case (a): simulated seconds per CPU second of the 1000-node mobile network.
-
-    ``tracker`` calls the null tracker's ``step`` in every frame (its own cost is the
-    lead's ``TrackFrame.empty()``); otherwise the frame tick only yields its timeout.
-    """
-    env = simpy.Environment()
-    net, nodes = _mobile_network(env, seed)
-    received = [0]
-
-    def on_delivery(_d: Delivery) -> None:
-        received[0] += 1
-
-    for n in nodes:
-        net.attach(n, on_delivery)
-    payload = bytes(GALLERY_BYTES)
-    empty = Detections.empty()
-    dt = 1.0 / FPS
-    step = tracker
-
-    def frames(node: str, offset: float) -> Any:
-        null = NullTracker()
-        yield env.timeout(offset)
-        k = 0
-        while True:
-            if step:
-                null.step(empty, dt)
-            if k % SEND_EVERY == 0:
-                net.send(node, payload, "gallery")
-            k += 1
-            yield env.timeout(dt)
-
-    offsets = np.random.default_rng(seed).uniform(0.0, dt, len(nodes))
+def bench_mobile(sim_s: float = SIM_S, n_nodes: int = N_NODES) -> dict[str, Any]:
+    """Case (a): simulated seconds per CPU second of the swarm on the real engine."""
+    with tempfile.TemporaryDirectory(prefix="simnet-bench-") as tmp:
+        path = Path(tmp) / "swarm.yaml"
+        path.write_text(yaml.safe_dump(drones_scenario(n_nodes, sim_s), sort_keys=False))
+        sim = Simulation(load_scenario(path))
+    seed_galleries(sim)
     start, start_wall = time.process_time(), time.perf_counter()
-    for n, off in zip(nodes, offsets.tolist(), strict=True):
-        env.process(frames(n, off))
-    net.start()
-    env.run(until=sim_s)
+    result = sim.run()
     cpu, wall = time.process_time() - start, time.perf_counter() - start_wall
-    deliveries = int(np.isfinite(net.records.delivered_at).sum())
-    key = "mobile_null_tracker" if tracker else "mobile"
+    messages = result.tables["messages"]
+    deliveries = int(np.isfinite(messages["delivered_at"].to_numpy()).sum())
     return {
-        f"{key}_nodes": len(nodes),
-        f"{key}_sim_s": sim_s,
-        f"{key}_cpu_s": cpu,
-        f"{key}_speedup": sim_s / cpu,
-        f"{key}_speedup_wall": sim_s / wall,
-        f"{key}_load_avg_1min": os.getloadavg()[0],
-        f"{key}_attempts": len(net.records),
-        f"{key}_deliveries": deliveries,
-        f"{key}_receivers_per_broadcast": len(net.records) / max(net.transmissions, 1),
+        "mobile_nodes": n_nodes,
+        "mobile_sim_s": sim_s,
+        "mobile_cpu_s": round(cpu, 3),
+        "mobile_speedup": round(sim_s / cpu, 3),
+        "mobile_speedup_wall": round(sim_s / wall, 3),
+        "mobile_load_avg_1min": os.getloadavg()[0],
+        "mobile_frames": result.sim_events,
+        "mobile_attempts": len(messages),
+        "mobile_deliveries": deliveries,
     }
 
 
@@ -189,7 +130,7 @@ def bench_delivery(n: int = 200_000, repeat: int = 3) -> dict[str, float]:
 
 def run() -> dict[str, float]:
     """All network benchmark figures."""
-    return {**bench_delivery(), **bench_mobile(), **bench_mobile(tracker=True)}
+    return {**bench_delivery(), **bench_mobile()}
 
 
 if __name__ == "__main__":
