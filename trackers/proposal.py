@@ -182,17 +182,25 @@ def _first_conflict(
 
     ``possible (H, T, N)`` candidate pairs, ``chosen (N, n_p)`` the drawn track per draw
     position (``-1`` for a birth); ``N`` if there is no such position.
+
+    For each (hypothesis, track) the earliest position any of its particles drew it is
+    found with one scatter-min; a candidate pair (h, t, detection at position i) is a
+    conflict when that earliest position is before i. O(N n_p + H T N) instead of the
+    O(N² n_p) of comparing every pair of positions in every particle.
     """
     n_h, n_t, n_d = possible.shape
     if n_d < 2:
         return n_d
-    option = np.zeros((n_h, n_t + 1, n_d), bool)  # a last row for births (-1)
-    option[:, :n_t] = possible
-    # hit[i', p, i]: the track drawn at position i' is an option of the detection at i
-    hit = option[rows_h[:, None], chosen[:, :, None], order]
-    hit &= _earlier(n_d)[:, None, :]
-    conflict = np.logical_or.reduce(hit, axis=(0, 1))
-    return int(conflict.argmax()) if np.count_nonzero(conflict) else n_d
+    drew = chosen >= 0
+    first = np.full((n_h, n_t), n_d, np.int64)
+    pos, part = drew.nonzero()
+    np.minimum.at(first, (rows_h[part], chosen[pos, part]), pos)
+    h, t, j = possible.nonzero()
+    at = np.empty(n_d, np.int64)
+    at[order] = np.arange(n_d)
+    i = at[j]
+    hit = first[h, t] < i
+    return int(i[hit].min()) if np.count_nonzero(hit) else n_d
 
 
 @lru_cache(maxsize=64)
