@@ -25,7 +25,7 @@ import numpy as np
 from simnet.fusion.book import TrackBook
 from simnet.fusion.cache import GalleryCache, RemoteView
 from simnet.fusion.config import FusionConfig
-from simnet.fusion.labels import GlobalLabels, Key, global_to_key
+from simnet.fusion.labels import GlobalLabels, global_to_key
 from simnet.fusion.messages import (
     ALIAS_DTYPE,
     DetectionMessage,
@@ -376,25 +376,30 @@ class FusionAgent:
         bins, counts = self.book.bins(rows)
         if not self.cfg.merge or self.spec.kind not in ("mean", "orientation"):
             return bins, counts
-        by_label: dict[Key, list[tuple[np.ndarray, np.ndarray]]] = {}
+        views: dict[int, tuple[RemoteView, dict[int, int]]] = {}
         for sender in sorted(set(self.remote) | set(self.remote_books)):
             view = None if sender == exclude else self._view(sender, now)
-            if view is None:
-                continue
-            for j, tid in enumerate(view.local_ids.tolist()):
-                by_label.setdefault(self.labels.find((sender, tid)), []).append(
-                    (view.bins[j], view.counts[j])
-                )
-        if not by_label:
+            if view is not None and len(view.local_ids):
+                views[sender] = (view, {t: j for j, t in enumerate(view.local_ids.tolist())})
+        if not views:
             return bins, counts
         bins, counts = bins.astype(np.float64), counts.astype(np.float64)
         for i, tid in enumerate(self.book.ids[rows].tolist()):
-            extra = by_label.get(self.labels.find((self.index, tid)))
+            # the received galleries labelled like this track, by sender then cache row
+            extra = []
+            for sender, track in self.labels.members((self.index, tid)):
+                entry = views.get(sender)
+                j = None if entry is None else entry[1].get(track)
+                if j is not None:
+                    extra.append((sender, j))
             if not extra:
                 continue
+            extra.sort()
             total = bins[i] * counts[i][:, None]
             n = counts[i].copy()
-            for b, c in extra:
+            for sender, j in extra:
+                view = views[sender][0]
+                b, c = view.bins[j], view.counts[j]
                 if b.shape == total.shape:
                     total += b * c[:, None]
                     n += c
