@@ -173,8 +173,23 @@ def _peak_rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # Linux: kB
 
 
+def _spool_kwargs(out: Path) -> dict[str, Any]:
+    """``spool=`` for :class:`Simulation` as ``simnet run`` passes it (if the engine has it)."""
+    import inspect
+
+    from simnet.engine import Simulation
+
+    if "spool" not in inspect.signature(Simulation).parameters:
+        return {}  # an engine without streamed tables (before the scale work)
+    spool = out / ".spool"
+    spool.mkdir()
+    return {"spool": spool}
+
+
 def _child(kind: str, duration: float, n: int, out: Path) -> dict[str, Any]:
-    """One whole run in this process: stage times (s) and peak RSS (MB)."""
+    """One whole run in this process, as ``simnet run`` does it (:func:`simnet.runner.execute`:
+    tables streamed to a spool folder, metrics, run folder), timed stage by stage; peak RSS
+    (MB) after the loop and at the end."""
     from simnet.engine import Simulation
     from simnet.metrics import run_metrics
     from simnet.outputs import write_run
@@ -195,7 +210,7 @@ def _child(kind: str, duration: float, n: int, out: Path) -> dict[str, Any]:
         load_scenario(tpath)
         extra["load_template_s"] = round(time.perf_counter() - t0, 3)
     t0 = time.perf_counter()
-    sim = Simulation(loaded)
+    sim = Simulation(loaded, **_spool_kwargs(out))
     if kind == "drones":
         seed_galleries(sim)
     stages["build"] = time.perf_counter() - t0
@@ -222,12 +237,18 @@ def _child(kind: str, duration: float, n: int, out: Path) -> dict[str, Any]:
         "metrics_share": round(stages["metrics"] / total, 3),
         "peak_rss_loop_mb": round(rss_loop, 1),
         "peak_rss_mb": round(_peak_rss_mb(), 1),
-        "rows": {k: len(v) for k, v in result.tables.items()},
+        "rows": _rows(result.tables),
         "messages_delivered": int(np.isfinite(result.tables["messages"]["delivered_at"]).sum()),
         "bytes_on_air": net.get("bytes_on_air_total"),
         "load_avg_1min": round(os.getloadavg()[0], 2),
         **extra,
     }
+
+
+def _rows(tables: Any) -> dict[str, int]:
+    if hasattr(tables, "rows"):
+        return {k: tables.rows(k) for k in tables}
+    return {k: len(v) for k, v in tables.items()}
 
 
 def measure(kind: str, duration: float, n: int = 1000) -> dict[str, Any]:
