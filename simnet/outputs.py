@@ -67,6 +67,10 @@ MOT_COLUMNS = ["frame", "left", "top", "width", "height"]
 def write_mot(tracks: pd.DataFrame, folder: Path, cameras: list[str], id_column: str) -> None:
     """One MOTChallenge file per camera: ``frame,id,left,top,width,height,1,-1,-1,-1``."""
     folder.mkdir(parents=True, exist_ok=True)
+    if len(tracks) == 0:
+        for cam in cameras:
+            (folder / f"{cam}.txt").write_bytes(b"")
+        return
     for cam in cameras:
         _write_mot_file(tracks[tracks["camera"] == cam], folder / f"{cam}.txt", id_column)
 
@@ -94,10 +98,11 @@ def write_mot_from_store(
 
 def _write_mot_file(tracks: pd.DataFrame, path: Path, id_column: str) -> None:
     """One camera's MOTChallenge file from its track rows (in table order)."""
+    if len(tracks) == 0:
+        path.write_bytes(b"")
+        return
     rows = tracks.sort_values(["frame", id_column], kind="stable")
     with path.open("w", encoding="utf-8") as fh:
-        if len(rows) == 0:
-            return
         arr = np.column_stack(
             [
                 rows["frame"],

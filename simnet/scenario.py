@@ -56,8 +56,11 @@ class Scenario(Section):
     output: OutputConfig = Field(default_factory=dict, validate_default=True)
 
     def resolved_yaml(self) -> str:
-        """The scenario with every default filled in, as YAML text."""
-        return yaml.safe_dump(self.model_dump(mode="json"), sort_keys=False, allow_unicode=True)
+        """The scenario with every default filled in, as YAML text (libyaml's emitter when
+        available: the same text as PyYAML's, ~10x faster for a 1000-sensor swarm)."""
+        dumper = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+        data = self.model_dump(mode="json")
+        return yaml.dump(data, Dumper=dumper, sort_keys=False, allow_unicode=True)
 
 
 @dataclass(frozen=True)
