@@ -11,10 +11,11 @@ Three workloads, each through the real engine (:class:`simnet.engine.Simulation`
 - ``drones``: 1000 drones (random waypoints over 2 km x 2 km, 30 m altitude) with 10 Hz
   cameras over an empty world, SORT, a gallery broadcast per node at 1 Hz, range topology
   (100 m) re-evaluated at 1 Hz, time-based Gilbert-Elliott loss. An empty world gives a node
-  no tracks to share, so before the run each node's track book is given 5 tracks of 6
-  orientation bins x 128 fp16 features (what it would hold after seeing 5 people): every
-  second the node's real fusion step encodes and broadcasts a real ~8 kB gallery message
-  that its neighbours receive and decode. Loading the 1000-sensor YAML is timed on its own.
+  no tracks to share, so before the run each node's track book is given 5 old tracks of 6
+  orientation bins x 128 fp16 features (what it would hold after having seen 5 people):
+  every second the node's real fusion step encodes and broadcasts a real ~8 kB gallery
+  message that its neighbours receive, decode and cache (with nothing active to associate).
+  Loading the 1000-sensor YAML is timed on its own, listed and as a template.
 
 Every workload runs in a child process (a fresh interpreter) so peak RSS
 (``resource.getrusage(RUSAGE_SELF).ru_maxrss``) is that run's alone.
@@ -154,7 +155,12 @@ def drones_template(n: int, duration: float, seed: int = 13) -> dict[str, Any]:
 
 
 def seed_galleries(sim: Any, tracks: int = 5, seed: int = 0) -> None:
-    """Give every node's track book ``tracks`` tracks with features in every bin."""
+    """Give every node's track book ``tracks`` tracks with features in every bin.
+
+    The tracks were last seen long before the run (frame -1000, t = -100 s), so they are
+    not active (the world is empty: nothing to associate) but every gallery refresh sends
+    them (``refresh_every: 1``, ``cache_ttl_s`` far longer than the run).
+    """
     rng = np.random.default_rng(seed)
     edges = np.linspace(-0.9, 0.9, 6)
     for node in sim.nodes:
@@ -163,7 +169,7 @@ def seed_galleries(sim: Any, tracks: int = 5, seed: int = 0) -> None:
         boxes = np.tile([100.0, 100.0, 40.0, 100.0], (tracks, 1))
         for s2t in edges:
             feats = rng.standard_normal((tracks, 128)).astype(np.float32)
-            book.add(0, 0.0, ids, boxes, feats, np.full(tracks, s2t))
+            book.add(-1000, -100.0, ids, boxes, feats, np.full(tracks, s2t))
 
 
 # --- child measurements -------------------------------------------------------------------

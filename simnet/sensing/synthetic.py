@@ -128,6 +128,7 @@ class SyntheticSensor(Sensor):
         self.grid = int(grid)
         self.min_visibility = float(min_visibility)
         self._empty: Observation | None = None
+        self._silent_when_empty = detector.clutter_rate <= 0 and detector.p_frame_drop <= 0
 
     @property
     def image_size(self) -> tuple[int, int]:
@@ -139,6 +140,8 @@ class SyntheticSensor(Sensor):
         view = people_in_view(
             world, pose, self.intr, self.min_height, self.grid, rot, self.min_visibility
         )
+        if len(view.rows) == 0 and self._silent_when_empty:
+            return self._nothing()  # no clutter, no frame drops: the detector draws nothing
         out = run_detector(view.boxes, view.visibility, self.detector, self.image_size, self.rng)
         if len(view.rows) == 0 and len(out.scores) == 0:
             return self._nothing()  # the general path would draw no random numbers either
