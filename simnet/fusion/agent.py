@@ -247,9 +247,14 @@ class FusionAgent:
     # --- receiving ------------------------------------------------------------------------
 
     def receive(self, delivery: Delivery) -> None:
-        """Cache a delivered message and apply the label evidence it carries."""
+        """Cache a delivered message and apply the label evidence it carries.
+
+        Labels, lifetimes and aliases are applied on arrival (they change the node's
+        global ids at once); gallery features stay encoded in the cache until an
+        association needs them (:class:`~simnet.fusion.cache.GalleryCache`).
+        """
         try:
-            msg = decode_message(delivery.payload)
+            msg = decode_message(delivery.payload, lazy=True)
         except MessageFormatError:
             self.stats.bad += 1
             return
@@ -276,8 +281,9 @@ class FusionAgent:
         cache = self.remote.get(msg.sender)
         if cache is None:
             cache = self.remote[msg.sender] = GalleryCache(self.cfg.cache_ttl_s)
+        bins = msg.bins if msg.features is None else msg.features
         if not cache.update(
-            msg.batch, msg.local_ids, msg.first_seen, msg.last_seen, msg.bins, msg.counts
+            msg.batch, msg.local_ids, msg.first_seen, msg.last_seen, bins, msg.counts
         ):
             return  # a stale or duplicate batch
         self._apply_labels(msg)

@@ -8,8 +8,11 @@ minutes ago (non-overlapping views), so received galleries are kept until they a
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+
+from simnet.fusion.messages import FeatureBlock
 
 
 @dataclass
@@ -46,13 +49,23 @@ class RemoteView:
 
 
 class GalleryCache:
-    """Latest gallery of every track of one sender, expired after ``ttl`` seconds."""
+    """Latest gallery of every track of one sender, expired after ``ttl`` seconds.
+
+    Feature vectors may arrive still encoded (a :class:`~simnet.fusion.messages.FeatureBlock`):
+    they are decoded only when :meth:`view` needs them, and only for the tracks whose latest
+    gallery is in that message (a message all of whose tracks were updated again before
+    being viewed is never decoded).
+    """
 
     def __init__(self, ttl: float) -> None:
         self.ttl = ttl
         self.batch = -1
         self._rows: dict[int, int] = {}
         self._view: RemoteView | None = None
+        # cache row -> (pending block id, row in that message); blocks with their row count
+        self._pending: dict[int, tuple[int, int]] = {}
+        self._blocks: dict[int, list[Any]] = {}  # id -> [block, rows still pointing at it]
+        self._next_block = 0
 
     def update(
         self,
@@ -60,22 +73,27 @@ class GalleryCache:
         local_ids: np.ndarray,
         first_seen: np.ndarray,
         last_seen: np.ndarray,
-        bins: np.ndarray,
+        bins: np.ndarray | FeatureBlock,
         counts: np.ndarray,
     ) -> bool:
-        """Store a batch (ignored if not newer than the last one); returns whether it was used."""
+        """Store a batch (ignored if not newer than the last one); returns whether it was used.
+
+        ``bins`` is ``(k, L, D)`` float32, or the message's encoded :class:`FeatureBlock`.
+        """
         if batch <= self.batch:
             return False
         self.batch = batch
+        shape = (bins.n_slots, bins.dim) if isinstance(bins, FeatureBlock) else bins.shape[1:]
         v = self._view
-        if v is None or v.bins.shape[1:] != bins.shape[1:]:
+        if v is None or v.bins.shape[1:] != shape:
             self._rows = {}
+            self._pending, self._blocks = {}, {}
             v = self._view = RemoteView(
                 np.zeros(0, np.int64),
                 np.zeros(0),
                 np.zeros(0),
-                np.zeros((0, *bins.shape[1:]), np.float32),
-                np.zeros((0, bins.shape[1]), np.int64),
+                np.zeros((0, *shape), np.float32),
+                np.zeros((0, shape[0]), np.int64),
             )
         new = [i for i, tid in enumerate(local_ids.tolist()) if tid not in self._rows]
         if new:
@@ -85,20 +103,53 @@ class GalleryCache:
             v.local_ids = np.concatenate([v.local_ids, local_ids[new]])
             v.first_seen = np.concatenate([v.first_seen, first_seen[new]])
             v.last_seen = np.concatenate([v.last_seen, last_seen[new]])
-            v.bins = np.concatenate([v.bins, bins[new]])
+            v.bins = np.concatenate([v.bins, np.zeros((len(new), *shape), np.float32)])
             v.counts = np.concatenate([v.counts, counts[new]])
         rows = np.array([self._rows[int(t)] for t in local_ids], np.int64)
         v.first_seen[rows] = first_seen
         v.last_seen[rows] = last_seen
-        v.bins[rows] = bins
         v.counts[rows] = counts
+        for row in rows.tolist():
+            self._release(row)
+        if isinstance(bins, FeatureBlock):
+            block = self._next_block
+            self._next_block += 1
+            self._blocks[block] = [bins, len(rows)]
+            for i, row in enumerate(rows.tolist()):
+                self._pending[row] = (block, i)
+        else:
+            v.bins[rows] = bins
         return True
+
+    def _release(self, row: int) -> None:
+        """Forget the pending features of ``row`` (overwritten by a newer gallery)."""
+        entry = self._pending.pop(row, None)
+        if entry is not None:
+            ref = self._blocks[entry[0]]
+            ref[1] -= 1
+            if ref[1] == 0:
+                del self._blocks[entry[0]]
+
+    def _materialize(self) -> None:
+        """Decode every pending block once, into the rows whose latest gallery it holds."""
+        if not self._pending:
+            return
+        assert self._view is not None
+        by_block: dict[int, tuple[list[int], list[int]]] = {}
+        for row, (block, i) in self._pending.items():
+            rows, msg_rows = by_block.setdefault(block, ([], []))
+            rows.append(row)
+            msg_rows.append(i)
+        for block, (rows, msg_rows) in sorted(by_block.items()):
+            self._view.bins[rows] = self._blocks[block][0].decode()[msg_rows]
+        self._pending, self._blocks = {}, {}
 
     def view(self, now: float) -> RemoteView | None:
         """Unexpired entries (``last_seen >= now - ttl``); expired ones are dropped."""
         v = self._view
         if v is None:
             return None
+        self._materialize()
         keep = v.last_seen >= now - self.ttl
         if not keep.all():
             v = self._view = RemoteView(

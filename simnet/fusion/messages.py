@@ -124,6 +124,7 @@ class GalleryMessage:
     aliases: np.ndarray = field(default_factory=_empty_aliases)
     precision: str = "fp32"
     sparse: bool = False
+    features: FeatureBlock | None = None
 
     def __len__(self) -> int:
         return len(self.local_ids)
@@ -162,8 +163,14 @@ class GalleryMessage:
         )
 
     @classmethod
-    def decode(cls, data: bytes) -> GalleryMessage:
-        """Parse bytes made by :meth:`encode`; raises :class:`MessageFormatError`."""
+    def decode(cls, data: bytes, lazy: bool = False) -> GalleryMessage:
+        """Parse bytes made by :meth:`encode`; raises :class:`MessageFormatError`.
+
+        With ``lazy`` the feature vectors stay encoded: ``features`` holds them as a
+        :class:`FeatureBlock` (decoded on demand, to the same values) and ``bins`` is a
+        read-only all-zero placeholder of the right shape ``(k, L, D)``. Everything else
+        (header, track records, aliases) is parsed and the length is checked as usual.
+        """
         fields = _unpack(_GALLERY_HEADER, data, KIND_GALLERY)
         sender, batch, created, k, n_slots, dim, prec, flags, n_alias = fields
         precision = _precision(prec)
@@ -179,12 +186,11 @@ class GalleryMessage:
         n_vec = int((counts > 0).sum()) if sparse else k * n_slots
         if len(data) != off + n_vec * vector_bytes(dim, precision):
             raise MessageFormatError(f"gallery message of {len(data)} bytes has a bad length")
-        vectors = decode_vectors(data, off, n_vec, dim, precision)
-        if sparse:
-            bins = np.zeros((k, n_slots, dim), np.float32)
-            bins[counts > 0] = vectors
+        block = FeatureBlock(data, off, k, n_slots, dim, precision, counts if sparse else None)
+        if lazy:
+            bins = np.broadcast_to(np.float32(0), (k, n_slots, dim))
         else:
-            bins = vectors.reshape(k, n_slots, dim)  # also label-only messages (L = D = 0)
+            bins, block = block.decode(), None
         return cls(
             sender,
             batch,
@@ -199,7 +205,46 @@ class GalleryMessage:
             aliases,
             precision,
             sparse,
+            block,
         )
+
+
+@dataclass(frozen=True)
+class FeatureBlock:
+    """The still-encoded feature vectors of a gallery message (see ``decode(lazy=True)``).
+
+    Attributes
+    ----------
+    data : bytes
+        The whole message.
+    offset : int
+        Where the vectors start.
+    n_tracks, n_slots, dim : int
+        ``k``, ``L``, ``D``.
+    precision : str
+    sparse_counts : ndarray, shape (k, L), or None
+        Slot counts of a sparse message (vectors only where > 0); None if dense.
+    """
+
+    data: bytes
+    offset: int
+    n_tracks: int
+    n_slots: int
+    dim: int
+    precision: str
+    sparse_counts: np.ndarray | None
+
+    def decode(self) -> np.ndarray:
+        """The bins ``(k, L, D)`` float32, exactly as an eager decode gives them."""
+        k, n_slots, dim = self.n_tracks, self.n_slots, self.dim
+        if self.sparse_counts is None:
+            vectors = decode_vectors(self.data, self.offset, k * n_slots, dim, self.precision)
+            return vectors.reshape(k, n_slots, dim)  # also label-only messages (L = D = 0)
+        filled = self.sparse_counts > 0
+        vectors = decode_vectors(self.data, self.offset, int(filled.sum()), dim, self.precision)
+        bins = np.zeros((k, n_slots, dim), np.float32)
+        bins[filled] = vectors
+        return bins
 
 
 @dataclass(frozen=True)
@@ -295,14 +340,14 @@ class DetectionMessage:
         )
 
 
-def decode_message(data: bytes) -> GalleryMessage | DetectionMessage:
-    """Decode any message by its kind byte."""
+def decode_message(data: bytes, lazy: bool = False) -> GalleryMessage | DetectionMessage:
+    """Decode any message by its kind byte (``lazy``: gallery features left encoded)."""
     if len(data) < 4 or data[:2] != MAGIC:
         raise MessageFormatError("not a simnet message")
     if data[2] != VERSION:
         raise MessageFormatError(f"unsupported message version {data[2]}")
     if data[3] == KIND_GALLERY:
-        return GalleryMessage.decode(data)
+        return GalleryMessage.decode(data, lazy)
     if data[3] == KIND_DETECTIONS:
         return DetectionMessage.decode(data)
     raise MessageFormatError(f"unknown message kind {data[3]}")
