@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 import pyarrow as pa
+import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
 CHUNK_ROWS = 1 << 16
@@ -301,6 +302,22 @@ def messages_frame(records: list[Any]) -> pd.DataFrame:
     return log.to_frame()
 
 
+def _camera_rows(path: Path, columns: list[str] | None, camera: str) -> pd.DataFrame:
+    """One camera's rows of a Parquet table, in table order, reading one batch at a time
+    (memory: the result and one batch, not the whole table)."""
+    source = pq.ParquetFile(path)
+    names = source.schema_arrow.names if columns is None else list(columns)
+    read = names if "camera" in names else [*names, "camera"]
+    parts = []
+    for batch in source.iter_batches(batch_size=CHUNK_ROWS, columns=read):
+        mask = pc.equal(batch.column("camera"), camera)
+        if pc.any(mask).as_py():
+            parts.append(batch.filter(mask).select(names))
+    if not parts:
+        return source.schema_arrow.empty_table().select(names).to_pandas()
+    return pa.Table.from_batches(parts).to_pandas()
+
+
 class TableStore(Mapping[str, pd.DataFrame]):
     """A run's tables: some in memory, the streamed ones read from their Parquet files.
 
@@ -332,8 +349,9 @@ class TableStore(Mapping[str, pd.DataFrame]):
             if camera is not None:
                 df = df[df["camera"] == camera]
             return df if columns is None else df[columns]
-        filters = None if camera is None else [("camera", "==", camera)]
-        return pd.read_parquet(self.files[name], columns=columns, filters=filters)
+        if camera is None:
+            return pd.read_parquet(self.files[name], columns=columns)
+        return _camera_rows(self.files[name], columns, camera)
 
     def rows(self, name: str) -> int:
         """Number of rows of a table (file tables from their metadata)."""
