@@ -197,6 +197,7 @@ def _child(kind: str, duration: float, n: int, out: Path) -> dict[str, Any]:
     tables streamed to a spool folder, metrics, run folder), timed stage by stage; peak RSS
     (MB) after the loop and at the end."""
     from simnet.engine import Simulation
+    from simnet.errors import InputError
     from simnet.metrics import run_metrics
     from simnet.outputs import write_run
     from simnet.scenario import load_scenario
@@ -213,8 +214,11 @@ def _child(kind: str, duration: float, n: int, out: Path) -> dict[str, Any]:
         tpath = out / "drones_template.yaml"
         tpath.write_text(yaml.safe_dump(drones_template(n, duration)), encoding="utf-8")
         t0 = time.perf_counter()
-        load_scenario(tpath)
-        extra["load_template_s"] = round(time.perf_counter() - t0, 3)
+        try:
+            load_scenario(tpath)
+            extra["load_template_s"] = round(time.perf_counter() - t0, 3)
+        except InputError:  # an engine without sensor templates (before the scale work)
+            extra["load_template_s"] = None
     t0 = time.perf_counter()
     sim = Simulation(loaded, **_spool_kwargs(out))
     if kind == "drones":
