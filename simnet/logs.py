@@ -49,7 +49,7 @@ class ColumnLog:
         }
         self._values: dict[str, list[Any]] = {c: [] for c in self._codes}
         self._chunks: list[dict[str, np.ndarray]] = []
-        self._buf = self._new_chunk()
+        self._buf: dict[str, np.ndarray] | None = None  # allocated at the first row
         self._fill = 0
         self._rows = 0
 
@@ -89,6 +89,8 @@ class ColumnLog:
             cols[name] = arr
         done = 0
         while done < n:
+            if self._buf is None:
+                self._buf = self._new_chunk()
             take = min(n - done, self.chunk_rows - self._fill)
             a, b = self._fill, self._fill + take
             for name, v in cols.items():
@@ -101,14 +103,14 @@ class ColumnLog:
 
     def _flush(self) -> None:
         """Hand the current chunk to the sink (or keep it) and start a new one."""
-        if self._fill == 0:
+        if self._fill == 0 or self._buf is None:
             return
         chunk = {c: a[: self._fill] for c, a in self._buf.items()}
         if self.sink is not None:
             self.sink.write(self._decoded(chunk))
         else:
             self._chunks.append({c: a.copy() for c, a in chunk.items()})
-        self._buf = self._new_chunk() if self._fill == self.chunk_rows else self._buf
+        self._buf = None if self._fill == self.chunk_rows else self._buf
         self._fill = 0
 
     def _decoded(self, chunk: dict[str, np.ndarray]) -> pd.DataFrame:
@@ -142,7 +144,7 @@ class ColumnLog:
         if self.sink is not None:
             raise RuntimeError("a streamed log is read back from its file, not from memory")
         parts = [*self._chunks]
-        if self._fill:
+        if self._fill and self._buf is not None:
             parts.append({c: a[: self._fill] for c, a in self._buf.items()})
         if not parts:
             return self._empty()
