@@ -207,6 +207,14 @@ def _candidate_ranges(
     return order.astype(np.int64), lo.astype(np.int64), hi.astype(np.int64)
 
 
+def _width_classes(res: np.ndarray) -> list[np.ndarray]:
+    """Tracker rows grouped by width within a factor of 2 (so a class's widest box bounds
+    its search window tightly: a few wide boxes do not widen every gt row's window)."""
+    w = res[:, 4]
+    cls = np.floor(np.log2(np.maximum(w, 1.0))).astype(np.int64)
+    return [np.flatnonzero(cls == c) for c in np.unique(cls)]
+
+
 def _overlapping_pairs(
     gt: np.ndarray,
     res: np.ndarray,
@@ -216,35 +224,41 @@ def _overlapping_pairs(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Same-frame pairs with IoU > 0 (gt row, res row, IoU), ordered by gt row then res row.
 
-    Only pairs whose boxes can overlap horizontally are scored (:func:`_candidate_ranges`),
-    in chunks of at most :data:`PAIR_CHUNK` candidates: O((G + R) log R + P) for P
-    candidate pairs instead of every same-frame pair.
+    Only pairs whose boxes can overlap horizontally are scored (:func:`_candidate_ranges`,
+    per class of tracker box widths), in chunks of at most :data:`PAIR_CHUNK` candidates:
+    O((G + R) log R + P) for P candidate pairs instead of every same-frame pair.
     """
     empty = np.zeros(0, np.int64)
     if len(gt) == 0 or len(res) == 0:
         return empty, empty, np.zeros(0)
-    order, lo, hi = _candidate_ranges(gt, res, res_start, gt_frame_idx)
-    reps = hi - lo
-    cum = np.cumsum(reps)
-    cuts = np.searchsorted(cum, np.arange(PAIR_CHUNK, cum[-1], PAIR_CHUNK), side="left")
-    bounds = np.unique(np.concatenate([[0], cuts, [len(gt)]]))
     parts_g, parts_r, parts_iou = [], [], []
-    for a, b in pairwise(bounds.tolist()):
-        n = reps[a:b]
-        pg = np.repeat(np.arange(a, b), n)
-        block = np.cumsum(n) - n
-        pos = np.repeat(lo[a:b] - block, n) + np.arange(len(pg))
-        pr = order[pos]
-        iou = iou_pairs(gt[pg, 2:6], res[pr, 2:6])
-        keep = iou > 0
-        pg, pr, iou = pg[keep], pr[keep], iou[keep]
-        sort = np.lexsort((pr, pg))
-        parts_g.append(pg[sort])
-        parts_r.append(pr[sort])
-        parts_iou.append(iou[sort])
+    n_frames = len(res_start) - 1
+    res_frame_idx = np.repeat(np.arange(n_frames), np.diff(res_start))
+    for rows in _width_classes(res):
+        sub_start = np.searchsorted(res_frame_idx[rows], np.arange(n_frames + 1), side="left")
+        order, lo, hi = _candidate_ranges(gt, res[rows], sub_start, gt_frame_idx)
+        order = rows[order]
+        reps = hi - lo
+        cum = np.cumsum(reps)
+        if cum[-1] == 0:
+            continue
+        cuts = np.searchsorted(cum, np.arange(PAIR_CHUNK, cum[-1], PAIR_CHUNK), side="left")
+        bounds = np.unique(np.concatenate([[0], cuts, [len(gt)]]))
+        for a, b in pairwise(bounds.tolist()):
+            n = reps[a:b]
+            pg = np.repeat(np.arange(a, b), n)
+            block = np.cumsum(n) - n
+            pr = order[np.repeat(lo[a:b] - block, n) + np.arange(len(pg))]
+            iou = iou_pairs(gt[pg, 2:6], res[pr, 2:6])
+            keep = iou > 0
+            parts_g.append(pg[keep])
+            parts_r.append(pr[keep])
+            parts_iou.append(iou[keep])
     if not parts_g:
         return empty, empty, np.zeros(0)
-    return np.concatenate(parts_g), np.concatenate(parts_r), np.concatenate(parts_iou)
+    pg, pr, iou = np.concatenate(parts_g), np.concatenate(parts_r), np.concatenate(parts_iou)
+    sort = np.lexsort((pr, pg))
+    return pg[sort], pr[sort], iou[sort]
 
 
 def align_sequence(
