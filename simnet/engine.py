@@ -20,7 +20,7 @@ from simnet.logs import MESSAGE_COLUMNS, RunLogs
 from simnet.network.base import Network
 from simnet.network.factory import build_network
 from simnet.node import SensorNode
-from simnet.platform import Platform
+from simnet.platform import Platform, PlatformConfig
 from simnet.rng import RngFactory
 from simnet.scenario import LoadedScenario, Scenario
 from simnet.sensing.factory import build_sensor
@@ -76,9 +76,7 @@ class Simulation:
         base = loaded.base_dir
         self.world = build_world(sc.world, self.rngs, base)
         self.world_cache = _WorldCache(self.world)
-        self.platforms = {
-            s.id: Platform(s.platform, self.rngs(f"platform/{s.id}"), base) for s in sc.sensors
-        }
+        self.platforms = {s.id: self._platform(s.id, s.platform, base) for s in sc.sensors}
         ids = [s.id for s in sc.sensors]
         self.network: Network = build_network(
             self.env,
@@ -110,6 +108,12 @@ class Simulation:
             self.nodes.append(node)
         self._by_id = {n.id: n for n in self.nodes}
         self.network.on_node_state(self._node_state)
+
+    def _platform(self, sid: str, cfg: PlatformConfig, base: Any) -> Platform:
+        """One platform; its pose-error stream is drawn only when it has a pose error."""
+        err = cfg.resolved_pose_error()
+        err_rng = None if not err.has_noise() else self.rngs(f"pose_error/{sid}")
+        return Platform(cfg, self.rngs(f"platform/{sid}"), base, err_rng)
 
     def _node_state(self, node: str, up: bool) -> None:
         self._by_id[node].set_up(up)
@@ -151,8 +155,25 @@ class Simulation:
             heading=state.heading,
         )
         for sid, plat in self.platforms.items():
-            p = plat.pose(t)
-            self.logs.platforms.append(1, time=t, sensor=sid, x=p.x, y=p.y, z=p.z, yaw=p.yaw)
+            p, e = plat.pose(t), plat.estimated_pose(t)
+            self.logs.platforms.append(
+                1,
+                time=t,
+                sensor=sid,
+                x=p.x,
+                y=p.y,
+                z=p.z,
+                yaw=p.yaw,
+                yaw_deg=np.degrees(p.yaw),
+                pitch_deg=np.degrees(p.pitch),
+                roll_deg=np.degrees(p.roll),
+                est_x=e.x,
+                est_y=e.y,
+                est_z=e.z,
+                est_yaw_deg=np.degrees(e.yaw),
+                est_pitch_deg=np.degrees(e.pitch),
+                est_roll_deg=np.degrees(e.roll),
+            )
 
     # --- run ------------------------------------------------------------------------------
 

@@ -99,6 +99,15 @@ PLATFORM_COLUMNS = {
     "y": np.float64,
     "z": np.float64,
     "yaw": np.float64,
+    "yaw_deg": np.float64,
+    "pitch_deg": np.float64,
+    "roll_deg": np.float64,
+    "est_x": np.float64,
+    "est_y": np.float64,
+    "est_z": np.float64,
+    "est_yaw_deg": np.float64,
+    "est_pitch_deg": np.float64,
+    "est_roll_deg": np.float64,
 }
 MESSAGE_COLUMNS = {
     "id": np.int64,
