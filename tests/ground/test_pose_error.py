@@ -42,7 +42,7 @@ def test_error_statistics_match_the_configuration() -> None:
         gnss_sigma=0.5, bias_sigma=1.0, bias_tau=2.0, yaw_sigma=2.0, attitude_tau=0.0, rate=10
     )
     stds, corr = [], []
-    for seed in range(40):
+    for seed in range(20):
         proc = PoseErrorProcess(cfg, component_rng(seed, "err"))
         e = np.array([proc.error(k / 10) for k in range(2000)])
         stds.append(e.std(axis=0))

@@ -1,0 +1,114 @@
+"""What a ground-plane tracker knows of its camera: the estimated pose and the intrinsics.
+
+Conventions (the simulator's): world frame with the ground plane ``z = 0``, ``z`` up, metres;
+camera frame ``x`` right, ``y`` down, ``z`` forward; image ``u`` right, ``v`` down, pixels.
+``yaw`` is the optical axis heading (rad, counter-clockwise from world ``+x``), ``pitch`` its
+elevation (rad, negative looks down), ``roll`` a rotation about the optical axis (rad).
+This module is pure numpy: a tracker gets a :class:`CameraView` per frame from whoever runs
+it (the simulator's node, or a dataset's calibration).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+def camera_rotation(yaw: float, pitch: float, roll: float) -> np.ndarray:
+    """World-to-camera rotation ``(3, 3)``: rows are the camera's right, down and forward axes
+    in world coordinates, so ``p_cam = R @ (p_world - position)``."""
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    cp, sp = math.cos(pitch), math.sin(pitch)
+    cr, sr = math.cos(roll), math.sin(roll)
+    right0 = np.array([sy, -cy, 0.0])
+    down0 = np.array([sp * cy, sp * sy, -cp])
+    right = cr * right0 + sr * down0
+    down = -sr * right0 + cr * down0
+    return np.array([right, down, [cp * cy, cp * sy, sp]])
+
+
+@dataclass(frozen=True)
+class CameraView:
+    """A camera's estimated pose and intrinsics at one frame.
+
+    Attributes
+    ----------
+    position : ndarray, shape (3,)
+        Estimated camera position, m.
+    yaw, pitch, roll : float
+        Estimated attitude, rad.
+    focal, cx, cy : float
+        Intrinsics, px (square pixels).
+    width, height : int
+        Image size, px.
+    pose_sigma : ndarray, shape (6,)
+        Std of the pose estimate: ``x, y, z`` (m), ``yaw, pitch, roll`` (rad).
+    time : float
+        Camera time of the frame, s.
+    """
+
+    position: np.ndarray
+    yaw: float
+    pitch: float
+    roll: float
+    focal: float
+    cx: float
+    cy: float
+    width: int
+    height: int
+    pose_sigma: np.ndarray = field(default_factory=lambda: np.zeros(6))
+    time: float = 0.0
+
+    @property
+    def rotation(self) -> np.ndarray:
+        """World-to-camera rotation ``(3, 3)``."""
+        return camera_rotation(self.yaw, self.pitch, self.roll)
+
+    @property
+    def intrinsic_matrix(self) -> np.ndarray:
+        """``K`` ``(3, 3)``."""
+        return np.array([[self.focal, 0.0, self.cx], [0.0, self.focal, self.cy], [0.0, 0.0, 1.0]])
+
+    def ground_to_image(self) -> np.ndarray:
+        """Homography ``G`` ``(3, 3)``: ground points ``(x, y, 1)`` to homogeneous pixels."""
+        R = self.rotation
+        c = np.asarray(self.position, dtype=np.float64)
+        M = np.stack([R[:, 0], R[:, 1], -R @ c], axis=1)
+        return self.intrinsic_matrix @ M
+
+    def depth(self, xy: np.ndarray) -> np.ndarray:
+        """Distance ``(n,)`` m along the optical axis of ground points ``xy (n, 2)``."""
+        xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+        fwd = self.rotation[2]
+        d = np.column_stack([xy - self.position[:2], np.full(len(xy), -self.position[2])])
+        return d @ fwd
+
+    def project_ground(self, xy: np.ndarray) -> np.ndarray:
+        """Pixels ``(n, 2)`` of ground points ``xy (n, 2)`` m; NaN behind the camera."""
+        xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+        h = np.column_stack([xy, np.ones(len(xy))]) @ self.ground_to_image().T
+        with np.errstate(divide="ignore", invalid="ignore"):
+            uv = h[:, :2] / h[:, 2:3]
+        uv[h[:, 2] <= 0] = np.nan
+        return uv
+
+
+def image_motion_homography(prev: CameraView, cur: CameraView) -> np.ndarray:
+    """Homography ``(3, 3)`` carrying ground-plane pixels of ``prev`` into ``cur``.
+
+    A point on the ground seen at pixel ``p`` in the previous frame is seen at ``H p`` in the
+    current one; it is exact for the feet of people standing still and the usual
+    camera-motion compensation for everything else.
+    """
+    H = cur.ground_to_image() @ np.linalg.inv(prev.ground_to_image())
+    return H / H[2, 2]
+
+
+def apply_homography(H: np.ndarray, uv: np.ndarray) -> np.ndarray:
+    """Pixels ``(n, 2)`` mapped by ``H (3, 3)``."""
+    uv = np.asarray(uv, dtype=np.float64).reshape(-1, 2)
+    h = np.column_stack([uv, np.ones(len(uv))]) @ H.T
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return h[:, :2] / h[:, 2:3]

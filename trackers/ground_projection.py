@@ -1,0 +1,190 @@
+"""Ground-plane measurements: box foot points back-projected through the estimated pose.
+
+A detection's foot point (bottom centre of its box) defines a ray from the camera; where the
+ray meets the flat ground ``z = 0`` is the person's position. Its covariance is propagated to
+first order (the Jacobian of the back-projection) from
+
+- the foot point's pixel noise, std ``sigma_u = foot_sigma_u · box width`` across and
+  ``sigma_v = foot_sigma_v · box height`` along the image column, and
+- the pose error (``CameraView.pose_sigma``: x, y, z in m, yaw, pitch, roll in rad),
+
+so far-away people, whose rays graze the ground, are uncertain mostly along the ray. Rays
+that point at or above the horizon (or meet the ground behind a grazing angle closer than
+``min_depression`` to the horizon), points farther than ``max_range`` m from the camera's
+ground position, and boxes cut by the image's bottom edge (their foot point is not the
+feet) are dropped and counted.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from trackers.ground_camera import CameraView, camera_rotation
+
+#: Step (rad) of the central differences of the rotation with respect to each angle.
+_ANGLE_STEP = 1e-6
+
+
+@dataclass(frozen=True)
+class GroundMeasurements:
+    """Ground positions of one frame's detections.
+
+    Attributes
+    ----------
+    xy : ndarray, shape (n, 2)
+        Ground position, m (NaN where dropped).
+    cov : ndarray, shape (n, 2, 2)
+        Position covariance, m² (NaN where dropped).
+    valid : ndarray, shape (n,), bool
+    dropped : dict of str to int
+        Counts of dropped detections by reason: ``no_ground`` (ray misses the ground),
+        ``beyond_range``, ``truncated`` (box cut by the bottom edge).
+    """
+
+    xy: np.ndarray
+    cov: np.ndarray
+    valid: np.ndarray
+    dropped: dict[str, int] = field(default_factory=dict)
+
+
+def foot_points(boxes: np.ndarray) -> np.ndarray:
+    """Bottom centres ``(n, 2)`` px of ltwh boxes ``(n, 4)``."""
+    b = np.asarray(boxes, dtype=np.float64).reshape(-1, 4)
+    return np.column_stack([b[:, 0] + 0.5 * b[:, 2], b[:, 1] + b[:, 3]])
+
+
+def _rotation_derivatives(view: CameraView) -> np.ndarray:
+    """``d Rᵀ / d(yaw, pitch, roll)`` ``(3, 3, 3)`` by central differences."""
+    angles = np.array([view.yaw, view.pitch, view.roll])
+    out = np.empty((3, 3, 3))
+    for i in range(3):
+        step = np.zeros(3)
+        step[i] = _ANGLE_STEP
+        hi = camera_rotation(*(angles + step))
+        lo = camera_rotation(*(angles - step))
+        out[i] = (hi - lo).T / (2.0 * _ANGLE_STEP)
+    return out
+
+
+def ray_ground(uv: np.ndarray, view: CameraView) -> tuple[np.ndarray, np.ndarray]:
+    """World ray directions and their ground intersections.
+
+    Parameters
+    ----------
+    uv : ndarray, shape (n, 2)
+        Pixels.
+    view : CameraView
+
+    Returns
+    -------
+    d : ndarray, shape (n, 3)
+        Ray directions in the world frame (camera-frame ``z`` component 1).
+    xy : ndarray, shape (n, 2)
+        Ground intersections, m (meaningless where ``d[:, 2] >= 0``).
+    """
+    uv = np.asarray(uv, dtype=np.float64).reshape(-1, 2)
+    dc = np.column_stack(
+        [(uv[:, 0] - view.cx) / view.focal, (uv[:, 1] - view.cy) / view.focal, np.ones(len(uv))]
+    )
+    d = dc @ view.rotation  # Rᵀ dc per row
+    c = np.asarray(view.position, dtype=np.float64)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lam = -c[2] / d[:, 2]
+    return d, c[:2] + lam[:, None] * d[:, :2]
+
+
+def back_project_jacobian(uv: np.ndarray, view: CameraView) -> tuple[np.ndarray, np.ndarray]:
+    """Ground points and the Jacobian of the back-projection.
+
+    Returns
+    -------
+    xy : ndarray, shape (n, 2)
+        Ground points, m.
+    J : ndarray, shape (n, 2, 8)
+        ``d xy / d(u, v, x, y, z, yaw, pitch, roll)`` (m/px, m/m, m/rad).
+    """
+    uv = np.asarray(uv, dtype=np.float64).reshape(-1, 2)
+    d, xy = ray_ground(uv, view)
+    cz = float(view.position[2])
+    dz = d[:, 2]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        # xy = c_xy - c_z d_xy / d_z: derivative with respect to the direction d
+        dxy_dd = np.zeros((len(d), 2, 3))
+        dxy_dd[:, 0, 0] = dxy_dd[:, 1, 1] = -cz / dz
+        dxy_dd[:, :, 2] = cz * d[:, :2] / (dz**2)[:, None]
+        dxy_dcz = -d[:, :2] / dz[:, None]
+    Rt = view.rotation.T
+    dc = np.column_stack(
+        [(uv[:, 0] - view.cx) / view.focal, (uv[:, 1] - view.cy) / view.focal, np.ones(len(uv))]
+    )
+    dd = np.empty((len(d), 3, 5))
+    dd[:, :, 0] = Rt[:, 0] / view.focal
+    dd[:, :, 1] = Rt[:, 1] / view.focal
+    dRt = _rotation_derivatives(view)
+    for i in range(3):
+        dd[:, :, 2 + i] = dc @ dRt[i].T
+    J = np.zeros((len(d), 2, 8))
+    both = dxy_dd @ dd  # (n, 2, 5): u, v, yaw, pitch, roll
+    J[:, :, 0:2] = both[:, :, 0:2]
+    J[:, 0, 2] = J[:, 1, 3] = 1.0
+    J[:, :, 4] = dxy_dcz
+    J[:, :, 5:8] = both[:, :, 2:5]
+    return xy, J
+
+
+def back_project(
+    boxes: np.ndarray,
+    view: CameraView,
+    foot_sigma_u: float = 0.05,
+    foot_sigma_v: float = 0.06,
+    max_range: float = 60.0,
+    min_depression: float = 0.02,
+    bottom_margin: float = 1.0,
+) -> GroundMeasurements:
+    """Ground positions and covariances of detection foot points.
+
+    Parameters
+    ----------
+    boxes : ndarray, shape (n, 4)
+        ltwh boxes, px.
+    view : CameraView
+        Estimated pose (with its std) and intrinsics.
+    foot_sigma_u, foot_sigma_v : float
+        Foot-point pixel std as fractions of the box width and height.
+    max_range : float
+        Largest accepted horizontal distance from the camera, m.
+    min_depression : float
+        Smallest accepted angle of the ray below the horizon, rad.
+    bottom_margin : float
+        Boxes whose bottom is within this many px of the image's bottom edge are dropped.
+
+    Returns
+    -------
+    GroundMeasurements
+    """
+    b = np.asarray(boxes, dtype=np.float64).reshape(-1, 4)
+    n = len(b)
+    uv = foot_points(b)
+    xy, J = back_project_jacobian(uv, view)
+    d, _ = ray_ground(uv, view)
+    norm = np.linalg.norm(d, axis=1)
+    truncated = uv[:, 1] >= view.height - bottom_margin
+    no_ground = ~truncated & ~(-d[:, 2] > np.sin(min_depression) * norm)
+    rng = np.hypot(xy[:, 0] - view.position[0], xy[:, 1] - view.position[1])
+    far = ~truncated & ~no_ground & ~(rng <= max_range)
+    valid = ~(truncated | no_ground | far)
+    var = np.zeros((n, 8))
+    var[:, 0] = (foot_sigma_u * b[:, 2]) ** 2
+    var[:, 1] = (foot_sigma_v * b[:, 3]) ** 2
+    var[:, 2:] = np.asarray(view.pose_sigma, dtype=np.float64) ** 2
+    cov = np.einsum("nik,nk,njk->nij", J, var, J)
+    xy = np.where(valid[:, None], xy, np.nan)
+    cov = np.where(valid[:, None, None], cov, np.nan)
+    dropped = {
+        "no_ground": int(no_ground.sum()),
+        "beyond_range": int(far.sum()),
+        "truncated": int(truncated.sum()),
+    }
+    return GroundMeasurements(xy, cov, valid, dropped)
