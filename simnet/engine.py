@@ -16,6 +16,7 @@ import numpy as np
 import pandas as pd
 import simpy
 
+from simnet.ground_view import ViewSource
 from simnet.logs import MESSAGE_COLUMNS, RunLogs
 from simnet.network.base import Network
 from simnet.network.factory import build_network
@@ -23,10 +24,13 @@ from simnet.node import SensorNode
 from simnet.platform import Platform, PlatformConfig
 from simnet.rng import RngFactory
 from simnet.scenario import LoadedScenario, Scenario
+from simnet.sensing.base import Sensor
 from simnet.sensing.factory import build_sensor
+from simnet.sensing.synthetic import SyntheticSensor
 from simnet.world.base import World, WorldState
 from simnet.world.factory import build_world
 from trackers import make_tracker
+from trackers.ground_camera import ViewAware
 
 ProgressFn = Callable[[float], None]
 
@@ -88,11 +92,18 @@ class Simulation:
         )
         self.nodes: list[SensorNode] = []
         keep = sc.network.failures.keep_state_on_recovery
+        self.frames = {s.id: sc.tracker.frame_for(s.platform) for s in sc.sensors}
+        self.ground_outputs = ground_outputs(sc)
         for i, s in enumerate(sc.sensors):
             sensor = build_sensor(s, i, sc.world, self.world, self.rngs, base)
+            frame = self.frames[s.id]
             tracker = make_tracker(
-                sc.tracker.id, sc.tracker.params, rng=self.rngs(f"tracker/{s.id}")
+                sc.tracker.id, sc.tracker.params, rng=self.rngs(f"tracker/{s.id}"), frame=frame
             )
+            needs = isinstance(tracker, ViewAware) and tracker.needs_view
+            views = None
+            if needs or (self.ground_outputs and isinstance(sensor, SyntheticSensor)):
+                views = self._views(s.id, sensor)
             node = SensorNode(
                 i,
                 sensor,
@@ -103,6 +114,7 @@ class Simulation:
                 self.logs,
                 rng=self.rngs(f"fusion/{s.id}"),
                 keep_state_on_recovery=keep,
+                views=views,
             )
             self.network.attach(s.id, node.on_delivery)
             self.nodes.append(node)
@@ -114,6 +126,15 @@ class Simulation:
         err = cfg.resolved_pose_error()
         err_rng = None if not err.has_noise() else self.rngs(f"pose_error/{sid}")
         return Platform(cfg, self.rngs(f"platform/{sid}"), base, err_rng)
+
+    def _views(self, sid: str, sensor: Sensor) -> ViewSource:
+        """The estimated camera views of a synthetic camera (intrinsics known)."""
+        if not isinstance(sensor, SyntheticSensor):
+            raise ValueError(
+                f"sensor {sid!r}: ground-plane tracking needs a synthetic camera "
+                "(dataset replays have no calibration here)"
+            )
+        return ViewSource(self.platforms[sid], sensor.intr, 1.0 / sensor.fps)
 
     def _node_state(self, node: str, up: bool) -> None:
         self._by_id[node].set_up(up)
@@ -225,6 +246,8 @@ class Simulation:
             "world": logs.world.to_frame(),
             "platforms": logs.platforms.to_frame(),
         }
+        if self.ground_outputs:
+            tables["ground"] = logs.ground.to_frame()
         stats = {n.id: {**vars(n.stats), **vars(n.agent.stats)} for n in self.nodes}
         return RunResult(
             self.scenario,
@@ -234,6 +257,15 @@ class Simulation:
             wall,
             sim_events=sum(s["frames"] for s in stats.values()),
         )
+
+
+def ground_outputs(sc: Scenario) -> bool:
+    """Whether a run records ground positions (``ground`` table and metrics): when a
+    platform moves or a node tracks on the ground, so runs of fixed cameras keep their
+    outputs."""
+    return any(
+        s.platform.moving or sc.tracker.frame_for(s.platform) == "ground" for s in sc.sensors
+    )
 
 
 def run_scenario(loaded: LoadedScenario, progress: ProgressFn | None = None) -> RunResult:

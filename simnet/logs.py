@@ -109,6 +109,14 @@ PLATFORM_COLUMNS = {
     "est_pitch_deg": np.float64,
     "est_roll_deg": np.float64,
 }
+GROUND_COLUMNS = {
+    "camera": object,
+    "frame": np.int64,
+    "time": np.float64,
+    "track_id": np.int64,
+    "x": np.float64,
+    "y": np.float64,
+}
 MESSAGE_COLUMNS = {
     "id": np.int64,
     "src": object,
@@ -131,6 +139,7 @@ class RunLogs:
         self.tracks = ColumnLog(TRACK_COLUMNS)
         self.world = ColumnLog(WORLD_COLUMNS)
         self.platforms = ColumnLog(PLATFORM_COLUMNS)
+        self.ground = ColumnLog(GROUND_COLUMNS)
 
 
 def boxes_columns(boxes: np.ndarray) -> dict[str, np.ndarray]:

@@ -8,12 +8,15 @@ import numpy as np
 
 from simnet.fusion.agent import FusionAgent
 from simnet.fusion.config import FusionConfig
+from simnet.ground_view import ViewSource, boxes_on_ground
 from simnet.logs import RunLogs, boxes_columns
 from simnet.network.base import Delivery, Network
 from simnet.platform import Platform
 from simnet.sensing.base import Observation, Sensor
 from simnet.world.base import WorldState
 from trackers.base import Tracker
+from trackers.ground_camera import CameraView, ViewAware
+from trackers.ground_sort import GroundTracker
 from trackers.types import TrackFrame
 
 
@@ -43,6 +46,9 @@ class SensorNode:
         The node's fusion stream (random gallery bins).
     keep_state_on_recovery : bool
         Keep tracker and fusion state across a crash instead of restarting empty.
+    views : ViewSource, optional
+        The camera's estimated views; given, the node passes them to a tracker that uses
+        the pose and logs every reported track's ground position (the ``ground`` table).
     """
 
     def __init__(
@@ -56,6 +62,7 @@ class SensorNode:
         logs: RunLogs,
         rng: np.random.Generator,
         keep_state_on_recovery: bool = False,
+        views: ViewSource | None = None,
     ) -> None:
         self.index = index
         self.id = sensor.sensor_id
@@ -71,6 +78,10 @@ class SensorNode:
         self.agent = FusionAgent(index, self.id, fusion, network, rng)
         self.id_offset = 0  # local ids after a restart continue above every earlier id
         self.max_id = 0
+        self.views = views
+        self.feeds_view = isinstance(tracker, ViewAware) and tracker.needs_view
+        if self.feeds_view and views is None:
+            raise ValueError(f"sensor {self.id!r}: the tracker needs the camera's pose")
 
     # --- frames ---------------------------------------------------------------------------
 
@@ -80,6 +91,10 @@ class SensorNode:
             self.stats.down_frames += 1
             return
         obs = self.sensor.observe(frame, t, self.platform.pose(t), world)
+        view = self.views.view(t) if self.views is not None else None
+        if self.feeds_view:
+            assert view is not None and isinstance(self.tracker, ViewAware)
+            self.tracker.set_view(view)
         raw = self.tracker.step(obs.detections, self.dt)
         out = TrackFrame(raw.track_ids + self.id_offset, raw.boxes, raw.det_index)
         if len(out):
@@ -87,6 +102,8 @@ class SensorNode:
         self.agent.observe(frame, t, out, obs.detections)
         self.stats.frames += 1
         self._log(frame, t, obs, out)
+        if view is not None:
+            self._log_ground(frame, t, out, view)
         if frame % self.period == 0:
             self.agent.tick(frame, t)
 
@@ -122,6 +139,24 @@ class SensorNode:
             track_id=out.track_ids,
             global_id=self.agent.global_ids(out.track_ids),
             **boxes_columns(out.boxes),
+        )
+
+    def _log_ground(self, frame: int, t: float, out: TrackFrame, view: CameraView) -> None:
+        """Ground positions of the reported tracks: the filter's for ground trackers, the
+        back-projected box foot point for image trackers."""
+        if isinstance(self.tracker, GroundTracker):
+            xy = self.tracker.reported_ground
+        else:
+            xy = boxes_on_ground(out.boxes, view)
+        ok = np.isfinite(xy).all(axis=1)
+        self.logs.ground.append(
+            int(ok.sum()),
+            camera=self.id,
+            frame=frame,
+            time=t,
+            track_id=out.track_ids[ok],
+            x=xy[ok, 0],
+            y=xy[ok, 1],
         )
 
     # --- network and failures -------------------------------------------------------------

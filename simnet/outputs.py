@@ -116,6 +116,8 @@ def _write_contents(
     (folder / "scenario.yaml").write_text(sc.resolved_yaml(), encoding="utf-8")
     for name in TABLES:
         write_table(result.tables[name], folder / f"{name}.parquet")
+    if "ground" in result.tables:
+        write_table(result.tables["ground"], folder / "ground.parquet")
     cameras = [s.id for s in sc.sensors]
     if sc.output.mot:
         write_mot(result.tables["tracks"], folder / "mot", cameras, "track_id")

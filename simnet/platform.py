@@ -112,10 +112,10 @@ class Platform:
         if self.pose_error.cfg.has_noise() and error_rng is None:
             raise ValueError("a platform with a pose error needs its error generator")
 
-    @property
-    def pose_sigmas(self) -> np.ndarray:
-        """``(6,)`` std of the estimate's x, y, z (m) and yaw, pitch, roll (rad)."""
-        return pose_sigmas(self.pose_error.cfg)
+    def pose_sigmas(self, dt: float | None = None) -> np.ndarray:
+        """``(6,)`` std of the estimate's x, y, z (m) and yaw, pitch, roll (rad): absolute,
+        or of its change over ``dt`` s (:func:`simnet.pose_error.pose_sigmas`)."""
+        return pose_sigmas(self.pose_error.cfg, dt)
 
     def estimated_pose(self, t: float) -> Pose:
         """The pose the node believes it has at camera time ``t`` s (truth plus error)."""

@@ -108,18 +108,36 @@ def default_pose_error(kind: str) -> PoseErrorConfig:
     return PoseErrorConfig(**DEFAULT_POSE_ERROR[kind])
 
 
-def pose_sigmas(cfg: PoseErrorConfig) -> np.ndarray:
-    """Total std of each pose component as a filter should assume it.
+def pose_sigmas(cfg: PoseErrorConfig, dt: float | None = None) -> np.ndarray:
+    """Std of each pose component as a filter should assume it.
+
+    Parameters
+    ----------
+    cfg : PoseErrorConfig
+    dt : float, optional
+        Without it, the absolute error (white and Gauss-Markov parts combined: what two
+        platforms' estimates disagree by). With it, the error *change* over ``dt`` s (white
+        part plus the Gauss-Markov increment ``σ √(2 (1 - e^(-dt/τ)))``): what a
+        single-camera tracker sees from frame to frame, the slow bias being common to all
+        of its measurements.
 
     Returns
     -------
     ndarray, shape (6,)
-        ``x, y, z`` (m) and ``yaw, pitch, roll`` (rad): white and bias combined.
+        ``x, y, z`` (m) and ``yaw, pitch, roll`` (rad).
     """
-    h = math.hypot(cfg.gnss_sigma, cfg.bias_sigma)
-    v = math.hypot(cfg.gnss_sigma_z, cfg.bias_sigma_z)
-    ang = np.radians([cfg.yaw_sigma, cfg.pitch_sigma, cfg.roll_sigma])
-    return np.array([h, h, v, *ang])
+    att = np.radians([cfg.yaw_sigma, cfg.pitch_sigma, cfg.roll_sigma])
+    if dt is None:
+        h = math.hypot(cfg.gnss_sigma, cfg.bias_sigma)
+        v = math.hypot(cfg.gnss_sigma_z, cfg.bias_sigma_z)
+        return np.array([h, h, v, *att])
+
+    def inc(tau: float) -> float:
+        return math.sqrt(2.0 * (1.0 - math.exp(-dt / tau))) if tau > 0 else math.sqrt(2.0)
+
+    h = math.hypot(cfg.gnss_sigma * math.sqrt(2.0), cfg.bias_sigma * inc(cfg.bias_tau))
+    v = math.hypot(cfg.gnss_sigma_z * math.sqrt(2.0), cfg.bias_sigma_z * inc(cfg.bias_tau))
+    return np.array([h, h, v, *(att * inc(cfg.attitude_tau))])
 
 
 class PoseErrorProcess:

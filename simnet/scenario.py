@@ -12,7 +12,7 @@ import copy
 import difflib
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import yaml
 from pydantic import Field, ValidationError
@@ -22,6 +22,7 @@ from simnet.errors import InputError
 from simnet.fusion.config import FusionConfig
 from simnet.network.config import NetworkConfig
 from simnet.output_config import OutputConfig
+from simnet.platform import PlatformConfig
 from simnet.sensing.config import SensorConfig
 from simnet.validation_errors import first_error
 from simnet.world.config import WorldConfig
@@ -33,6 +34,20 @@ class TrackerConfig(Section):
 
     id: str = Field("sort", description="registered tracker id (see `trackers.available_trackers`)")
     params: dict[str, Any] = Field(default_factory=dict, description="tracker parameters")
+    frame: Literal["auto", "image", "ground"] = Field(
+        "auto",
+        description="image: boxes in pixels; ground: positions in metres from the estimated "
+        "pose (docs/ground.md); auto: ground on moving platforms when the tracker has a "
+        "ground variant, image otherwise",
+    )
+
+    def frame_for(self, platform: PlatformConfig) -> str:
+        """The frame a node on ``platform`` tracks in."""
+        if self.frame != "auto":
+            return self.frame
+        from trackers.registry import ground_trackers
+
+        return "ground" if platform.moving and self.id in ground_trackers() else "image"
 
 
 class Scenario(Section):
@@ -187,7 +202,38 @@ def _check_references(scenario: Scenario) -> tuple[KeyPath, str] | None:
         if node not in seen:
             hint = _did_you_mean(node, list(seen))
             return parse_key_path(key), f"unknown node {node!r}{hint}"
-    return _check_tracker(scenario.tracker)
+    frames = {scenario.tracker.frame_for(s.platform) for s in scenario.sensors}
+    if frames == {"ground"}:
+        return _check_ground(scenario)
+    return _check_tracker(scenario.tracker) or _check_ground(scenario)
+
+
+def _check_ground(scenario: Scenario) -> tuple[KeyPath, str] | None:
+    """Ground-frame nodes: the tracker has a ground variant that accepts its params."""
+    from trackers import make_tracker
+    from trackers.registry import ground_trackers, tracker_parameters
+
+    cfg = scenario.tracker
+    frames = [cfg.frame_for(s.platform) for s in scenario.sensors]
+    if "ground" not in frames:
+        return None
+    known = ground_trackers()
+    if cfg.id not in known:
+        return ("tracker", "frame"), (
+            f"tracker {cfg.id!r} has no ground-frame variant (available: {', '.join(known)})"
+        )
+    accepted = tracker_parameters(cfg.id, frame="ground")
+    for key in cfg.params:
+        if key not in accepted:
+            return ("tracker", "params", key), (
+                f"unknown parameter for the ground-frame tracker {cfg.id!r} "
+                f"(accepted: {', '.join(sorted(accepted)) or 'none'})"
+            )
+    try:
+        make_tracker(cfg.id, cfg.params, frame="ground")
+    except (TypeError, ValueError) as exc:
+        return ("tracker", "params"), f"rejected by the ground tracker {cfg.id!r}: {exc}"
+    return None
 
 
 def _check_tracker(cfg: TrackerConfig) -> tuple[KeyPath, str] | None:

@@ -44,7 +44,11 @@ class CameraView:
     width, height : int
         Image size, px.
     pose_sigma : ndarray, shape (6,)
-        Std of the pose estimate: ``x, y, z`` (m), ``yaw, pitch, roll`` (rad).
+        Std of the pose estimate's frame-to-frame error: ``x, y, z`` (m), ``yaw, pitch,
+        roll`` (rad); what a single-camera tracker must allow for.
+    pose_sigma_abs : ndarray, shape (6,)
+        Std of the absolute pose error (slow bias included); what positions shared with
+        other platforms are uncertain by.
     time : float
         Camera time of the frame, s.
     """
@@ -59,6 +63,7 @@ class CameraView:
     width: int
     height: int
     pose_sigma: np.ndarray = field(default_factory=lambda: np.zeros(6))
+    pose_sigma_abs: np.ndarray = field(default_factory=lambda: np.zeros(6))
     time: float = 0.0
 
     @property
@@ -112,3 +117,24 @@ def apply_homography(H: np.ndarray, uv: np.ndarray) -> np.ndarray:
     h = np.column_stack([uv, np.ones(len(uv))]) @ H.T
     with np.errstate(divide="ignore", invalid="ignore"):
         return h[:, :2] / h[:, 2:3]
+
+
+class ViewAware:
+    """Mixin of trackers that use the camera's estimated pose; the runner calls
+    :meth:`set_view` before every ``step``."""
+
+    view: CameraView | None = None
+    prev_view: CameraView | None = None
+
+    @property
+    def needs_view(self) -> bool:
+        """Whether this instance uses the views (trackers with an off switch override)."""
+        return True
+
+    def set_view(self, view: CameraView) -> None:
+        """The camera view of the frame about to be stepped (the previous one is kept)."""
+        self.prev_view, self.view = self.view, view
+
+    def clear_views(self) -> None:
+        """Forget both views (tracker reset)."""
+        self.prev_view = self.view = None

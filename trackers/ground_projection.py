@@ -8,7 +8,11 @@ first order (the Jacobian of the back-projection) from
   ``sigma_v = foot_sigma_v · box height`` along the image column, and
 - the pose error (``CameraView.pose_sigma``: x, y, z in m, yaw, pitch, roll in rad),
 
-so far-away people, whose rays graze the ground, are uncertain mostly along the ray. Rays
+so far-away people, whose rays graze the ground, are uncertain mostly along the ray. The
+box bottom is the nearest point of a person's feet, not their centre: the point is pushed
+``foot_offset`` m (about a body radius) further along the ray's ground direction. A box cut
+by the image's left or right edge has its foot point's ``u`` std widened to half its width.
+Rays
 that point at or above the horizon (or meet the ground behind a grazing angle closer than
 ``min_depression`` to the horizon), points farther than ``max_range`` m from the camera's
 ground position, and boxes cut by the image's bottom edge (their foot point is not the
@@ -49,10 +53,25 @@ class GroundMeasurements:
     dropped: dict[str, int] = field(default_factory=dict)
 
 
-def foot_points(boxes: np.ndarray) -> np.ndarray:
-    """Bottom centres ``(n, 2)`` px of ltwh boxes ``(n, 4)``."""
+def foot_points(boxes: np.ndarray, view: CameraView | None = None) -> np.ndarray:
+    """Foot points ``(n, 2)`` px of ltwh boxes ``(n, 4)``.
+
+    Without a view, the bottom centres. With one, the point of the bottom edge on the
+    person's image axis: a standing person's axis is a world vertical, whose image passes
+    through the vertical vanishing point, so on a camera looking down it leans, and the
+    box's centre column (midway between feet and head) is not the feet's.
+    """
     b = np.asarray(boxes, dtype=np.float64).reshape(-1, 4)
-    return np.column_stack([b[:, 0] + 0.5 * b[:, 2], b[:, 1] + b[:, 3]])
+    uc, vb = b[:, 0] + 0.5 * b[:, 2], b[:, 1] + b[:, 3]
+    if view is None or len(b) == 0:
+        return np.column_stack([uc, vb])
+    vp = view.intrinsic_matrix @ view.rotation @ np.array([0.0, 0.0, -1.0])
+    vm = b[:, 1] + 0.5 * b[:, 3]
+    du = vp[0] - vp[2] * uc  # direction from the box centre towards the vanishing point
+    dv = vp[1] - vp[2] * vm
+    with np.errstate(divide="ignore", invalid="ignore"):
+        slope = np.where(np.abs(dv) > 1e-12, du / dv, 0.0)
+    return np.column_stack([uc + (vb - vm) * slope, vb])
 
 
 def _rotation_derivatives(view: CameraView) -> np.ndarray:
@@ -142,6 +161,8 @@ def back_project(
     max_range: float = 60.0,
     min_depression: float = 0.02,
     bottom_margin: float = 1.0,
+    foot_offset: float = 0.0,
+    lean: bool = False,
 ) -> GroundMeasurements:
     """Ground positions and covariances of detection foot points.
 
@@ -159,6 +180,11 @@ def back_project(
         Smallest accepted angle of the ray below the horizon, rad.
     bottom_margin : float
         Boxes whose bottom is within this many px of the image's bottom edge are dropped.
+    foot_offset : float
+        Distance from the box's foot point to the person's centre along the ground, m.
+    lean : bool
+        Take the foot point on the person's leaning image axis (:func:`foot_points`)
+        rather than the bottom centre.
 
     Returns
     -------
@@ -166,7 +192,7 @@ def back_project(
     """
     b = np.asarray(boxes, dtype=np.float64).reshape(-1, 4)
     n = len(b)
-    uv = foot_points(b)
+    uv = foot_points(b, view if lean else None)
     xy, J = back_project_jacobian(uv, view)
     d, _ = ray_ground(uv, view)
     norm = np.linalg.norm(d, axis=1)
@@ -175,8 +201,13 @@ def back_project(
     rng = np.hypot(xy[:, 0] - view.position[0], xy[:, 1] - view.position[1])
     far = ~truncated & ~no_ground & ~(rng <= max_range)
     valid = ~(truncated | no_ground | far)
+    if foot_offset:
+        g = xy - view.position[:2]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            xy = xy + foot_offset * g / np.hypot(g[:, 0], g[:, 1])[:, None]
+    side = (b[:, 0] <= bottom_margin) | (b[:, 0] + b[:, 2] >= view.width - bottom_margin)
     var = np.zeros((n, 8))
-    var[:, 0] = (foot_sigma_u * b[:, 2]) ** 2
+    var[:, 0] = np.where(side, (0.5 * b[:, 2]) ** 2, (foot_sigma_u * b[:, 2]) ** 2)
     var[:, 1] = (foot_sigma_v * b[:, 3]) ** 2
     var[:, 2:] = np.asarray(view.pose_sigma, dtype=np.float64) ** 2
     cov = np.einsum("nik,nk,njk->nij", J, var, J)
@@ -188,3 +219,41 @@ def back_project(
         "truncated": int(truncated.sum()),
     }
     return GroundMeasurements(xy, cov, valid, dropped)
+
+
+def warp_boxes(boxes: np.ndarray, prev: CameraView, cur: CameraView) -> np.ndarray:
+    """Camera-motion compensation of image boxes between two frames.
+
+    Each box's foot point is carried by the ground-plane homography from ``prev`` to ``cur``
+    (back-projected to the ground, projected again) and its size scaled by the ratio of the
+    foot point's depths, so a person standing still keeps its box while the camera moves.
+    Boxes whose foot point does not meet the ground in ``prev``, or lands behind ``cur``,
+    are returned unchanged.
+
+    Parameters
+    ----------
+    boxes : ndarray, shape (n, 4)
+        ltwh boxes in ``prev``, px.
+    prev, cur : CameraView
+
+    Returns
+    -------
+    ndarray, shape (n, 4)
+        ltwh boxes in ``cur``, px.
+    """
+    b = np.asarray(boxes, dtype=np.float64).reshape(-1, 4)
+    if len(b) == 0:
+        return b.copy()
+    d, xy = ray_ground(foot_points(b), prev)
+    z0 = prev.depth(xy)
+    z1 = cur.depth(xy)
+    uv = cur.project_ground(xy)
+    ok = (d[:, 2] < 0) & (z0 > 0) & (z1 > 0) & np.isfinite(uv).all(axis=1)
+    out = b.copy()
+    k = z0[ok] / z1[ok]
+    w, h = b[ok, 2] * k, b[ok, 3] * k
+    out[ok, 0] = uv[ok, 0] - 0.5 * w
+    out[ok, 1] = uv[ok, 1] - h
+    out[ok, 2] = w
+    out[ok, 3] = h
+    return out

@@ -336,3 +336,38 @@ _PCT_DIAG = np.array([0, 9, 18, 23])  # (C P Cᵀ)_ii inside a flat (6, 4) P C�
 _MEASURED_BY = np.array([0, 0, 1, 1, 2, 3])  # measured component correcting each state one
 _GAIN = _MEASURED_BY * 6 + np.arange(6)  # K[i, m(i)] inside a flat (4, 6) Kᵀ
 _KC = np.arange(6) * 6 + CV_MEASURED[_MEASURED_BY]  # (i, C column of m(i)) in a flat 6×6
+
+
+# --- ground-plane constant velocity: state [x, y, ẋ, ẏ] in metres and m/s ------------------
+
+#: Measurement matrix of the ground CV model: picks ``(x, y)`` from ``[x, y, ẋ, ẏ]``.
+GROUND_H: np.ndarray = np.eye(2, 4)
+GROUND_H.setflags(write=False)
+
+
+@lru_cache(maxsize=32)
+def ground_cv_matrices(dt: float, sigma_acc: float) -> tuple[np.ndarray, np.ndarray]:
+    """Transition ``F (4, 4)`` and white-acceleration process noise ``Q (4, 4)`` of the ground
+    CV model ``[x, y, ẋ, ẏ]`` over ``dt`` s with acceleration std ``sigma_acc`` m/s²."""
+    F = np.eye(4)
+    F[0, 2] = F[1, 3] = dt
+    q = sigma_acc**2
+    Q = np.zeros((4, 4))
+    Q[0, 0] = Q[1, 1] = q * dt**4 / 4.0
+    Q[2, 2] = Q[3, 3] = q * dt**2
+    Q[0, 2] = Q[2, 0] = Q[1, 3] = Q[3, 1] = q * dt**3 / 2.0
+    for a in (F, Q):
+        a.setflags(write=False)
+    return F, Q
+
+
+def inv2(S: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Inverses and determinants of stacked 2×2 matrices ``S (..., 2, 2)`` in closed form."""
+    a, b, c, d = S[..., 0, 0], S[..., 0, 1], S[..., 1, 0], S[..., 1, 1]
+    det = a * d - b * c
+    inv = np.empty(S.shape)
+    inv[..., 0, 0] = d / det
+    inv[..., 1, 1] = a / det
+    inv[..., 0, 1] = -b / det
+    inv[..., 1, 0] = -c / det
+    return inv, det

@@ -18,6 +18,12 @@ This reproduces the reference implementation's behaviour on every frame:
 
 The filters of all tracks are stacked and predicted/updated in single numpy calls. Time is
 counted in frames: ``dt`` passed to :meth:`SortTracker.step` is ignored, as in the original.
+
+On a moving camera, ``motion_compensation=True`` warps every predicted box by the camera's
+own motion between the two frames (known from the estimated poses the runner passes with
+:meth:`SortTracker.set_view`): the box's foot point follows the ground-plane homography and
+its size the ratio of depths (:func:`trackers.ground_projection.warp_boxes`). Off by default
+(the reference behaviour).
 """
 
 from __future__ import annotations
@@ -27,6 +33,8 @@ from scipy.optimize import linear_sum_assignment
 
 from trackers.base import Tracker
 from trackers.geometry import iou_matrix
+from trackers.ground_camera import ViewAware
+from trackers.ground_projection import warp_boxes
 from trackers.kalman import kf_predict, kf_update
 from trackers.registry import register_tracker
 from trackers.types import Detections, TrackFrame
@@ -86,7 +94,7 @@ def associate(iou: np.ndarray, iou_threshold: float) -> tuple[np.ndarray, np.nda
 
 
 @register_tracker("sort")
-class SortTracker(Tracker):
+class SortTracker(ViewAware, Tracker):
     """Simple Online and Realtime Tracking (Bewley et al., 2016).
 
     Parameters
@@ -100,6 +108,9 @@ class SortTracker(Tracker):
     min_score : float or None
         Detections scoring below this are ignored; ``None`` (the reference behaviour)
         keeps all of them.
+    motion_compensation : bool
+        Warp predicted boxes by the camera's motion between frames (needs
+        :meth:`set_view` before each step; without two views nothing is warped).
     rng : numpy.random.Generator, optional
         Unused (SORT is deterministic).
     """
@@ -110,9 +121,11 @@ class SortTracker(Tracker):
         min_hits: int = 3,
         iou_threshold: float = 0.3,
         min_score: float | None = None,
+        motion_compensation: bool = False,
         rng: np.random.Generator | None = None,
     ) -> None:
         super().__init__(rng)
+        self.motion_compensation = bool(motion_compensation)
         if max_age < 0 or min_hits < 0:
             raise ValueError(f"max_age and min_hits must be >= 0, got {max_age}, {min_hits}")
         if not 0.0 <= iou_threshold <= 1.0:
@@ -123,6 +136,11 @@ class SortTracker(Tracker):
         self.min_score = min_score
         self.reset()
 
+    @property
+    def needs_view(self) -> bool:
+        """Camera views are used only for motion compensation."""
+        return self.motion_compensation
+
     def reset(self) -> None:
         """Forget all tracks and restart ids at 1 and the frame count at 0."""
         self.frame_count = 0
@@ -132,6 +150,7 @@ class SortTracker(Tracker):
         self._ids = np.zeros(0, np.int64)
         self._hit_streak = np.zeros(0, np.int64)
         self._since_update = np.zeros(0, np.int64)
+        self.clear_views()
 
     def _keep(self, mask: np.ndarray) -> None:
         self._x, self._P, self._ids = self._x[mask], self._P[mask], self._ids[mask]
@@ -144,12 +163,22 @@ class SortTracker(Tracker):
         self._x, self._P = kf_predict(self._x, self._P, _F, _Q)
         self._hit_streak[self._since_update > 0] = 0
         self._since_update += 1
+        if self.motion_compensation and self.prev_view is not None and self.view is not None:
+            self._compensate()
         boxes = z_to_ltwh(self._x)
         finite = np.isfinite(boxes).all(axis=1)
         if not finite.all():
             self._keep(finite)
             boxes = boxes[finite]
         return boxes
+
+    def _compensate(self) -> None:
+        """Carry the predicted boxes through the camera's motion since the last frame."""
+        assert self.prev_view is not None and self.view is not None
+        boxes = z_to_ltwh(self._x)
+        finite = np.isfinite(boxes).all(axis=1)
+        warped = warp_boxes(boxes[finite], self.prev_view, self.view)
+        self._x[finite, :4] = ltwh_to_z(warped)
 
     def _birth(self, z: np.ndarray) -> None:
         n = len(z)

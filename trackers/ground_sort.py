@@ -1,0 +1,295 @@
+"""SORT on the ground plane: a world-frame constant-velocity Kalman per person.
+
+Per frame (``dt`` seconds after the previous one):
+
+1. every track ``[x, y, ẋ, ẏ]`` (m, m/s) is predicted with white acceleration of std
+   ``accel`` m/s²;
+2. each detection's foot point is back-projected through the camera's *estimated* pose
+   (:func:`trackers.ground_projection.back_project`), giving a ground position and a
+   covariance ``R_j`` from the box noise and the pose error (plus ``meas_floor`` m for the
+   foot-point model: the box bottom is the near edge of the feet, not their centre);
+3. the squared Mahalanobis distance ``d²_ij = νᵀ S⁻¹ ν`` with ``S_ij = P_i + R_j`` gates pairs
+   (``gate``: chi-square 99 % for 2 degrees of freedom), and so does the likelihood test
+   against a new person: a pair is allowed only if ``N(ν; 0, S) > new_density`` (per m²),
+   so a long-coasting track with a wide covariance claims only detections close to its
+   prediction; the Hungarian algorithm minimizes ``Σ d² + ln det S`` (the negative
+   log-likelihood up to a constant); when every gated row and column has a single
+   candidate the pairs are taken directly;
+4. matched tracks are updated, unmatched detections start tracks (zero velocity, std
+   ``init_speed`` m/s); a track dies after more than ``max_age`` unmatched frames *in
+   view* (its predicted position projects inside the image), or after ``max_coast`` s
+   without a match whatever the view: a moving camera that looks away and back finds
+   its people under their old ids;
+5. a track is reported when matched this frame with a hit streak of at least ``min_hits``
+   (or while the frame count is at most ``min_hits``), as SORT does, with the matched
+   detection's box as its image box.
+
+Detections whose ground position cannot be measured (ray above the horizon, beyond
+``max_range``, box cut by the image's bottom edge) are not tracked; they are counted in
+:attr:`GroundSortTracker.dropped`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.optimize import linear_sum_assignment
+
+from trackers.base import Tracker
+from trackers.ground_camera import ViewAware
+from trackers.ground_projection import GroundMeasurements, back_project
+from trackers.kalman import GROUND_H, ground_cv_matrices, inv2, kf_predict, kf_update
+from trackers.types import Detections, TrackFrame
+
+#: 99 % quantile of the chi-square distribution with 2 degrees of freedom.
+CHI2_99_2DOF = 9.2103
+
+
+def gated_assignment(
+    cost: np.ndarray, gated: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Minimum-cost one-to-one assignment among allowed pairs.
+
+    Parameters
+    ----------
+    cost : ndarray, shape (n_det, n_trk)
+    gated : ndarray, shape (n_det, n_trk), bool
+        True where a pair is allowed.
+
+    Returns
+    -------
+    pairs : ndarray, shape (k, 2), int64
+        ``(detection, track)`` pairs.
+    unmatched_dets, unmatched_trks : ndarray, int64
+    """
+    n_det, n_trk = cost.shape
+    pairs = np.zeros((0, 2), np.int64)
+    if n_det and n_trk and gated.any():
+        if gated.sum(1).max() == 1 and gated.sum(0).max() == 1:
+            pairs = np.argwhere(gated)
+        else:
+            big = np.where(gated, cost, 0.0).max() + 1e6
+            rows, cols = linear_sum_assignment(np.where(gated, cost, big))
+            ok = gated[rows, cols]
+            pairs = np.stack([rows[ok], cols[ok]], axis=1)
+    pairs = pairs.astype(np.int64)
+    return (
+        pairs,
+        np.setdiff1d(np.arange(n_det), pairs[:, 0]),
+        np.setdiff1d(np.arange(n_trk), pairs[:, 1]),
+    )
+
+
+class GroundTracker(ViewAware, Tracker):
+    """Base of trackers whose state lives on the ground plane.
+
+    Subclasses keep ``_ids (k,)``, ``_x (k, 4)`` and ``_P (k, 4, 4)`` and fill
+    :attr:`reported_ground` with the ground positions of the tracks of the last
+    :class:`TrackFrame` they returned.
+    """
+
+    reported_ground: np.ndarray
+
+    def ground_states(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Ids ``(k,)``, states ``(k, 4)`` ``[x, y, ẋ, ẏ]`` and covariances ``(k, 4, 4)`` of
+        every live track, at the time of the last step."""
+        return self._ids.copy(), self._x.copy(), self._P.copy()
+
+    def measure(self, detections: Detections, rows: np.ndarray) -> GroundMeasurements:
+        """Ground measurements of ``detections`` rows, drops added to :attr:`dropped`."""
+        if self.view is None:
+            raise ValueError("a ground-plane tracker needs set_view() before every step")
+        m = back_project(
+            detections.boxes[rows],
+            self.view,
+            self.foot_sigma_u,
+            self.foot_sigma_v,
+            self.max_range,
+            foot_offset=self.foot_offset,
+            lean=True,
+        )
+        for k, v in m.dropped.items():
+            self.dropped[k] = self.dropped.get(k, 0) + v
+        return m
+
+
+class GroundSortTracker(GroundTracker):
+    """World-frame SORT (see the module docstring).
+
+    Parameters
+    ----------
+    max_age : int
+        Frames a track may go unmatched before it is deleted.
+    min_hits : int
+        Consecutive matches before a track is reported.
+    min_score : float, optional
+        Detections scoring below this are ignored.
+    gate : float
+        Largest squared Mahalanobis distance of a match (default chi-square 99 %, 2 dof).
+    accel : float
+        White-acceleration std of the motion model, m/s².
+    init_speed : float
+        Initial velocity std of a new track, m/s.
+    meas_floor : float
+        Std added to each measurement axis for the foot-point model, m.
+    foot_sigma_u, foot_sigma_v : float
+        Foot-point pixel std as fractions of the box width and height.
+    max_range : float
+        Detections farther than this from the camera's ground position are dropped, m.
+    foot_offset : float
+        Box foot point to body centre along the ground, m (about a body radius).
+    max_coast : float
+        Longest time a track survives without a match, s.
+    new_density : float
+        Density of new people (and clutter) per m² that a match must beat.
+    rng : numpy.random.Generator, optional
+        Unused (deterministic).
+    """
+
+    def __init__(
+        self,
+        max_age: int = 4,
+        min_hits: int = 3,
+        min_score: float | None = None,
+        gate: float = CHI2_99_2DOF,
+        accel: float = 1.0,
+        init_speed: float = 1.5,
+        meas_floor: float = 0.15,
+        foot_sigma_u: float = 0.05,
+        foot_sigma_v: float = 0.06,
+        max_range: float = 60.0,
+        foot_offset: float = 0.25,
+        max_coast: float = 10.0,
+        new_density: float = 0.01,
+        rng: np.random.Generator | None = None,
+    ) -> None:
+        super().__init__(rng)
+        if max_coast < 0 or new_density <= 0:
+            raise ValueError("max_coast must be >= 0 and new_density > 0")
+        self.max_coast, self.new_density = float(max_coast), float(new_density)
+        if max_age < 0 or min_hits < 0:
+            raise ValueError(f"max_age and min_hits must be >= 0, got {max_age}, {min_hits}")
+        if gate <= 0 or accel <= 0 or init_speed <= 0 or meas_floor < 0 or max_range <= 0:
+            raise ValueError("gate, accel, init_speed, max_range must be > 0, meas_floor >= 0")
+        self.max_age, self.min_hits, self.min_score = int(max_age), int(min_hits), min_score
+        self.gate, self.accel, self.init_speed = float(gate), float(accel), float(init_speed)
+        self.meas_floor = float(meas_floor)
+        self.foot_sigma_u, self.foot_sigma_v = float(foot_sigma_u), float(foot_sigma_v)
+        self.max_range, self.foot_offset = float(max_range), float(foot_offset)
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget all tracks; ids restart at 1 and the frame count at 0."""
+        self.frame_count = 0
+        self._next_id = 1
+        self._x, self._P = np.zeros((0, 4)), np.zeros((0, 4, 4))
+        self._ids = np.zeros(0, np.int64)
+        self._hit_streak = np.zeros(0, np.int64)
+        self._since_update = np.zeros(0, np.int64)
+        self._boxes = np.zeros((0, 4))
+        self._last_time = np.zeros(0)
+        self.time = 0.0
+        self.dropped: dict[str, int] = {}
+        self.reported_ground = np.zeros((0, 2))
+        self.clear_views()
+
+    def _keep(self, mask: np.ndarray) -> None:
+        self._x, self._P, self._ids = self._x[mask], self._P[mask], self._ids[mask]
+        self._hit_streak, self._since_update = self._hit_streak[mask], self._since_update[mask]
+        self._boxes, self._last_time = self._boxes[mask], self._last_time[mask]
+
+    def _predict(self, dt: float) -> None:
+        F, Q = ground_cv_matrices(float(dt), self.accel)
+        self._x, self._P = kf_predict(self._x, self._P, F, Q)
+        # a streak survives only a match in the previous frame (time advanced by dt already)
+        self._hit_streak[self._last_time < self.time - dt - 1e-9] = 0
+        self._since_update += self._in_view()
+
+    def _in_view(self) -> np.ndarray:
+        """``(k,)`` int: 1 where a track's predicted position projects inside the image."""
+        assert self.view is not None
+        v = self.view
+        uv = v.project_ground(self._x[:, :2])
+        with np.errstate(invalid="ignore"):
+            inside = (uv[:, 0] >= 0) & (uv[:, 0] < v.width) & (uv[:, 1] >= 0)
+            inside &= uv[:, 1] < v.height
+        rng = np.hypot(self._x[:, 0] - v.position[0], self._x[:, 1] - v.position[1])
+        return (inside & (rng <= self.max_range)).astype(np.int64)
+
+    def _cost(self, z: np.ndarray, R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Association cost and gate ``(n_det, n_trk)``."""
+        S = self._P[None, :, :2, :2] + R[:, None]  # (n, k, 2, 2)
+        Sinv, det = inv2(S)
+        nu = z[:, None, :] - self._x[None, :, :2]
+        d2 = np.einsum("nki,nkij,nkj->nk", nu, Sinv, nu)
+        cost = d2 + np.log(det)
+        beats_new = cost + 2.0 * np.log(2.0 * np.pi) < -2.0 * np.log(self.new_density)
+        return cost, (d2 <= self.gate) & beats_new
+
+    def _birth(self, z: np.ndarray, R: np.ndarray, boxes: np.ndarray) -> None:
+        n = len(z)
+        x = np.zeros((n, 4))
+        x[:, :2] = z
+        P = np.zeros((n, 4, 4))
+        P[:, :2, :2] = R
+        P[:, 2, 2] = P[:, 3, 3] = self.init_speed**2
+        self._x, self._P = np.concatenate([self._x, x]), np.concatenate([self._P, P])
+        self._ids = np.concatenate([self._ids, np.arange(self._next_id, self._next_id + n)])
+        self._next_id += n
+        self._hit_streak = np.concatenate([self._hit_streak, np.zeros(n, np.int64)])
+        self._since_update = np.concatenate([self._since_update, np.zeros(n, np.int64)])
+        self._boxes = np.concatenate([self._boxes, boxes])
+        self._last_time = np.concatenate([self._last_time, np.full(n, self.time)])
+
+    def _measurements(self, detections: Detections) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Rows of usable detections, their ground positions ``(n, 2)`` and noise ``(n, 2, 2)``."""
+        rows = np.arange(len(detections))
+        if self.min_score is not None:
+            rows = rows[detections.scores >= self.min_score]
+        m = self.measure(detections, rows)
+        rows = rows[m.valid]
+        R = m.cov[m.valid] + self.meas_floor**2 * np.eye(2)
+        return rows, m.xy[m.valid], R
+
+    def _match(self, detections: Detections, rows: np.ndarray, z: np.ndarray, R: np.ndarray):  # type: ignore[no-untyped-def]
+        """``(detection, track)`` pairs (indices into ``rows`` and the tracks) and the
+        unmatched detections; appearance variants override this."""
+        cost, gated = self._cost(z, R)
+        pairs, unmatched, _ = gated_assignment(cost, gated)
+        return pairs, unmatched
+
+    def _update(self, pairs: np.ndarray, z: np.ndarray, R: np.ndarray, boxes: np.ndarray) -> None:
+        d, t = pairs[:, 0], pairs[:, 1]
+        self._x[t], self._P[t] = kf_update(self._x[t], self._P[t], z[d], GROUND_H, R[d])
+        self._since_update[t] = 0
+        self._hit_streak[t] += 1
+        self._boxes[t] = boxes[d]
+        self._last_time[t] = self.time
+
+    def step(self, detections: Detections, dt: float) -> TrackFrame:
+        """Process one frame of detections, ``dt`` s after the previous one."""
+        self.frame_count += 1
+        self.time += float(dt)
+        rows, z, R = self._measurements(detections)
+        self._predict(dt)
+        pairs, unmatched = self._match(detections, rows, z, R)
+        boxes = detections.boxes[rows]
+        det_of_track = np.full(len(self._x), -1, np.int64)
+        if len(pairs):
+            self._update(pairs, z, R, boxes)
+            det_of_track[pairs[:, 1]] = rows[pairs[:, 0]]
+        self._birth(z[unmatched], R[unmatched], boxes[unmatched])
+        self._on_born(detections, rows[unmatched])
+        det_of_track = np.concatenate([det_of_track, rows[unmatched]])
+        shown = (det_of_track >= 0) & (
+            (self._hit_streak >= self.min_hits) | (self.frame_count <= self.min_hits)
+        )
+        out = TrackFrame(self._ids[shown], self._boxes[shown], det_of_track[shown])
+        self.reported_ground = self._x[shown, :2].copy()
+        alive = (self._since_update <= self.max_age) & (
+            self.time - self._last_time <= self.max_coast
+        )
+        self._keep(alive)
+        return out
+
+    def _on_born(self, detections: Detections, rows: np.ndarray) -> None:
+        """Hook for subclasses keeping per-track state (called after :meth:`_birth`)."""

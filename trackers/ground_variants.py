@@ -1,0 +1,8 @@
+"""Registration of the ground-frame variants of the registered trackers."""
+
+from __future__ import annotations
+
+from trackers.ground_sort import GroundSortTracker
+from trackers.registry import register_ground_tracker
+
+register_ground_tracker("sort")(GroundSortTracker)
