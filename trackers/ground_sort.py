@@ -20,9 +20,10 @@ Per frame (``dt`` seconds after the previous one):
    view* (its predicted position projects inside the image), or after ``max_coast`` s
    without a match whatever the view: a moving camera that looks away and back finds
    its people under their old ids;
-5. a track is reported when matched this frame with a hit streak of at least ``min_hits``
-   (or while the frame count is at most ``min_hits``), as SORT does, with the matched
-   detection's box as its image box.
+5. a track is reported when matched this frame once it has been matched ``min_hits``
+   times (or while the frame count is at most ``min_hits``), with the matched detection's
+   box as its image box. Unlike SORT, the count is not reset by a miss: a confirmed
+   person coming back into view is reported at once.
 
 Detections whose ground position cannot be measured (ray above the horizon, beyond
 ``max_range``, box cut by the image's bottom edge) are not tracked; they are counted in
@@ -120,7 +121,7 @@ class GroundSortTracker(GroundTracker):
     max_age : int
         Frames a track may go unmatched before it is deleted.
     min_hits : int
-        Consecutive matches before a track is reported.
+        Matches before a track is reported.
     min_score : float, optional
         Detections scoring below this are ignored.
     gate : float
@@ -200,8 +201,6 @@ class GroundSortTracker(GroundTracker):
     def _predict(self, dt: float) -> None:
         F, Q = ground_cv_matrices(float(dt), self.accel)
         self._x, self._P = kf_predict(self._x, self._P, F, Q)
-        # a streak survives only a match in the previous frame (time advanced by dt already)
-        self._hit_streak[self._last_time < self.time - dt - 1e-9] = 0
         self._since_update += self._in_view()
 
     def _in_view(self) -> np.ndarray:

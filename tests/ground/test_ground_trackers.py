@@ -1,0 +1,158 @@
+"""Ground-plane trackers and camera-motion compensation on hand-built scenes."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from simnet.platform import Pose
+from tests.ground.scene import detections_of, view_of
+from trackers import make_tracker
+from trackers.ground_appearance import GroundAppearanceTracker
+from trackers.ground_sort import GroundSortTracker, gated_assignment
+from trackers.registry import ground_trackers
+
+DT = 0.2
+
+
+def _drone(k: int) -> Pose:
+    """A drone flying along +x at 1 m/s, 18 m high, looking down 55 degrees ahead."""
+    return Pose(1.0 * DT * k, 0.0, 18.0, 0.0, np.radians(-55), 0.0)
+
+
+def _walkers(k: int) -> np.ndarray:
+    """Three people: two walking towards each other along y (crossing at x=14), one standing."""
+    t = DT * k
+    return np.array(
+        [[14.0 + 0.8 * t, -5.0 + 1.2 * t], [14.0 + 0.8 * t, 5.0 - 1.2 * t], [18.0, 2.0]]
+    )
+
+
+def test_gated_assignment_is_one_to_one_and_respects_the_gate() -> None:
+    cost = np.array([[1.0, 0.5, 9.0], [0.2, 3.0, 9.0]])
+    gated = np.array([[True, True, False], [True, False, False]])
+    pairs, ud, ut = gated_assignment(cost, gated)
+    assert pairs.tolist() == [[0, 1], [1, 0]]
+    assert ud.tolist() == [] and ut.tolist() == [2]
+    pairs, ud, ut = gated_assignment(cost, np.zeros_like(gated))
+    assert len(pairs) == 0 and ud.tolist() == [0, 1]
+
+
+def test_ground_sort_keeps_exact_ids_through_a_crossing_and_a_gap() -> None:
+    """People cross each other (0.1 m apart at closest), one is missed for 3 frames, the camera
+    flies on: ids 1, 2, 3 are kept from start to end, each for its person."""
+    trk = GroundSortTracker(max_age=5, min_hits=2, accel=0.5, meas_floor=0.1)
+    ids_of_person: dict[int, set[int]] = {0: set(), 1: set(), 2: set()}
+    for k in range(40):
+        pose = _drone(k)
+        xy = _walkers(k)
+        if 10 <= k < 13:
+            xy = xy[[0, 2]]
+            people = np.array([0, 2])
+        else:
+            people = np.arange(3)
+        dets, idx = detections_of(xy, pose)
+        trk.set_view(view_of(pose, DT * k))
+        out = trk.step(dets, DT)
+        for tid, di in zip(out.track_ids.tolist(), out.det_index.tolist(), strict=True):
+            ids_of_person[int(people[idx[di]])].add(tid)
+    assert ids_of_person == {0: {1}, 1: {2}, 2: {3}}
+    assert trk.dropped == {"no_ground": 0, "beyond_range": 0, "truncated": 0}
+
+
+def test_ground_positions_are_reported_for_the_reported_tracks() -> None:
+    trk = GroundSortTracker(min_hits=1)
+    for k in range(3):
+        dets, idx = detections_of(_walkers(k), _drone(k))
+        trk.set_view(view_of(_drone(k)))
+        out = trk.step(dets, DT)
+    assert len(out) == 3
+    np.testing.assert_allclose(trk.reported_ground, _walkers(2)[idx[out.det_index]], atol=0.1)
+    ids, x, P = trk.ground_states()
+    assert x.shape == (3, 4) and P.shape == (3, 4, 4) and ids.tolist() == [1, 2, 3]
+
+
+def test_a_ground_tracker_needs_a_view() -> None:
+    dets, _ = detections_of(_walkers(0), _drone(0))
+    with pytest.raises(ValueError, match="set_view"):
+        GroundSortTracker().step(dets, DT)
+
+
+def test_appearance_variant_reidentifies_after_the_camera_looked_away() -> None:
+    """The camera turns away for 6 s and back; the standing person and a walker keep ids,
+    a look-alike-free newcomer gets a new id."""
+    rng = np.random.default_rng(0)
+    feats = rng.normal(size=(4, 32))
+    feats /= np.linalg.norm(feats, axis=1, keepdims=True)
+    trk = GroundAppearanceTracker(min_hits=2)
+    seen: dict[int, set[int]] = {}
+    for k in range(80):
+        away = 20 <= k < 50
+        pose = Pose(0.0, 0.0, 18.0, np.pi if away else 0.0, np.radians(-55), 0.0)
+        t = DT * k
+        xy = np.array(
+            [[14.0, 0.0], [12.0 + 0.5 * t, -4.0], [16.0, 4.0 if k >= 50 else 40.0], [60, 0]]
+        )
+        dets, idx = detections_of(xy, pose, feats.astype(np.float32))
+        trk.set_view(view_of(pose, t))
+        out = trk.step(dets, DT)
+        for tid, di in zip(out.track_ids.tolist(), out.det_index.tolist(), strict=True):
+            seen.setdefault(int(idx[di]), set()).add(tid)
+    assert seen == {0: {1}, 1: {2}, 2: {3}}
+
+
+def test_registry_builds_ground_variants() -> None:
+    assert {"sort", "appearance"} <= set(ground_trackers())
+    assert isinstance(make_tracker("sort", {"max_age": 3}, frame="ground"), GroundSortTracker)
+    assert isinstance(make_tracker("appearance", frame="ground"), GroundAppearanceTracker)
+    with pytest.raises(KeyError):
+        make_tracker("none", frame="ground")
+    with pytest.raises(TypeError):
+        make_tracker("sort", {"iou_threshold": 0.3}, frame="ground")
+
+
+@pytest.mark.parametrize("name", ["sort", "appearance"])
+def test_ground_trackers_conform(name: str) -> None:
+    """Unique ids, det_index in range, reset restarts ids (the conformance rules)."""
+    rng = np.random.default_rng(3)
+    feats = rng.normal(size=(20, 16)).astype(np.float32)
+    trk = make_tracker(name, {"min_hits": 1}, frame="ground")
+    for _ in range(2):
+        first = None
+        for k in range(15):
+            xy = np.column_stack([rng.uniform(8, 30, 20), rng.uniform(-10, 10, 20)])
+            dets, _ = detections_of(xy, _drone(k), feats)
+            trk.set_view(view_of(_drone(k)))
+            out = trk.step(dets, DT)
+            assert len(np.unique(out.track_ids)) == len(out)
+            assert ((out.det_index >= 0) & (out.det_index < len(dets))).all()
+            assert np.isfinite(out.boxes).all()
+            first = out.track_ids.min() if first is None and len(out) else first
+        assert first == 1
+        trk.reset()
+
+
+def _static_crowd_ids(compensate: bool) -> dict[int, set[int]]:
+    gx, gy = np.meshgrid(np.arange(14.0, 30.0, 3.2), np.arange(-6.0, 6.1, 3.0))
+    crowd = np.column_stack([gx.ravel(), gy.ravel()])[:15]
+    trk = make_tracker("sort", {"max_age": 2, "min_hits": 1, "motion_compensation": compensate})
+    ids: dict[int, set[int]] = {}
+    for k in range(25):
+        pose = Pose(0.6 * k, 0.3 * k, 18.0, np.radians(2.0 * k), np.radians(-55), 0.0)
+        dets, idx = detections_of(crowd, pose)
+        trk.set_view(view_of(pose, DT * k))
+        out = trk.step(dets, DT)
+        for tid, di in zip(out.track_ids.tolist(), out.det_index.tolist(), strict=True):
+            ids.setdefault(int(idx[di]), set()).add(tid)
+    return ids
+
+
+def test_motion_compensation_keeps_the_ids_of_a_static_crowd() -> None:
+    """A drone flies 3 m/s sideways-forward and turns 10 degrees/s over 15 standing people:
+    with compensation every person keeps one id; without, SORT loses most of them."""
+    with_mc = _static_crowd_ids(True)
+    assert len(with_mc) >= 12
+    assert all(len(v) == 1 for v in with_mc.values())
+    assert len(set().union(*with_mc.values())) == len(with_mc)
+    without = _static_crowd_ids(False)
+    assert sum(len(v) for v in without.values()) > 2 * len(without)
