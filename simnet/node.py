@@ -8,7 +8,7 @@ import numpy as np
 
 from simnet.fusion.agent import FusionAgent
 from simnet.fusion.config import FusionConfig
-from simnet.ground_view import ViewSource, boxes_on_ground
+from simnet.ground_view import ViewSource, boxes_on_ground, shared_states
 from simnet.logs import RunLogs, boxes_columns
 from simnet.network.base import Delivery, Network
 from simnet.platform import Platform
@@ -82,6 +82,14 @@ class SensorNode:
         self.feeds_view = isinstance(tracker, ViewAware) and tracker.needs_view
         if self.feeds_view and views is None:
             raise ValueError(f"sensor {self.id!r}: the tracker needs the camera's pose")
+        if isinstance(tracker, GroundTracker):
+            self.agent.ground_fn = self._ground_states
+
+    def _ground_states(self) -> tuple[np.ndarray, np.ndarray]:
+        """The tracker's live ground states as wire rows (absolute pose error included)."""
+        assert isinstance(self.tracker, GroundTracker) and self.tracker.view is not None
+        ids, x, P = self.tracker.ground_states()
+        return ids + self.id_offset, shared_states(x, P, self.tracker.view)
 
     # --- frames ---------------------------------------------------------------------------
 

@@ -10,7 +10,12 @@ track (:func:`representation`) and in when messages go out:
   detection's feature and S2T ratio (:class:`DetectionMessage`) to all neighbours;
   receivers build the remote tracks' galleries themselves and associate every
   ``period_frames`` frames;
+- ``positions``: gallery messages without features, carrying each track's ground-plane
+  state (:mod:`simnet.fusion.positions`); association by position alone;
 - ``none``: nothing is sent.
+
+With ``position_gating`` (always for ``positions``), gallery messages carry ground states
+and the association cost adds the position term of :mod:`simnet.fusion.positions`.
 
 Every message also carries the sender's label evidence (aliases), so labels converge
 over multi-hop networks; see :mod:`simnet.fusion.labels`.
@@ -18,6 +23,7 @@ over multi-hop networks; see :mod:`simnet.fusion.labels`.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -33,6 +39,7 @@ from simnet.fusion.messages import (
     MessageFormatError,
     decode_message,
 )
+from simnet.fusion.positions import PositionParams, position_cost
 from simnet.network.base import Delivery, Network
 from trackers.association import match, time_gate, weighted_bin_distance
 from trackers.gallery import GallerySpec, cross_distance
@@ -41,10 +48,15 @@ from trackers.types import Detections, TrackFrame
 
 MAX_ALIASES = 8  # label evidence sent per track
 
+#: Own ground states on demand: track ids ``(k,)`` and wire rows ``(k, 7)``
+#: (:func:`simnet.fusion.positions.pack_states`) at the current time.
+GroundFn = Callable[[], tuple[np.ndarray, np.ndarray]]
+
 
 def representation(cfg: FusionConfig) -> GallerySpec:
     """The gallery a policy shares (``detections`` receivers build orientation galleries)."""
     kind = "orientation" if cfg.policy in ("detections", "none") else cfg.policy
+    kind = "mean" if kind == "positions" else kind  # kept for lifetimes, never sent
     edges = tuple(cfg.edges) if cfg.edges is not None else None
     return GallerySpec(kind, cfg.bins, edges, tuple(cfg.s2t_range), cfg.full_budget)
 
@@ -90,6 +102,15 @@ class FusionAgent:
         self.spec = representation(cfg)
         self.labels = GlobalLabels()
         self.stats = FusionStats()
+        self.ground_fn: GroundFn | None = None
+        self.positions = PositionParams(
+            cfg.position_gate,
+            cfg.position_weight,
+            cfg.position_accel,
+            cfg.position_vel_sigma,
+            cfg.overlap_s,
+            cfg.max_walk_speed,
+        )
         self._reset_state()
 
     def _reset_state(self) -> None:
@@ -100,6 +121,8 @@ class FusionAgent:
         self.batch = 0
         self.last_send_frame = 0
         self.sent_labels: dict[int, tuple[int, ...]] = {}  # track -> label evidence last sent
+        self.own_ground: dict[int, tuple[float, np.ndarray]] = {}  # track -> (time, row)
+        self.remote_ground: dict[int, dict[int, tuple[float, np.ndarray]]] = {}
 
     def reset(self) -> None:
         """Forget tracks and caches (node restart); labels already learnt stay valid."""
@@ -131,6 +154,7 @@ class FusionAgent:
         """Once per batch: associate with what has arrived, then share own galleries."""
         if self.cfg.policy == "none":
             return
+        self._refresh_ground(t)
         self.associate(frame, t)
         self.batch += 1
         sent = np.zeros(0, np.int64)
@@ -138,6 +162,55 @@ class FusionAgent:
             sent = self._send_galleries(frame, t)
         self._send_labels(t, exclude=sent)
         self.last_send_frame = frame
+
+    # --- ground states --------------------------------------------------------------------
+
+    def _refresh_ground(self, t: float) -> None:
+        """Take the tracker's current ground states (when positions are shared)."""
+        if not self.cfg.shares_positions or self.ground_fn is None:
+            return
+        ids, rows = self.ground_fn()
+        for tid, row in zip(ids.tolist(), rows, strict=True):
+            self.own_ground[tid] = (t, row)
+
+    def _ground_rows(
+        self, table: dict[int, tuple[float, np.ndarray]], ids: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Rows ``(k, 7)`` (NaN where unknown) and their times ``(k,)`` of track ``ids``."""
+        rows = np.full((len(ids), 7), np.nan)
+        times = np.zeros(len(ids))
+        for i, tid in enumerate(ids.tolist()):
+            entry = table.get(tid)
+            if entry is not None:
+                times[i], rows[i] = entry
+        return rows, times
+
+    def _store_ground(self, msg: GalleryMessage) -> None:
+        if msg.ground is None:
+            return
+        table = self.remote_ground.setdefault(msg.sender, {})
+        for tid, row in zip(msg.local_ids.tolist(), msg.ground, strict=True):
+            if np.isfinite(row[0]):
+                old = table.get(tid)
+                if old is None or old[0] <= msg.created_at:
+                    table[tid] = (msg.created_at, row)
+
+    def _position_term(
+        self, rows: np.ndarray, sender: int, view: RemoteView, now: float
+    ) -> np.ndarray:
+        """The position cost ``(own rows, remote tracks)`` against ``sender``'s tracks."""
+        own, own_t = self._ground_rows(self.own_ground, self.book.ids[rows])
+        remote, remote_t = self._ground_rows(self.remote_ground.get(sender, {}), view.local_ids)
+        return position_cost(
+            own,
+            own_t,
+            self.book.last_seen[rows],
+            remote,
+            remote_t,
+            view.last_seen,
+            now,
+            self.positions,
+        )
 
     # --- sending --------------------------------------------------------------------------
 
@@ -169,6 +242,9 @@ class FusionAgent:
     ) -> np.ndarray:
         """One gallery message (or, with L = D = 0, a label-only one) for book ``rows``."""
         ids = self.book.ids[rows]
+        ground = None
+        if kind == "gallery" and self.cfg.shares_positions:
+            ground = self._ground_rows(self.own_ground, ids)[0]
         msg = GalleryMessage(
             sender=self.index,
             batch=self.batch,
@@ -183,6 +259,7 @@ class FusionAgent:
             aliases=self._aliases(ids),
             precision=self.cfg.precision,
             sparse=kind == "gallery" and self.spec.kind == "full",
+            ground=ground,
         )
         self.network.send(self.node_id, msg.encode(), kind)
         self.stats.sent += 1
@@ -195,6 +272,10 @@ class FusionAgent:
         rows = self._selected_rows(frame, t)
         if len(rows) == 0:
             return np.zeros(0, np.int64)
+        if self.cfg.policy == "positions":
+            k = len(rows)
+            bins, counts = np.zeros((k, 0, 0), np.float32), np.zeros((k, 0), np.int64)
+            return self._broadcast_tracks(rows, t, bins, counts, "gallery")
         bins, counts = self.book.bins(rows)
         return self._broadcast_tracks(rows, t, bins[..., : self.cfg.feature_dim], counts, "gallery")
 
@@ -270,7 +351,8 @@ class FusionAgent:
                 self.labels.union((sender, int(ids[row])), (int(node), int(track)))
 
     def _store_gallery(self, msg: GalleryMessage) -> None:
-        if msg.bins.shape[1] == 0:  # a label-only control message
+        self._store_ground(msg)
+        if msg.bins.shape[1] == 0 and msg.ground is None:  # a label-only control message
             self._apply_labels(msg)
             return
         cache = self.remote.get(msg.sender)
@@ -333,12 +415,17 @@ class FusionAgent:
         own_ids = self.book.ids[rows]
         for sender in senders:
             view = self._view(sender, t)
-            if view is not None:
+            if view is not None and self.cfg.policy != "positions":
                 view = view.subset(view.counts.sum(axis=1) >= self.cfg.min_track_features)
             if view is None or len(view.local_ids) == 0:
                 continue
-            bins, counts = self._own_bins(rows, exclude=sender, now=t)
-            dist = self._distance(bins, counts, view)
+            if self.cfg.policy == "positions":
+                dist = np.zeros((len(rows), len(view.local_ids)))
+            else:
+                bins, counts = self._own_bins(rows, exclude=sender, now=t)
+                dist = self._distance(bins, counts, view)
+            if self.cfg.shares_positions:
+                dist = dist + self._position_term(rows, sender, view, t)
             if self.cfg.time_gating:
                 gated = time_gate(
                     self.book.first_seen[rows],

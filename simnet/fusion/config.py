@@ -9,8 +9,16 @@ from pydantic import Field, model_validator
 
 from simnet.configbase import Section
 
-Policy = Literal["none", "detections", "full", "mean", "random", "orientation"]
-POLICIES: tuple[str, ...] = ("none", "detections", "full", "mean", "random", "orientation")
+Policy = Literal["none", "detections", "full", "mean", "random", "orientation", "positions"]
+POLICIES: tuple[str, ...] = (
+    "none",
+    "detections",
+    "full",
+    "mean",
+    "random",
+    "orientation",
+    "positions",
+)
 
 
 class FusionConfig(Section):
@@ -24,7 +32,8 @@ class FusionConfig(Section):
     policy: Policy = Field(
         "orientation",
         description="none | detections (every detection's feature, the centralized upper "
-        "bound) | full | mean | random | orientation gallery",
+        "bound) | full | mean | random | orientation gallery | positions (ground-plane "
+        "states only, no features: needs ground-frame trackers)",
     )
     period_frames: int = Field(10, gt=0, description="send and associate every T frames")
     precision: Literal["fp32", "fp16", "int8"] = Field(
@@ -88,11 +97,41 @@ class FusionConfig(Section):
     time_gate_s: float = Field(
         0.5, ge=0, description="overlap of two tracks' lifetimes tolerated by time gating, s"
     )
+    position_gating: bool = Field(
+        False,
+        description="gallery messages carry ground-plane track states and association is "
+        "gated by position (simnet/fusion/positions.py); always on for policy positions",
+    )
+    position_weight: float = Field(
+        0.5, ge=0, description="weight of the position term d²/gate in the association cost"
+    )
+    position_gate: float = Field(
+        9.2103, gt=0, description="squared Mahalanobis gate of two tracks' positions"
+    )
+    position_accel: float = Field(
+        0.5, gt=0, description="white acceleration of the prediction to a common time, m/s²"
+    )
+    position_vel_sigma: float = Field(
+        0.5, ge=0, description="velocity std assumed by that prediction, m/s"
+    )
+    overlap_s: float = Field(
+        1.0,
+        ge=0,
+        description="tracks last updated further apart than this are checked by transit time",
+    )
+    max_walk_speed: float = Field(
+        2.5, gt=0, description="fastest plausible walking speed of the transit check, m/s"
+    )
     merge: bool = Field(
         True,
         description="associate with own galleries merged with already matched remote ones "
         "(the paper's merge after association)",
     )
+
+    @property
+    def shares_positions(self) -> bool:
+        """Gallery messages carry ground states."""
+        return self.position_gating or self.policy == "positions"
 
     @model_validator(mode="after")
     def _edges_increase(self) -> FusionConfig:

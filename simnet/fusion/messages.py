@@ -9,6 +9,9 @@ Gallery message (kind 1)::
     per track   local_id u32 | global_id i64 | first_seen f32 | last_seen f32 | box 4×f32
                 | counts L×u16                                         (36 + 2L bytes)
     aliases     n_aliases × (track row u16 | node u16 | track u32)      (8 bytes each)
+    ground      (flag 2, version 2) per track: position 2×f32 m | velocity 2×f16 m/s
+                | covariance xx, xy, yy 3×f16 m² — the track's ground-plane state at
+                ``created_at`` (NaN where a track has none)              (18 bytes each)
     features    dense:  n_tracks × L vectors
                 sparse (flag 1, used by ``full`` galleries): only slots with count > 0,
                         in track order
@@ -24,6 +27,9 @@ Detection message (kind 2, the centralized baseline)::
     aliases, then n feature vectors as above
 
 ``len(msg.encode())`` is the size the network carries and every bandwidth figure uses.
+
+Version 2 added the ground block (flag 2); a version-1 message is a version-2 message
+without it and is still decoded.
 """
 
 from __future__ import annotations
@@ -34,11 +40,16 @@ from dataclasses import dataclass, field
 import numpy as np
 
 MAGIC = b"SN"
-VERSION = 1
+VERSION = 2
+VERSIONS = (1, 2)
 KIND_GALLERY, KIND_DETECTIONS = 1, 2
 PRECISIONS = {"fp32": 0, "fp16": 1, "int8": 2}
 _PRECISION_NAMES = {v: k for k, v in PRECISIONS.items()}
 FLAG_SPARSE = 1
+FLAG_GROUND = 2
+GROUND_DTYPE = np.dtype([("xy", "<f4", (2,)), ("vel", "<f2", (2,)), ("cov", "<f2", (3,))])
+GROUND_RECORD_BYTES = GROUND_DTYPE.itemsize
+FP16_MAX = 65000.0
 
 _GALLERY_HEADER = struct.Struct("<2sBBHIdHHHBBH")
 _DETECTION_HEADER = struct.Struct("<2sBBHIdHHBBH")
@@ -109,6 +120,9 @@ class GalleryMessage:
         ``fp32``, ``fp16`` or ``int8``.
     sparse : bool
         Send only non-empty slots (``full`` galleries, whose slots do not correspond).
+    ground : ndarray, shape (k, 7), float64, or None
+        Per track ``x, y`` (m), ``ẋ, ẏ`` (m/s), covariance ``xx, xy, yy`` (m²) of its
+        ground-plane state at ``created_at``; NaN rows for tracks without one.
     """
 
     sender: int
@@ -124,6 +138,7 @@ class GalleryMessage:
     aliases: np.ndarray = field(default_factory=_empty_aliases)
     precision: str = "fp32"
     sparse: bool = False
+    ground: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.local_ids)
@@ -131,6 +146,9 @@ class GalleryMessage:
     def encode(self) -> bytes:
         """The message as bytes."""
         k, n_slots, dim = self.bins.shape
+        flags = (FLAG_SPARSE if self.sparse else 0) | (
+            FLAG_GROUND if self.ground is not None else 0
+        )
         head = _GALLERY_HEADER.pack(
             MAGIC,
             VERSION,
@@ -142,7 +160,7 @@ class GalleryMessage:
             n_slots,
             dim,
             PRECISIONS[self.precision],
-            FLAG_SPARSE if self.sparse else 0,
+            flags,
             len(self.aliases),
         )
         rec = np.zeros(k, dtype=_track_dtype(n_slots))
@@ -158,6 +176,7 @@ class GalleryMessage:
             head
             + rec.tobytes()
             + np.asarray(self.aliases, ALIAS_DTYPE).tobytes()
+            + _encode_ground(self.ground, k)
             + encode_vectors(vectors, self.precision)
         )
 
@@ -174,6 +193,11 @@ class GalleryMessage:
         off += k * tdt.itemsize
         aliases = np.frombuffer(data, ALIAS_DTYPE, n_alias, off).copy()
         off += n_alias * ALIAS_DTYPE.itemsize
+        ground = None
+        if flags & FLAG_GROUND:
+            _need(data, off + k * GROUND_RECORD_BYTES)
+            ground = _decode_ground(data, off, k)
+            off += k * GROUND_RECORD_BYTES
         counts = rec["counts"].astype(np.int64)
         sparse = bool(flags & FLAG_SPARSE)
         n_vec = int((counts > 0).sum()) if sparse else k * n_slots
@@ -199,6 +223,7 @@ class GalleryMessage:
             aliases,
             precision,
             sparse,
+            ground,
         )
 
 
@@ -299,7 +324,7 @@ def decode_message(data: bytes) -> GalleryMessage | DetectionMessage:
     """Decode any message by its kind byte."""
     if len(data) < 4 or data[:2] != MAGIC:
         raise MessageFormatError("not a simnet message")
-    if data[2] != VERSION:
+    if data[2] not in VERSIONS:
         raise MessageFormatError(f"unsupported message version {data[2]}")
     if data[3] == KIND_GALLERY:
         return GalleryMessage.decode(data)
@@ -312,9 +337,32 @@ def _unpack(header: struct.Struct, data: bytes, kind: int) -> tuple:
     if len(data) < header.size:
         raise MessageFormatError(f"message of {len(data)} bytes is shorter than its header")
     magic, version, got_kind, *rest = header.unpack_from(data)
-    if magic != MAGIC or version != VERSION or got_kind != kind:
-        raise MessageFormatError(f"not a version-{VERSION} message of kind {kind}")
+    if magic != MAGIC or version not in VERSIONS or got_kind != kind:
+        raise MessageFormatError(f"not a version {VERSIONS} message of kind {kind}")
+    if version == 1 and kind == KIND_GALLERY and rest[-2] & FLAG_GROUND:
+        raise MessageFormatError("a version-1 gallery message cannot carry a ground block")
     return tuple(rest)
+
+
+def _encode_ground(ground: np.ndarray | None, k: int) -> bytes:
+    """The ground block of ``k`` tracks (empty without one)."""
+    if ground is None:
+        return b""
+    g = np.asarray(ground, np.float64).reshape(k, 7)
+    rec = np.zeros(k, GROUND_DTYPE)
+    rec["xy"] = g[:, 0:2]
+    rec["vel"] = g[:, 2:4]
+    rec["cov"] = np.clip(g[:, 4:7], -FP16_MAX, FP16_MAX)  # a long-coasting track's variance
+    return rec.tobytes()
+
+
+def _decode_ground(data: bytes, off: int, k: int) -> np.ndarray:
+    rec = np.frombuffer(data, GROUND_DTYPE, k, off)
+    out = np.empty((k, 7))
+    out[:, 0:2] = rec["xy"]
+    out[:, 2:4] = rec["vel"]
+    out[:, 4:7] = rec["cov"]
+    return out
 
 
 def _need(data: bytes, n: int) -> None:
