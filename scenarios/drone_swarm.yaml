@@ -19,6 +19,8 @@
 #   - multi-hop flooding (hop limit 3, duplicate suppression): galleries reach nodes out of
 #     direct range through the relay and through other drones.
 #
+# Tracking: every node tracks on the ground plane from its estimated pose (see `tracker`).
+#
 # Questions: what does range-limited, bursty connectivity cost multi-camera identity compared
 # with the same swarm on a full network (`--set network.topology.kind=full`)? How far do
 # galleries travel (messages.parquet: hops)? Scale the swarm with
@@ -135,8 +137,16 @@ network:
   windows:
     - {kind: periodic, period: 10, open: 8}
 
+# Every node tracks on the ground plane (docs/ground.md): each detection's foot point is
+# back-projected through the platform's *estimated* pose (drones and robots: the default
+# consumer GNSS + IMU error of simnet/pose_error.py; the mast: surveyed, exact), and a
+# world-frame Kalman tracker with appearance re-identification keeps people through the
+# drones' turns. `--set tracker.frame=image --set tracker.id=sort` gives the image-plane
+# SORT baseline (add `--set tracker.params.motion_compensation=true` for camera-motion
+# compensation).
 tracker:
-  id: sort
+  id: appearance
+  frame: ground
   params: {max_age: 4, min_hits: 2}   # 5 fps cameras
 
 fusion:

@@ -31,6 +31,7 @@ from simnet.world.base import World, WorldState
 from simnet.world.factory import build_world
 from trackers import make_tracker
 from trackers.ground_camera import ViewAware
+from trackers.ground_sort import GroundTracker
 
 ProgressFn = Callable[[float], None]
 
@@ -45,6 +46,7 @@ class RunResult:
     node_stats: dict[str, dict[str, int]]
     wall_time: float
     sim_events: int
+    ground_dropped: dict[str, dict[str, int]] | None = None
 
 
 class _WorldCache:
@@ -246,8 +248,14 @@ class Simulation:
             "world": logs.world.to_frame(),
             "platforms": logs.platforms.to_frame(),
         }
+        dropped = None
         if self.ground_outputs:
             tables["ground"] = logs.ground.to_frame()
+            dropped = {
+                n.id: dict(n.tracker.dropped)
+                for n in self.nodes
+                if isinstance(n.tracker, GroundTracker)
+            }
         stats = {n.id: {**vars(n.stats), **vars(n.agent.stats)} for n in self.nodes}
         return RunResult(
             self.scenario,
@@ -256,6 +264,7 @@ class Simulation:
             stats,
             wall,
             sim_events=sum(s["frames"] for s in stats.values()),
+            ground_dropped=dropped,
         )
 
 

@@ -8,6 +8,10 @@ Sections:
   the DukeMTMC evaluation), plus ``multicam_online`` with the labels as held frame by frame;
 - ``fusion``: identity-agreement time and consistent cross-camera pairs
   (:mod:`analysis.agreement`);
+- ``ground``: only for runs with moving platforms or ground-frame trackers: CLEAR MOT,
+  identity and position RMSE on the ground plane with a 1 m distance threshold, per camera
+  and multi-camera (:mod:`analysis.ground_metrics`), and the detections each node dropped
+  because their ground position could not be measured;
 - ``network``: the network model's summary: communication figures
   (:mod:`analysis.communication`) and the model's own counters.
 """
@@ -48,6 +52,11 @@ def run_metrics(result: RunResult) -> dict[str, Any]:
     metrics["multicam_online"] = metrics["multicam"]
     metrics["multicam"] = multicam_identity(gt, rows_by_camera(tracks, "final_global_id"))
     metrics["fusion"] = agreement_metrics(truth, tracks)
+    if "ground" in result.tables:
+        from analysis.ground_metrics import ground_metrics
+
+        metrics["ground"] = ground_metrics(truth, result.tables["ground"], tracks)
+        metrics["ground"]["dropped"] = result.ground_dropped
     metrics["network"] = dict(result.network_summary)
     metrics["policy"] = sc.fusion.policy
     return clean_json(metrics)

@@ -89,6 +89,7 @@ class GroundTracker(ViewAware, Tracker):
     """
 
     reported_ground: np.ndarray
+    dropped: dict[str, int]
 
     def ground_states(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Ids ``(k,)``, states ``(k, 4)`` ``[x, y, ẋ, ẏ]`` and covariances ``(k, 4, 4)`` of
