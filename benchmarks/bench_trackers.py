@@ -8,7 +8,11 @@ Figures (``run() -> dict``):
 - ``rbpf_over_sort``: the ratio of their per-frame times (goal <= 2);
 - ``rbpf_ms_per_frame``: mean per-frame time of ``rbpf`` (pos-ori, 20 particles) on
   synthetic scenes of 10, 50 and 100 walkers (goal < 15 ms at 100);
-- ``rbpf_hypotheses``: mean number of distinct stored hypotheses in those runs.
+- ``rbpf_hypotheses``: mean number of distinct stored hypotheses in those runs;
+- ``ground_sort_ms_per_frame`` / ``image_sort_ms_per_frame`` / ``ground_over_image_sort``:
+  per-frame time of the ground-plane SORT (back-projection through the pose included) and
+  of the image-plane SORT on the same detections of 10, 50 and 100 walkers seen by a
+  moving drone (goal: ratio <= 1.5).
 
 Run as ``python benchmarks/bench_trackers.py`` (from the repository root). BLAS threading is
 pinned to one thread when this file is the entry point: on a shared machine OpenBLAS threads
@@ -116,6 +120,65 @@ def _rbpf_cost(n_targets: int, n_frames: int = 150, warmup: int = 50) -> tuple[f
     return 1000.0 * (time.perf_counter() - start) / n_frames, hyp / n_frames
 
 
+def ground_scene(
+    n_targets: int, n_frames: int, rng: np.random.Generator
+) -> tuple[list[Detections], list]:
+    """Walkers in a 36 m x 30 m patch seen by a drone at 25 m (pitch -60 degrees) flying
+    at 2 m/s, 5 fps: exact cylinder boxes plus 2 % noise, detection probability 0.9, and
+    the per-frame camera views."""
+    from simnet.platform import Pose
+    from simnet.sensing.camera import Intrinsics, project_people
+    from trackers.ground_camera import CameraView
+
+    intr = Intrinsics.from_fov(1280, 960, np.radians(90))
+    xy = np.column_stack([rng.uniform(0, 36, n_targets), rng.uniform(-15, 15, n_targets)])
+    vel = rng.normal(0, 0.8, (n_targets, 2))
+    frames, views = [], []
+    for k in range(n_frames):
+        pose = Pose(-8.0 + 0.4 * k, 0.0, 25.0, 0.0, np.radians(-60), 0.0)
+        xy = xy + vel * 0.2
+        proj = project_people(xy, np.full(n_targets, 1.75), np.full(n_targets, 0.5), pose, intr)
+        boxes = proj.boxes[rng.random(len(proj.boxes)) < 0.9]
+        boxes = boxes + rng.normal(0, 0.02, boxes.shape) * boxes[:, 3:4]
+        frames.append(Detections(boxes, np.full(len(boxes), 0.9)))
+        views.append(
+            CameraView(
+                pose.position,
+                pose.yaw,
+                pose.pitch,
+                pose.roll,
+                intr.focal,
+                intr.cx,
+                intr.cy,
+                intr.width,
+                intr.height,
+                time=0.2 * k,
+            )
+        )
+    return frames, views
+
+
+def _sort_cost(n_targets: int, n_frames: int = 150, warmup: int = 20) -> tuple[float, float]:
+    """Per-frame ms of the ground and the image SORT on the same ground scene."""
+    frames, views = ground_scene(n_targets, n_frames + warmup, np.random.default_rng(n_targets))
+    out = []
+    for frame in ("ground", "image"):
+        best = np.inf
+        for _ in range(3):
+            tracker = make_tracker("sort", {"max_age": 4, "min_hits": 2}, frame=frame)
+            elapsed = 0.0
+            for i, (dets, view) in enumerate(zip(frames, views, strict=True)):
+                start = time.perf_counter()
+                if frame == "ground":
+                    tracker.set_view(view)  # type: ignore[attr-defined]
+                tracker.step(dets, 0.2)
+                if i >= warmup:
+                    elapsed += time.perf_counter() - start
+            best = min(best, elapsed)
+        out.append(1000.0 * best / n_frames)
+    return out[0], out[1]
+
+
 def run(repeats: int = 3) -> dict:
     """All tracker figures (see the module docstring)."""
     out: dict = {"blas_threads_env": os.environ.get("OPENBLAS_NUM_THREADS")}
@@ -132,6 +195,10 @@ def run(repeats: int = 3) -> dict:
     cost = {n: _rbpf_cost(n) for n in (10, 50, 100)}
     out["rbpf_ms_per_frame"] = {n: c[0] for n, c in cost.items()}
     out["rbpf_hypotheses"] = {n: c[1] for n, c in cost.items()}
+    sort = {n: _sort_cost(n) for n in (10, 50, 100)}
+    out["ground_sort_ms_per_frame"] = {n: c[0] for n, c in sort.items()}
+    out["image_sort_ms_per_frame"] = {n: c[1] for n, c in sort.items()}
+    out["ground_over_image_sort"] = {n: c[0] / c[1] for n, c in sort.items()}
     return out
 
 

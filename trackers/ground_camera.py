@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -66,16 +67,30 @@ class CameraView:
     pose_sigma_abs: np.ndarray = field(default_factory=lambda: np.zeros(6))
     time: float = 0.0
 
-    @property
+    @cached_property
     def rotation(self) -> np.ndarray:
-        """World-to-camera rotation ``(3, 3)``."""
+        """World-to-camera rotation ``(3, 3)`` (computed once)."""
         return camera_rotation(self.yaw, self.pitch, self.roll)
 
-    @property
+    @cached_property
+    def rotation_derivatives(self) -> np.ndarray:
+        """``d Rᵀ / d(yaw, pitch, roll)`` ``(3, 3, 3)`` by central differences (step 1e-6 rad)."""
+        angles = np.array([self.yaw, self.pitch, self.roll])
+        out = np.empty((3, 3, 3))
+        for i in range(3):
+            step = np.zeros(3)
+            step[i] = 1e-6
+            hi = camera_rotation(*(angles + step))
+            lo = camera_rotation(*(angles - step))
+            out[i] = (hi - lo).T / 2e-6
+        return out
+
+    @cached_property
     def intrinsic_matrix(self) -> np.ndarray:
         """``K`` ``(3, 3)``."""
         return np.array([[self.focal, 0.0, self.cx], [0.0, self.focal, self.cy], [0.0, 0.0, 1.0]])
 
+    @cached_property
     def ground_to_image(self) -> np.ndarray:
         """Homography ``G`` ``(3, 3)``: ground points ``(x, y, 1)`` to homogeneous pixels."""
         R = self.rotation
@@ -93,7 +108,7 @@ class CameraView:
     def project_ground(self, xy: np.ndarray) -> np.ndarray:
         """Pixels ``(n, 2)`` of ground points ``xy (n, 2)`` m; NaN behind the camera."""
         xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
-        h = np.column_stack([xy, np.ones(len(xy))]) @ self.ground_to_image().T
+        h = np.column_stack([xy, np.ones(len(xy))]) @ self.ground_to_image.T
         with np.errstate(divide="ignore", invalid="ignore"):
             uv = h[:, :2] / h[:, 2:3]
         uv[h[:, 2] <= 0] = np.nan
@@ -107,7 +122,7 @@ def image_motion_homography(prev: CameraView, cur: CameraView) -> np.ndarray:
     current one; it is exact for the feet of people standing still and the usual
     camera-motion compensation for everything else.
     """
-    H = cur.ground_to_image() @ np.linalg.inv(prev.ground_to_image())
+    H = cur.ground_to_image @ np.linalg.inv(prev.ground_to_image)
     return H / H[2, 2]
 
 

@@ -25,10 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from trackers.ground_camera import CameraView, camera_rotation
-
-#: Step (rad) of the central differences of the rotation with respect to each angle.
-_ANGLE_STEP = 1e-6
+from trackers.ground_camera import CameraView
 
 
 @dataclass(frozen=True)
@@ -74,19 +71,6 @@ def foot_points(boxes: np.ndarray, view: CameraView | None = None) -> np.ndarray
     return np.column_stack([uc + (vb - vm) * slope, vb])
 
 
-def _rotation_derivatives(view: CameraView) -> np.ndarray:
-    """``d Rᵀ / d(yaw, pitch, roll)`` ``(3, 3, 3)`` by central differences."""
-    angles = np.array([view.yaw, view.pitch, view.roll])
-    out = np.empty((3, 3, 3))
-    for i in range(3):
-        step = np.zeros(3)
-        step[i] = _ANGLE_STEP
-        hi = camera_rotation(*(angles + step))
-        lo = camera_rotation(*(angles - step))
-        out[i] = (hi - lo).T / (2.0 * _ANGLE_STEP)
-    return out
-
-
 def ray_ground(uv: np.ndarray, view: CameraView) -> tuple[np.ndarray, np.ndarray]:
     """World ray directions and their ground intersections.
 
@@ -124,6 +108,12 @@ def back_project_jacobian(uv: np.ndarray, view: CameraView) -> tuple[np.ndarray,
     J : ndarray, shape (n, 2, 8)
         ``d xy / d(u, v, x, y, z, yaw, pitch, roll)`` (m/px, m/m, m/rad).
     """
+    _, xy, J = _back_project(uv, view)
+    return xy, J
+
+
+def _back_project(uv: np.ndarray, view: CameraView) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Ray directions ``(n, 3)``, ground points ``(n, 2)`` and Jacobians ``(n, 2, 8)``."""
     uv = np.asarray(uv, dtype=np.float64).reshape(-1, 2)
     d, xy = ray_ground(uv, view)
     cz = float(view.position[2])
@@ -141,7 +131,7 @@ def back_project_jacobian(uv: np.ndarray, view: CameraView) -> tuple[np.ndarray,
     dd = np.empty((len(d), 3, 5))
     dd[:, :, 0] = Rt[:, 0] / view.focal
     dd[:, :, 1] = Rt[:, 1] / view.focal
-    dRt = _rotation_derivatives(view)
+    dRt = view.rotation_derivatives
     for i in range(3):
         dd[:, :, 2 + i] = dc @ dRt[i].T
     J = np.zeros((len(d), 2, 8))
@@ -150,7 +140,7 @@ def back_project_jacobian(uv: np.ndarray, view: CameraView) -> tuple[np.ndarray,
     J[:, 0, 2] = J[:, 1, 3] = 1.0
     J[:, :, 4] = dxy_dcz
     J[:, :, 5:8] = both[:, :, 2:5]
-    return xy, J
+    return d, xy, J
 
 
 def back_project(
@@ -193,8 +183,7 @@ def back_project(
     b = np.asarray(boxes, dtype=np.float64).reshape(-1, 4)
     n = len(b)
     uv = foot_points(b, view if lean else None)
-    xy, J = back_project_jacobian(uv, view)
-    d, _ = ray_ground(uv, view)
+    d, xy, J = _back_project(uv, view)
     norm = np.linalg.norm(d, axis=1)
     truncated = uv[:, 1] >= view.height - bottom_margin
     no_ground = ~truncated & ~(-d[:, 2] > np.sin(min_depression) * norm)

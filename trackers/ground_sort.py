@@ -38,7 +38,7 @@ from scipy.optimize import linear_sum_assignment
 from trackers.base import Tracker
 from trackers.ground_camera import ViewAware
 from trackers.ground_projection import GroundMeasurements, back_project
-from trackers.kalman import GROUND_H, ground_cv_matrices, inv2, kf_predict, kf_update
+from trackers.kalman import ground_cv_matrices, ground_update, inv2, kf_predict
 from trackers.types import Detections, TrackFrame
 
 #: 99 % quantile of the chi-square distribution with 2 degrees of freedom.
@@ -73,11 +73,11 @@ def gated_assignment(
             ok = gated[rows, cols]
             pairs = np.stack([rows[ok], cols[ok]], axis=1)
     pairs = pairs.astype(np.int64)
-    return (
-        pairs,
-        np.setdiff1d(np.arange(n_det), pairs[:, 0]),
-        np.setdiff1d(np.arange(n_trk), pairs[:, 1]),
-    )
+    free_d = np.ones(n_det, bool)
+    free_d[pairs[:, 0]] = False
+    free_t = np.ones(n_trk, bool)
+    free_t[pairs[:, 1]] = False
+    return pairs, np.flatnonzero(free_d), np.flatnonzero(free_t)
 
 
 class GroundTracker(ViewAware, Tracker):
@@ -216,14 +216,33 @@ class GroundSortTracker(GroundTracker):
         return (inside & (rng <= self.max_range)).astype(np.int64)
 
     def _cost(self, z: np.ndarray, R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Association cost and gate ``(n_det, n_trk)``."""
-        S = self._P[None, :, :2, :2] + R[:, None]  # (n, k, 2, 2)
-        Sinv, det = inv2(S)
+        """Association cost and gate ``(n_det, n_trk)``.
+
+        Pairs are first pre-gated by the Euclidean bound ``|ν|² <= gate · (tr P + tr R)``
+        (``tr S`` bounds its largest eigenvalue, so no pair inside the Mahalanobis gate is
+        lost); the Mahalanobis distance is computed for the remaining pairs only.
+        """
+        n, k = len(z), len(self._x)
+        cost = np.full((n, k), np.inf)
+        gated = np.zeros((n, k), bool)
+        if n == 0 or k == 0:
+            return cost, gated
+        Pk = self._P[:, :2, :2]
         nu = z[:, None, :] - self._x[None, :, :2]
-        d2 = np.einsum("nki,nkij,nkj->nk", nu, Sinv, nu)
-        cost = d2 + np.log(det)
-        beats_new = cost + 2.0 * np.log(2.0 * np.pi) < -2.0 * np.log(self.new_density)
-        return cost, (d2 <= self.gate) & beats_new
+        dist2 = nu[..., 0] ** 2 + nu[..., 1] ** 2
+        tr = (Pk[:, 0, 0] + Pk[:, 1, 1])[None, :] + (R[:, 0, 0] + R[:, 1, 1])[:, None]
+        di, ti = np.nonzero(dist2 <= self.gate * tr)
+        if len(di) == 0:
+            return cost, gated
+        S = Pk[ti] + R[di]
+        Sinv, det = inv2(S)
+        v = nu[di, ti]
+        d2 = np.einsum("pi,pij,pj->p", v, Sinv, v)
+        c = d2 + np.log(det)
+        beats_new = c + 2.0 * np.log(2.0 * np.pi) < -2.0 * np.log(self.new_density)
+        cost[di, ti] = c
+        gated[di, ti] = (d2 <= self.gate) & beats_new
+        return cost, gated
 
     def _birth(self, z: np.ndarray, R: np.ndarray, boxes: np.ndarray) -> None:
         n = len(z)
@@ -259,7 +278,7 @@ class GroundSortTracker(GroundTracker):
 
     def _update(self, pairs: np.ndarray, z: np.ndarray, R: np.ndarray, boxes: np.ndarray) -> None:
         d, t = pairs[:, 0], pairs[:, 1]
-        self._x[t], self._P[t] = kf_update(self._x[t], self._P[t], z[d], GROUND_H, R[d])
+        self._x[t], self._P[t] = ground_update(self._x[t], self._P[t], z[d], R[d])
         self._since_update[t] = 0
         self._hit_streak[t] += 1
         self._boxes[t] = boxes[d]

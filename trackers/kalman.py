@@ -371,3 +371,33 @@ def inv2(S: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     inv[..., 0, 1] = -b / det
     inv[..., 1, 0] = -c / det
     return inv, det
+
+
+def ground_update(
+    x: np.ndarray, P: np.ndarray, z: np.ndarray, R: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Measurement update of ground CV states by positions, in closed form.
+
+    Parameters
+    ----------
+    x : ndarray, shape (k, 4)
+    P : ndarray, shape (k, 4, 4)
+    z : ndarray, shape (k, 2)
+        Measured positions, m.
+    R : ndarray, shape (k, 2, 2)
+        Their covariances, m².
+
+    Returns
+    -------
+    x_post, P_post
+        The :func:`kf_update` result with ``H = GROUND_H`` (``P - K S Kᵀ`` symmetrized,
+        the 2×2 innovation covariance inverted in closed form).
+    """
+    S = P[:, :2, :2] + R
+    Sinv, _ = inv2(S)
+    PHt = P[:, :, :2]  # (k, 4, 2)
+    K = PHt @ Sinv
+    x_post = x + np.einsum("kij,kj->ki", K, z - x[:, :2])
+    P_post = P - K @ np.swapaxes(PHt, 1, 2)
+    P_post = 0.5 * (P_post + np.swapaxes(P_post, 1, 2))
+    return x_post, P_post

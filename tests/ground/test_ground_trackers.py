@@ -156,3 +156,18 @@ def test_motion_compensation_keeps_the_ids_of_a_static_crowd() -> None:
     assert len(set().union(*with_mc.values())) == len(with_mc)
     without = _static_crowd_ids(False)
     assert sum(len(v) for v in without.values()) > 2 * len(without)
+
+
+def test_closed_form_ground_update_equals_the_generic_kalman_update() -> None:
+    from trackers.kalman import GROUND_H, ground_update, kf_update
+
+    rng = np.random.default_rng(2)
+    A = rng.normal(size=(5, 4, 4))
+    P = A @ np.swapaxes(A, 1, 2) + np.eye(4)
+    B = rng.normal(size=(5, 2, 2))
+    R = B @ np.swapaxes(B, 1, 2) + 0.1 * np.eye(2)
+    x, z = rng.normal(size=(5, 4)), rng.normal(size=(5, 2))
+    xa, Pa = ground_update(x, P, z, R)
+    xb, Pb = kf_update(x, P, z, GROUND_H, R)
+    np.testing.assert_allclose(xa, xb, atol=1e-10)
+    np.testing.assert_allclose(Pa, Pb, atol=1e-10)
