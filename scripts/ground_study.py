@@ -1,0 +1,134 @@
+"""The measured tables of docs/ground.md: image vs image+compensation vs ground tracking.
+
+Runs named variants of ``drone_swarm`` and ``plaza_overlap`` over seeds (each run one
+process, one after the other) and appends one JSON line per run to ``--out``; ``--table``
+prints the markdown tables (means over seeds, ± std) from that file.
+
+    python scripts/ground_study.py --scenario drone_swarm --seeds 3 4 5 --out runs/ground.jsonl
+    python scripts/ground_study.py --table runs/ground.jsonl
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+
+N_SENSORS = {"drone_swarm": 11, "plaza_overlap": 5}
+
+
+def _zero_error(scenario: str) -> list[str]:
+    return [f"sensors[{i}].platform.pose_error={{}}" for i in range(N_SENSORS[scenario])]
+
+
+def variants(scenario: str) -> dict[str, list[str]]:
+    """Override lists of the study's variants of ``scenario``."""
+    image = ["tracker.frame=image", "tracker.id=sort", "tracker.params={max_age: 4, min_hits: 2}"]
+    out = {
+        "image SORT": image,
+        "image SORT + compensation": [
+            *image[:2],
+            "tracker.params={max_age: 4, min_hits: 2, motion_compensation: true}",
+        ],
+        "ground SORT": ["tracker.id=sort"],
+        "ground appearance": [],
+        "ground appearance, zero pose error": _zero_error(scenario),
+    }
+    if scenario == "plaza_overlap":
+        out.update(
+            {
+                "fusion none": ["fusion.policy=none"],
+                "fusion orientation, no gating": ["fusion.position_gating=false"],
+                "fusion positions": ["fusion.policy=positions"],
+                "fusion detections (central)": ["fusion.policy=detections"],
+            }
+        )
+    return out
+
+
+def run_one(scenario: str, name: str, overrides: list[str], seed: int) -> dict:
+    """Run one variant and return its figures."""
+    from simnet.runner import execute
+    from simnet.scenario import load_scenario
+
+    loaded = load_scenario(REPO / "scenarios" / f"{scenario}.yaml", [*overrides, f"seed={seed}"])
+    with tempfile.TemporaryDirectory() as tmp:
+        result, m, _ = execute(loaded, Path(tmp) / "run")
+    cams = m["cameras"]
+    moving = [s.id for s in loaded.scenario.sensors if s.platform.moving]
+    duration = loaded.scenario.duration
+    n_nodes = len(loaded.scenario.sensors)
+    return {
+        "scenario": scenario,
+        "variant": name,
+        "seed": seed,
+        "moving_idf1": float(np.mean([cams[c]["IDF1"] for c in moving if c in cams])),
+        "moving_idsw": float(np.mean([cams[c]["IDSW"] for c in moving if c in cams])),
+        "multicam_idf1": m["multicam"]["IDF1"],
+        "multicam_online_idf1": m["multicam_online"]["IDF1"],
+        "ground_multicam_idf1": m.get("ground", {}).get("multicam", {}).get("IDF1"),
+        "ground_rmse": m.get("ground", {}).get("multicam", {}).get("RMSE"),
+        "bytes_per_node_s": m["network"]["bytes_on_air_total"] / n_nodes / duration,
+        "wall_s": result.wall_time,
+    }
+
+
+def table(path: Path) -> str:
+    rows = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+    keys = [
+        "moving_idf1",
+        "moving_idsw",
+        "multicam_idf1",
+        "multicam_online_idf1",
+        "ground_multicam_idf1",
+        "ground_rmse",
+        "bytes_per_node_s",
+    ]
+    out = []
+    for scenario in dict.fromkeys(r["scenario"] for r in rows):
+        sel = [r for r in rows if r["scenario"] == scenario]
+        out.append(f"\n{scenario}\n\n| variant | seeds | " + " | ".join(keys) + " |")
+        out.append("|---" * (len(keys) + 2) + "|")
+        for v in dict.fromkeys(r["variant"] for r in sel):
+            rs = [r for r in sel if r["variant"] == v]
+            cells = []
+            for k in keys:
+                x = np.array([np.nan if r[k] is None else r[k] for r in rs], float)
+                cells.append(
+                    f"{np.nanmean(x):.3f} ± {np.nanstd(x):.3f}" if len(x) > 1 else f"{x[0]:.3f}"
+                )
+            seeds = ",".join(str(r["seed"]) for r in rs)
+            out.append(f"| {v} | {seeds} | " + " | ".join(cells) + " |")
+    return "\n".join(out)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--scenario", choices=sorted(N_SENSORS))
+    ap.add_argument("--variant", action="append", help="run only these variants")
+    ap.add_argument("--seeds", type=int, nargs="+", default=[3, 4, 5])
+    ap.add_argument("--out", type=Path)
+    ap.add_argument("--table", type=Path)
+    args = ap.parse_args()
+    if args.table:
+        print(table(args.table))
+        return
+    for seed in args.seeds:
+        for name, overrides in variants(args.scenario).items():
+            if args.variant and name not in args.variant:
+                continue
+            row = run_one(args.scenario, name, overrides, seed)
+            with args.out.open("a", encoding="utf-8") as fh:
+                fh.write(json.dumps(row) + "\n")
+            print(json.dumps(row), flush=True)
+
+
+if __name__ == "__main__":
+    main()
