@@ -5,7 +5,7 @@
 # carries: the GNSS position error (a Gauss-Markov bias of stationary std sigma per horizontal
 # axis, time constant 60 s) and the heading error (std in degrees, Gauss-Markov with a 5 s
 # time constant); every other error term is zero. 4 GNSS sigmas x 3 yaw sigmas x 2 policies
-# (position-gated orientation galleries, positions only) x 3 seeds = 72 runs.
+# (position-gated orientation galleries, positions only) x 5 seeds = 120 runs.
 #
 #     simnet sweep scenarios/sweeps/pose_error.yaml --export
 #     simnet plot sweeps/pose_error --x "sensors[0].platform.pose_error.bias_sigma" \
@@ -32,4 +32,4 @@ zip:
     sensors[2].platform.pose_error.yaw_sigma: [0.0, 1.0, 3.0]
     sensors[3].platform.pose_error.yaw_sigma: [0.0, 1.0, 3.0]
     sensors[4].platform.pose_error.yaw_sigma: [0.0, 1.0, 3.0]
-seeds: 3
+seeds: 5
