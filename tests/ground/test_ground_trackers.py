@@ -10,7 +10,7 @@ from tests.ground.scene import detections_of, view_of
 from trackers import make_tracker
 from trackers.ground_appearance import GroundAppearanceTracker
 from trackers.ground_sort import GroundSortTracker, gated_assignment
-from trackers.registry import ground_trackers
+from trackers.registry import ground_trackers, tracker_parameters
 
 DT = 0.2
 
@@ -102,7 +102,9 @@ def test_appearance_variant_reidentifies_after_the_camera_looked_away() -> None:
 
 
 def test_registry_builds_ground_variants() -> None:
-    assert {"sort", "appearance"} <= set(ground_trackers())
+    assert {"sort", "appearance", "rbpf", "pos-ori", "reid-mean"} <= set(ground_trackers())
+    assert "n_particles" in tracker_parameters("pos-ori", frame="ground")
+    assert "meas_pos" not in tracker_parameters("rbpf", frame="ground")
     assert isinstance(make_tracker("sort", {"max_age": 3}, frame="ground"), GroundSortTracker)
     assert isinstance(make_tracker("appearance", frame="ground"), GroundAppearanceTracker)
     with pytest.raises(KeyError):
@@ -111,7 +113,7 @@ def test_registry_builds_ground_variants() -> None:
         make_tracker("sort", {"iou_threshold": 0.3}, frame="ground")
 
 
-@pytest.mark.parametrize("name", ["sort", "appearance"])
+@pytest.mark.parametrize("name", ["sort", "appearance", "rbpf", "pos-ori"])
 def test_ground_trackers_conform(name: str) -> None:
     """Unique ids, det_index in range, reset restarts ids (the conformance rules)."""
     rng = np.random.default_rng(3)
@@ -171,3 +173,24 @@ def test_closed_form_ground_update_equals_the_generic_kalman_update() -> None:
     xb, Pb = kf_update(x, P, z, GROUND_H, R)
     np.testing.assert_allclose(xa, xb, atol=1e-10)
     np.testing.assert_allclose(Pa, Pb, atol=1e-10)
+
+
+def test_ground_rbpf_tracks_the_crossing_scene() -> None:
+    """The paper's pos-ori preset on the ground: the three people of the crossing scene keep
+    one id each (the filter is random: its own seeded stream)."""
+    trk = make_tracker(
+        "pos-ori", {"min_hits": 2, "n_particles": 10}, rng=np.random.default_rng(0), frame="ground"
+    )
+    rng = np.random.default_rng(4)
+    feats = rng.normal(size=(3, 16)).astype(np.float32)
+    feats /= np.linalg.norm(feats, axis=1, keepdims=True)
+    ids: dict[int, set[int]] = {}
+    for k in range(40):
+        dets, idx = detections_of(_walkers(k), _drone(k), feats)
+        trk.set_view(view_of(_drone(k), DT * k))  # type: ignore[attr-defined]
+        out = trk.step(dets, DT)
+        for tid, di in zip(out.track_ids.tolist(), out.det_index.tolist(), strict=True):
+            if di >= 0:
+                ids.setdefault(int(idx[di]), set()).add(tid)
+    assert sorted(len(v) for v in ids.values()) == [1, 1, 1]
+    assert len(set().union(*ids.values())) == 3
