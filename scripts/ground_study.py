@@ -116,6 +116,13 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, nargs="+", default=[3, 4, 5])
     ap.add_argument("--out", type=Path)
     ap.add_argument("--table", type=Path)
+    ap.add_argument(
+        "--set",
+        dest="extra",
+        action="append",
+        default=[],
+        help="extra override for every run (e.g. fusion.policy=none)",
+    )
     args = ap.parse_args()
     if args.table:
         print(table(args.table))
@@ -124,7 +131,8 @@ def main() -> None:
         for name, overrides in variants(args.scenario).items():
             if args.variant and name not in args.variant:
                 continue
-            row = run_one(args.scenario, name, overrides, seed)
+            row = run_one(args.scenario, name, [*args.extra, *overrides], seed)
+            row["extra"] = args.extra
             with args.out.open("a", encoding="utf-8") as fh:
                 fh.write(json.dumps(row) + "\n")
             print(json.dumps(row), flush=True)
