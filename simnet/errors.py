@@ -27,7 +27,7 @@ class InputError(Exception):
         line: int | None = None,
         key: str | None = None,
     ) -> None:
-        self.message = message
+        self.message = " ".join(str(message).split())  # always one line
         self.file = None if file is None else str(file)
         self.line = line
         self.key = key

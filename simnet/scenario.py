@@ -17,7 +17,7 @@ from typing import Any
 import yaml
 from pydantic import Field, ValidationError
 
-from simnet.configbase import Section
+from simnet.configbase import SafeName, Section
 from simnet.errors import InputError
 from simnet.fusion.config import FusionConfig
 from simnet.network.config import NetworkConfig
@@ -38,7 +38,9 @@ class TrackerConfig(Section):
 class Scenario(Section):
     """A complete simulation scenario."""
 
-    name: str = Field(min_length=1, description="scenario name (used for the run folder)")
+    name: SafeName = Field(
+        min_length=1, description="scenario name (a safe file name: the run folder)"
+    )
     description: str = Field("", description="free text")
     seed: int = Field(0, ge=0, description="the run's one random seed")
     duration: float = Field(gt=0, description="simulated time, s")

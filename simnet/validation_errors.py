@@ -133,7 +133,10 @@ def first_error(exc: ValidationError, data: Any, model: type[BaseModel]) -> tupl
     """The first error of ``exc`` as ``(key path in data, message)``; more errors are counted."""
     errors = exc.errors(include_url=False)
     err = errors[0]
-    path = data_path(tuple(err["loc"]), data)
+    loc = tuple(err["loc"])
+    if err["type"] == "not_a_number":  # raised by a model validator: the key is in ctx
+        loc = (*loc, err["ctx"]["key"])
+    path = data_path(loc, data)
     message = _message(err, path, data, model)
     if len(errors) > 1:
         message += f" (and {len(errors) - 1} more error{'s' if len(errors) > 2 else ''})"

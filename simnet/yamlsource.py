@@ -2,10 +2,19 @@
 
 Errors found later (schema validation, cross-references) are reported as
 ``file:line: key.path: message``; this module supplies the ``line`` part.
+
+Parsing is bounded: only regular files are read (a FIFO or a device is refused without
+being opened for blocking reads), at most :data:`MAX_BYTES` bytes of UTF-8 text without
+NUL bytes; nesting deeper than :data:`MAX_DEPTH`, more than :data:`MAX_ALIASES` aliases,
+a document that expands (through aliases) to more than :data:`MAX_NODES` nodes, and
+duplicate keys in a mapping are each refused with one line naming file and line.
 """
 
 from __future__ import annotations
 
+import os
+import re
+import stat
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -15,6 +24,15 @@ import yaml
 from simnet.errors import InputError
 
 KeyPath = tuple[str | int, ...]
+
+MAX_BYTES = 16 * 1024 * 1024
+"""Largest YAML file read, bytes."""
+MAX_DEPTH = 64
+"""Deepest nesting of mappings and lists."""
+MAX_ALIASES = 1000
+"""Most ``*alias`` references in one document."""
+MAX_NODES = 1_000_000
+"""Most nodes of a document once every alias is expanded."""
 
 
 def format_key(path: KeyPath) -> str:
@@ -60,49 +78,224 @@ class YamlSource:
         return InputError(message, self.file, self.line_of(path), format_key(path) or None)
 
 
-def _walk(node: yaml.Node, path: KeyPath, lines: dict[KeyPath, int]) -> None:
+class _Limit(yaml.MarkedYAMLError):
+    """A bound of :class:`BoundedLoader` was exceeded at ``problem_mark``."""
+
+
+class BoundedLoader(yaml.SafeLoader):
+    """``yaml.SafeLoader`` with bounded depth and aliases, and no duplicate keys."""
+
+    def __init__(self, stream: str) -> None:
+        super().__init__(stream)
+        self._depth = 0
+        self._aliases = 0
+
+    def compose_node(self, parent: Any, index: Any) -> Any:
+        if self.check_event(yaml.AliasEvent):
+            self._aliases += 1
+            if self._aliases > MAX_ALIASES:
+                mark = self.peek_event().start_mark
+                raise _Limit(problem=f"more than {MAX_ALIASES} aliases", problem_mark=mark)
+            return super().compose_node(parent, index)
+        self._depth += 1
+        try:
+            if self._depth > MAX_DEPTH:
+                mark = self.peek_event().start_mark
+                raise _Limit(problem=f"nested deeper than {MAX_DEPTH} levels", problem_mark=mark)
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+
+    def compose_mapping_node(self, anchor: Any) -> Any:
+        node = super().compose_mapping_node(anchor)
+        seen: set[Any] = set()
+        for key_node, _ in node.value:
+            if not isinstance(key_node, yaml.ScalarNode) or key_node.value == "<<":
+                continue
+            key = (key_node.tag, key_node.value)
+            if key in seen:
+                raise _Limit(
+                    problem=f"duplicate key {key_node.value!r}", problem_mark=key_node.start_mark
+                )
+            seen.add(key)
+        return node
+
+
+# YAML 1.1 (PyYAML) reads ``1e6`` and ``1.0e6`` as strings; read them as YAML 1.2 does.
+BoundedLoader.yaml_implicit_resolvers = {
+    k: list(v) for k, v in yaml.SafeLoader.yaml_implicit_resolvers.items()
+}
+BoundedLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."),
+)
+
+
+def _expanded_size(node: yaml.Node, memo: dict[int, int]) -> int:
+    """Nodes of ``node`` with every alias expanded (aliases share node objects)."""
+    known = memo.get(id(node))
+    if known is not None:
+        return known
+    memo[id(node)] = 1  # a recursive alias counts once (the constructor handles cycles)
+    size = 1
     if isinstance(node, yaml.MappingNode):
-        for key_node, value_node in node.value:
-            key = key_node.value if isinstance(key_node, yaml.ScalarNode) else str(key_node)
-            sub = (*path, key)
-            lines[sub] = key_node.start_mark.line + 1
-            _walk(value_node, sub, lines)
+        for k, v in node.value:
+            size += _expanded_size(k, memo) + _expanded_size(v, memo)
     elif isinstance(node, yaml.SequenceNode):
-        for i, item in enumerate(node.value):
-            sub = (*path, i)
-            lines[sub] = item.start_mark.line + 1
-            _walk(item, sub, lines)
+        for item in node.value:
+            size += _expanded_size(item, memo)
+    memo[id(node)] = size
+    return size
 
 
-def load_yaml(file: str | Path, *, what: str = "file") -> YamlSource:
-    """Read ``file`` with ``yaml.SafeLoader``, keeping key lines.
+def _yaml_error(exc: yaml.YAMLError) -> tuple[str, int | None]:
+    """A YAML error as (one-line problem, 1-based line or None)."""
+    if isinstance(exc, yaml.MarkedYAMLError):
+        mark = exc.problem_mark or exc.context_mark
+        line = None if mark is None else mark.line + 1
+        problem = exc.problem or exc.context or "invalid YAML"
+        if isinstance(exc, yaml.constructor.ConstructorError) and "tag" in problem:
+            problem = problem.replace("could not determine a constructor for the tag", "tag")
+            problem += " is not allowed (only plain YAML data)"
+        return problem, line
+    if isinstance(exc, yaml.reader.ReaderError):
+        return f"unacceptable character #x{exc.character:04x}", None
+    return str(exc), None
+
+
+def parse_text(text: str, file: str | Path | None = None, what: str = "value") -> tuple[Any, Any]:
+    """Parse ``text`` with :class:`BoundedLoader`: ``(composed node, data)``.
 
     Raises
     ------
     InputError
-        Missing or unreadable file, YAML syntax error, or an empty document.
+        Any YAML error or exceeded bound, as one line (file and line where known).
+    """
+    if "\x00" in text:
+        line = text.count("\n", 0, text.index("\x00")) + 1
+        raise InputError(f"NUL byte in the {what} (not a text file?)", file, line)
+    loader = BoundedLoader(text)
+    try:
+        node = loader.get_single_node()
+        if node is None:
+            return None, None
+        if _expanded_size(node, {}) > MAX_NODES:
+            raise InputError(
+                f"aliases expand to more than {MAX_NODES} nodes", file, node.start_mark.line + 1
+            )
+        data = loader.construct_document(node)
+    except yaml.YAMLError as exc:
+        problem, line = _yaml_error(exc)
+        plain = isinstance(exc, _Limit | yaml.constructor.ConstructorError)
+        prefix = "" if plain else "YAML syntax error: "
+        raise InputError(" ".join(f"{prefix}{problem}".split()), file, line) from None
+    except RecursionError:
+        raise InputError(f"nested too deeply ({what})", file) from None
+    finally:
+        loader.dispose()
+    return node, data
+
+
+def parse_value(text: str) -> Any:
+    """One YAML value as ``--set key=VALUE`` takes it; errors are one-line InputErrors."""
+    if not text.strip():
+        return ""
+    return parse_text(text, None, "value")[1]
+
+
+def read_text_file(file: str | Path, what: str = "file", max_bytes: int = MAX_BYTES) -> str:
+    """The UTF-8 text of a regular file, without blocking on FIFOs or devices.
+
+    Raises
+    ------
+    InputError
+        Missing, not a regular file, too large, unreadable, not UTF-8, or holding NUL bytes.
     """
     path = Path(file)
     try:
-        text = path.read_text(encoding="utf-8")
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
     except FileNotFoundError:
         raise InputError("file not found", path) from None
     except IsADirectoryError:
         raise InputError(f"is a directory, expected a {what}", path) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"cannot read: {exc}", path) from None
+    except OSError as exc:
+        raise InputError(f"cannot read: {exc.strerror or exc}", path) from None
     try:
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
-        data = yaml.load(text, Loader=yaml.SafeLoader)
-    except yaml.MarkedYAMLError as exc:
-        mark = exc.problem_mark or exc.context_mark
-        line = None if mark is None else mark.line + 1
-        problem = exc.problem or exc.context or "invalid YAML"
-        raise InputError(f"YAML syntax error: {problem}", path, line) from None
-    except yaml.YAMLError as exc:
-        raise InputError(f"YAML error: {exc}", path) from None
+        info = os.fstat(fd)
+        if stat.S_ISDIR(info.st_mode):
+            raise InputError(f"is a directory, expected a {what}", path)
+        if not stat.S_ISREG(info.st_mode):
+            raise InputError(
+                f"not a regular file ({_file_type(info.st_mode)}), expected a {what}", path
+            )
+        if info.st_size > max_bytes:
+            raise InputError(f"too large for a {what} ({info.st_size} bytes > {max_bytes})", path)
+        os.set_blocking(fd, True)
+        with os.fdopen(fd, "rb", closefd=False) as fh:
+            raw = fh.read(max_bytes + 1)
+    except OSError as exc:
+        raise InputError(f"cannot read: {exc.strerror or exc}", path) from None
+    finally:
+        os.close(fd)
+    if len(raw) > max_bytes:
+        raise InputError(f"too large for a {what} (> {max_bytes} bytes)", path)
+    return decode_utf8(raw, path)
+
+
+def decode_utf8(raw: bytes, path: str | Path) -> str:
+    """``raw`` as UTF-8 text; a decoding error names its line and byte."""
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw.count(b"\n", 0, exc.start) + 1
+        byte = raw[exc.start]
+        raise InputError(f"not UTF-8 text (byte 0x{byte:02x})", path, line) from None
+
+
+def _file_type(mode: int) -> str:
+    for test, name in (
+        (stat.S_ISFIFO, "a FIFO"),
+        (stat.S_ISCHR, "a character device"),
+        (stat.S_ISBLK, "a block device"),
+        (stat.S_ISSOCK, "a socket"),
+    ):
+        if test(mode):
+            return name
+    return "a special file"
+
+
+def _walk(node: yaml.Node, path: KeyPath, lines: dict[KeyPath, int], budget: list[int]) -> None:
+    budget[0] -= 1
+    if budget[0] < 0:
+        return
+    if isinstance(node, yaml.MappingNode):
+        for key_node, value_node in node.value:
+            key = key_node.value if isinstance(key_node, yaml.ScalarNode) else str(key_node)
+            sub = (*path, key)
+            lines.setdefault(sub, key_node.start_mark.line + 1)
+            _walk(value_node, sub, lines, budget)
+    elif isinstance(node, yaml.SequenceNode):
+        for i, item in enumerate(node.value):
+            sub = (*path, i)
+            lines.setdefault(sub, item.start_mark.line + 1)
+            _walk(item, sub, lines, budget)
+
+
+def load_yaml(file: str | Path, *, what: str = "file") -> YamlSource:
+    """Read ``file`` with a bounded safe loader, keeping key lines.
+
+    Raises
+    ------
+    InputError
+        Missing, unreadable or special file, YAML syntax error, an exceeded bound
+        (depth, aliases, size), a duplicate key, or an empty document.
+    """
+    path = Path(file)
+    text = read_text_file(path, what)
+    node, data = parse_text(text, path, what)
     if node is None or data is None:
         raise InputError(f"empty {what}", path)
     lines: dict[KeyPath, int] = {(): node.start_mark.line + 1}
-    _walk(node, (), lines)
+    _walk(node, (), lines, [MAX_NODES])
     return YamlSource(path, data, lines)

@@ -6,7 +6,7 @@ from typing import Literal
 
 from pydantic import Field, model_validator
 
-from simnet.configbase import Section
+from simnet.configbase import SafeName, Section
 from simnet.platform import PlatformConfig
 from simnet.sensing.detector import DetectorParams
 from simnet.sensing.keypoints import KeypointParams
@@ -145,7 +145,7 @@ class SourceConfig(Section):
 class SensorConfig(Section):
     """One sensor node: a camera on a platform with its detector and feature models."""
 
-    id: str = Field(min_length=1, description="unique node id")
+    id: SafeName = Field(min_length=1, description="unique node id (a safe file name)")
     platform: PlatformConfig = PlatformConfig()
     camera: CameraConfig = CameraConfig()
     detector: DetectorConfig = DetectorConfig()

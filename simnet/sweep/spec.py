@@ -29,7 +29,7 @@ from typing import Any
 
 from pydantic import Field, StrictInt, StrictStr, ValidationError
 
-from simnet.configbase import Section
+from simnet.configbase import SafeName, Section
 from simnet.scenario import parse_key_path
 from simnet.validation_errors import first_error
 from simnet.yamlsource import KeyPath, YamlSource, format_key, load_yaml
@@ -45,7 +45,9 @@ class SeedRange(Section):
 class SweepFile(Section):
     """A sweep: a base scenario, the axes to vary and the seeds to repeat each setting with."""
 
-    name: StrictStr | None = Field(None, min_length=1, description="sweep name (its folder)")
+    name: SafeName | None = Field(
+        None, min_length=1, description="sweep name (its folder; a safe file name)"
+    )
     description: StrictStr = Field("", description="free text")
     base: StrictStr | dict[str, Any] = Field(
         description="scenario file (relative to the sweep file) or an inline scenario mapping"
