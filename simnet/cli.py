@@ -43,8 +43,15 @@ def run(
         typer.Option("--set", help="override a key: --set sensors[0].camera.fps=5 (repeatable)"),
     ] = None,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="no progress bar or table")] = False,
+    overwrite: Annotated[
+        bool, typer.Option("--overwrite", help="replace an earlier run folder at --out")
+    ] = False,
 ) -> None:
-    """Run a scenario and write its run folder."""
+    """Run a scenario and write its run folder.
+
+    --out must be absent (or an empty folder), or an earlier simnet run folder, which is
+    replaced only with --overwrite; anything else is refused before anything runs.
+    """
     from simnet.scenario import load_scenario
 
     overrides = list(set_ or [])
@@ -54,21 +61,23 @@ def run(
 
     from simnet.runner import run_loaded
 
-    run_loaded(loaded, out, quiet=quiet)
+    run_loaded(loaded, out, quiet=quiet, overwrite=overwrite)
 
 
 @app.command()
 def validate(
-    files: Annotated[list[Path], typer.Argument(help="scenario YAML files")],
+    files: Annotated[list[Path], typer.Argument(help="scenario or sweep YAML files")],
 ) -> None:
-    """Check scenario files; prints one line per file, exit 2 if any is invalid."""
-    from simnet.scenario import load_scenario
+    """Check scenario and sweep files as `run` and `sweep` would, referenced files included.
+
+    Prints one line per file; exit 2 if any is invalid.
+    """
+    from simnet.validate import validate_file
 
     bad = 0
     for f in files:
         try:
-            load_scenario(f)
-            print(f"{f}: ok")
+            print(f"{f}: {validate_file(f)}")
         except InputError as exc:
             print(exc.one_line(), file=sys.stderr)
             bad += 1
@@ -130,11 +139,8 @@ def main(argv: list[str] | None = None) -> int:
     except typer.TyperException as exc:  # command-line usage errors
         print(f"simnet: {exc.format_message()}", file=sys.stderr)
         return 2
-    except typer.Abort:
-        print("simnet: aborted", file=sys.stderr)
-        return 130
-    except KeyboardInterrupt:
-        print("simnet: interrupted", file=sys.stderr)
+    except (typer.Abort, KeyboardInterrupt):
+        print("simnet: interrupted; nothing written", file=sys.stderr)
         return 130
     except Exception:
         traceback.print_exc()

@@ -20,6 +20,7 @@ import pyarrow.parquet as pq
 
 from simnet.engine import RunResult
 from simnet.scenario import LoadedScenario
+from simnet.targets import user_dir_mode
 
 TABLES = ("truth", "detections", "tracks", "messages", "world", "platforms")
 _PACKAGES = ("simnet", "numpy", "scipy", "simpy", "networkx", "pandas", "pyarrow", "pydantic")
@@ -94,6 +95,7 @@ def write_run(
     out_dir = Path(out_dir)
     out_dir.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.tmp-", dir=out_dir.parent))
+    os.chmod(tmp, user_dir_mode())  # mkdtemp makes 0700; a run folder follows the umask
     try:
         _write_contents(result, loaded, tmp, metrics)
         if out_dir.exists():

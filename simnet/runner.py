@@ -12,7 +12,9 @@ from rich.table import Table
 from simnet.engine import RunResult, Simulation
 from simnet.metrics import run_metrics
 from simnet.outputs import write_run
+from simnet.preflight import build_simulation, check_budget
 from simnet.scenario import LoadedScenario
+from simnet.targets import RUN, claim
 
 
 def default_out_dir(loaded: LoadedScenario) -> Path:
@@ -22,21 +24,38 @@ def default_out_dir(loaded: LoadedScenario) -> Path:
 
 
 def execute(
-    loaded: LoadedScenario, out: Path | None, progress: Any = None
+    loaded: LoadedScenario, out: Path | None, progress: Any = None, sim: Simulation | None = None
 ) -> tuple[RunResult, dict[str, Any], Path]:
-    """Simulate ``loaded``, compute its metrics and write its run folder."""
-    sim = Simulation(loaded)
+    """Simulate ``loaded`` (or the already built ``sim``), score it and write its run folder."""
+    sim = sim if sim is not None else build_simulation(loaded)
     result = sim.run(progress)
     metrics = run_metrics(result) if loaded.scenario.output.metrics else {}
     folder = write_run(result, loaded, out or default_out_dir(loaded), metrics)
     return result, metrics, folder
 
 
-def run_loaded(loaded: LoadedScenario, out: Path | None, quiet: bool = False) -> Path:
-    """The ``simnet run`` command on a validated scenario."""
+def run_loaded(
+    loaded: LoadedScenario, out: Path | None, quiet: bool = False, overwrite: bool = False
+) -> Path:
+    """The ``simnet run`` command on a validated scenario.
+
+    Before anything is simulated: the scenario's size is checked
+    (:func:`simnet.preflight.check_budget`), the run folder is claimed
+    (:func:`simnet.targets.claim`: absent, or an earlier run folder with ``overwrite``;
+    locked against a concurrent run) and every referenced file is opened
+    (:func:`simnet.preflight.build_simulation`).
+    """
+    check_budget(loaded)
+    target = out if out is not None else default_out_dir(loaded)
+    with claim(target, RUN, overwrite=overwrite):
+        sim = build_simulation(loaded)
+        return _run_claimed(loaded, target, quiet, sim)
+
+
+def _run_claimed(loaded: LoadedScenario, out: Path, quiet: bool, sim: Simulation) -> Path:
     console = Console(stderr=True)
     if quiet:
-        _, metrics, folder = execute(loaded, out)
+        _, metrics, folder = execute(loaded, out, sim=sim)
         return folder
     duration = loaded.scenario.duration
     columns = (
@@ -48,7 +67,7 @@ def run_loaded(loaded: LoadedScenario, out: Path | None, quiet: bool = False) ->
     with Progress(*columns, console=console, transient=True) as bar:
         task = bar.add_task(loaded.scenario.name, total=duration)
         result, metrics, folder = execute(
-            loaded, out, progress=lambda t: bar.update(task, completed=t)
+            loaded, out, progress=lambda t: bar.update(task, completed=t), sim=sim
         )
     Console().print(summary_table(result, metrics))
     Console().print(f"wrote [bold]{folder}[/] in {result.wall_time:.2f} s wall time")

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import copy
 import difflib
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -63,6 +63,8 @@ class LoadedScenario:
     scenario: Scenario
     file: Path
     base_dir: Path
+    source: YamlSource | None = field(default=None, compare=False, repr=False)
+    """The parsed file (key lines), for locating later errors; None when built in memory."""
 
 
 # --- overrides ------------------------------------------------------------------------------
@@ -157,7 +159,7 @@ def validate_source(src: YamlSource, overrides: list[str]) -> LoadedScenario:
     if located is not None:
         path, message = located
         raise _located(src, path, message, overridden)
-    return LoadedScenario(scenario, src.file, src.file.resolve().parent)
+    return LoadedScenario(scenario, src.file, src.file.resolve().parent, src)
 
 
 def _kind(type_name: str) -> str:
