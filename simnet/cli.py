@@ -67,6 +67,10 @@ def run(
 @app.command()
 def validate(
     files: Annotated[list[Path], typer.Argument(help="scenario or sweep YAML files")],
+    set_: Annotated[
+        list[str] | None,
+        typer.Option("--set", help="override a key as run/sweep would (repeatable)"),
+    ] = None,
 ) -> None:
     """Check scenario and sweep files as `run` and `sweep` would, referenced files included.
 
@@ -77,7 +81,7 @@ def validate(
     bad = 0
     for f in files:
         try:
-            print(f"{f}: {validate_file(f)}")
+            print(f"{f}: {validate_file(f, list(set_ or []))}")
         except InputError as exc:
             print(exc.one_line(), file=sys.stderr)
             bad += 1

@@ -102,7 +102,7 @@ class Section(BaseModel):
                 if field is not None and _not_a_number(field.annotation, value):
                     raise PydanticCustomError(
                         "not_a_number",
-                        "must be a number, not {what}",
+                        "must be a valid number (got {what})",
                         {"key": name, "what": _describe(value)},
                     )
         return data
@@ -110,7 +110,7 @@ class Section(BaseModel):
 
 def _describe(value: Any) -> str:
     if isinstance(value, bool):
-        return f"a boolean ({str(value).lower()})"
+        return str(value).lower()
     if isinstance(value, str):
-        return f"a string ({value!r})"
-    return "a list holding a boolean or a string"
+        return repr(value)
+    return f"a list holding {', '.join(_describe(v) for v in value if isinstance(v, bool | str))}"

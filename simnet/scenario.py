@@ -25,7 +25,7 @@ from simnet.output_config import OutputConfig
 from simnet.sensing.config import SensorConfig
 from simnet.validation_errors import first_error
 from simnet.world.config import WorldConfig
-from simnet.yamlsource import KeyPath, YamlSource, format_key, load_yaml
+from simnet.yamlsource import KeyPath, YamlSource, format_key, load_yaml, parse_value
 
 
 class TrackerConfig(Section):
@@ -88,16 +88,27 @@ def parse_key_path(text: str) -> KeyPath:
     return tuple(path)
 
 
-def apply_override(data: dict[str, Any], assignment: str, file: Path) -> KeyPath:
-    """Apply one ``key.path=value`` (value parsed as YAML) to ``data`` in place."""
+def apply_override(
+    data: dict[str, Any],
+    assignment: str,
+    file: Path,
+    created: list[KeyPath] | None = None,
+) -> KeyPath:
+    """Apply one ``key.path=value`` (value parsed as YAML) to ``data`` in place.
+
+    Missing mappings on the way are created; their key paths are appended to ``created``.
+    """
     if "=" not in assignment:
         raise InputError(f"--set {assignment!r}: expected key.path=value", file)
     key, value_text = assignment.split("=", 1)
     try:
         path = parse_key_path(key.strip())
-        value = yaml.safe_load(value_text) if value_text.strip() else ""
-    except (ValueError, yaml.YAMLError) as exc:
+    except ValueError as exc:
         raise InputError(f"--set {assignment!r}: {exc}", file) from None
+    try:
+        value = parse_value(value_text)
+    except InputError as exc:
+        raise InputError(f"--set {key.strip()}: {exc.message}", file) from None
     node: Any = data
     for i, part in enumerate(path[:-1]):
         nxt = path[i + 1]
@@ -108,7 +119,11 @@ def apply_override(data: dict[str, Any], assignment: str, file: Path) -> KeyPath
         else:
             if not isinstance(node, dict):
                 raise InputError(f"--set {key}: {format_key(path[:i])} is not a mapping", file)
-            node = node.setdefault(part, [] if isinstance(nxt, int) else {})
+            if part not in node or node[part] is None:
+                node[part] = [] if isinstance(nxt, int) else {}
+                if created is not None:
+                    created.append(path[: i + 1])
+            node = node[part]
     last = path[-1]
     if isinstance(last, int):
         if not isinstance(node, list) or not -len(node) <= last < len(node):
@@ -117,6 +132,38 @@ def apply_override(data: dict[str, Any], assignment: str, file: Path) -> KeyPath
         raise InputError(f"--set {key}: {format_key(path[:-1])} is not a mapping", file)
     node[last] = value
     return path
+
+
+def _apply_all(data: dict[str, Any], overrides: list[str], file: Path) -> set[KeyPath]:
+    """Apply ``--set`` overrides in order, inferring and switching ``kind`` where needed."""
+    from simnet.kinds import infer_kind, switch_kind
+
+    overridden: set[KeyPath] = set()
+    for item in overrides:
+        try:
+            path = parse_key_path(item.split("=", 1)[0].strip())
+        except ValueError:
+            path = ()
+        old = _value_at(data, path[:-1]) if path[-1:] == ("kind",) else None
+        old_kind = old.get("kind") if isinstance(old, dict) else None
+        created: list[KeyPath] = []
+        overridden.add(apply_override(data, item, file, created))
+        infer_kind(Scenario, data, created)
+        if old_kind is not None:
+            switch_kind(Scenario, data, path, old_kind)
+    return overridden
+
+
+def _value_at(data: Any, path: KeyPath) -> Any:
+    node = data
+    for part in path:
+        if isinstance(node, dict) and part in node:
+            node = node[part]
+        elif isinstance(node, list) and isinstance(part, int) and -len(node) <= part < len(node):
+            node = node[part]
+        else:
+            return None
+    return node
 
 
 # --- loading --------------------------------------------------------------------------------
@@ -147,9 +194,7 @@ def validate_source(src: YamlSource, overrides: list[str]) -> LoadedScenario:
         got = type(src.data).__name__
         raise src.error((), f"a scenario must be a mapping of keys (got {_kind(got)})")
     data = copy.deepcopy(src.data)
-    overridden: set[KeyPath] = set()
-    for item in overrides:
-        overridden.add(apply_override(data, item, src.file))
+    overridden = _apply_all(data, overrides, src.file)
     try:
         scenario = Scenario.model_validate(data)
     except ValidationError as exc:

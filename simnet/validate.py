@@ -18,7 +18,7 @@ def is_sweep(data: object) -> bool:
     return isinstance(data, dict) and "base" in data and "sensors" not in data
 
 
-def validate_file(file: str | Path) -> str:
+def validate_file(file: str | Path, overrides: list[str] | None = None) -> str:
     """Validate ``file``; returns ``ok`` or ``ok (sweep of N runs)``.
 
     Raises
@@ -30,13 +30,13 @@ def validate_file(file: str | Path) -> str:
     if is_sweep(src.data):
         from simnet.sweep.expand import expand_sweep
 
-        plan = expand_sweep(file)
+        plan = expand_sweep(file, overrides)
         n = len(plan.runs)
         return f"ok (sweep {plan.name} of {n} run{'s' if n != 1 else ''})"
     from simnet.preflight import build_simulation, check_budget
     from simnet.scenario import validate_source
 
-    loaded = validate_source(src, [])
+    loaded = validate_source(src, overrides or [])
     check_budget(loaded)
     build_simulation(loaded)
     return "ok"

@@ -115,9 +115,13 @@ def _message(err: dict[str, Any], path: KeyPath, data: Any, model: type[BaseMode
     if etype == "list_type":
         return f"must be a list (got {_describe(value)})"
     if etype in ("union_tag_invalid", "union_tag_not_found"):
+        from simnet.kinds import kinds_at
+
         ctx = err.get("ctx", {})
-        expected = ctx.get("expected_tags", "")
+        expected = ", ".join(kinds_at(model, path, data)) or ctx.get("expected_tags", "")
         tag = ctx.get("tag", value)
+        if etype == "union_tag_not_found" or isinstance(tag, dict):
+            return f"needs a kind: one of {expected}"
         return f"unknown kind {tag!r} (expected one of {expected})"
     msg = err["msg"]
     if msg.startswith("Value error, "):
