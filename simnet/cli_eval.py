@@ -77,6 +77,9 @@ def eval_cmd(
     output: Annotated[
         Path | None, typer.Option("--output", "-o", help="also write all metrics (.csv or .json)")
     ] = None,
+    overwrite: Annotated[
+        bool, typer.Option("--overwrite", help="replace an existing --output file")
+    ] = False,
 ) -> None:
     """Score MOTChallenge result files: CLEAR (MOTA...), identity (IDF1...) and HOTA.
 
@@ -86,6 +89,12 @@ def eval_cmd(
 
     if not 0.0 < iou <= 1.0:
         raise InputError(f"must be in (0, 1], got {iou}", key="--iou")
+    if output is not None:
+        from simnet.targets import TABLE, check
+
+        if output.suffix not in TABLE.suffixes:
+            raise InputError("must end in .csv or .json", file=output, key="--output")
+        check(output, TABLE, overwrite=overwrite, key="--output")
     try:
         table = evaluate_mot_dirs(
             gt_dir, results_dir, iou_threshold=iou, sequences=seq, allow_missing=allow_missing
@@ -110,9 +119,19 @@ def report_cmd(
     animate: Annotated[
         bool, typer.Option(help="also render the top-down animation (GIF) of a run")
     ] = False,
+    overwrite: Annotated[
+        bool, typer.Option("--overwrite", help="replace an earlier report folder at --out")
+    ] = False,
 ) -> None:
-    """Write a Markdown report with metric tables and figures."""
+    """Write a Markdown report with metric tables and figures.
+
+    --out must be absent or an earlier report folder (replaced with --overwrite); the
+    default RUN_OR_SWEEP_DIR/report is regenerated.
+    """
     from analysis.report import write_report
+    from simnet.targets import REPORT, check
+
+    check(out or run_or_sweep_dir / "report", REPORT, overwrite=overwrite, default=out is None)
 
     try:
         path = write_report(run_or_sweep_dir, out, animate=animate)

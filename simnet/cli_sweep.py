@@ -10,6 +10,7 @@ results (:mod:`simnet.sweep.plot`).
 from __future__ import annotations
 
 import os
+import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
@@ -68,9 +69,11 @@ def sweep_cmd(
     the same simnet version and the sweep folder on a shared filesystem.
     """
     from simnet.sweep.expand import expand_sweep
+    from simnet.targets import SWEEP, check
 
     plan = expand_sweep(file, list(set_ or []))  # bad input fails here, before any work
     sweep_dir = out if out is not None else Path("sweeps") / plan.name
+    check(sweep_dir, SWEEP)  # absent, or an earlier sweep folder (resumed); else refused
     if dry_run:
         _print_plan(plan, sweep_dir)
         return
@@ -91,6 +94,13 @@ def sweep_cmd(
         err.print(f"interrupted: finished runs are recorded in {sweep_dir}; rerun to resume")
         raise typer.Exit(130) from None
     _print_report(report, executor.description, sweep_dir)
+    if report.failed and not report.ok:
+        first = report.failures[0][1] if report.failures else ""
+        print(
+            f"simnet: every run of this invocation failed ({report.failed}); first error: {first}",
+            file=sys.stderr,
+        )
+        raise typer.Exit(1)
     if export:
         from simnet.sweep.export import export_results
 
@@ -170,6 +180,9 @@ def plot_cmd(
     out: Annotated[
         Path | None, typer.Option("--out", "-o", help="image file (default SWEEP_DIR/plots/…png)")
     ] = None,
+    overwrite: Annotated[
+        bool, typer.Option("--overwrite", help="replace existing image files at --out")
+    ] = False,
 ) -> None:
     """Plot sweep results: mean over seeds with a 95 % interval, one curve per --hue value.
 
@@ -179,9 +192,13 @@ def plot_cmd(
     metric of metrics.json; see simnet.sweep.summary).
     """
     from simnet.sweep.plot import FIGURES, plot_figure, plot_xy
+    from simnet.targets import IMAGE, check
 
     if figure is None and x is None:
         raise InputError(f"give --x (and --y, --hue) or --figure ({', '.join(FIGURES)})")
+    if out is not None:  # the default SWEEP_DIR/plots/<name> is regenerated
+        for suffix in IMAGE.suffixes:
+            check(out.with_suffix(suffix), IMAGE, overwrite=overwrite)
     if figure is not None:
         paths = plot_figure(sweep_dir, figure, out=out, x=x, y=y, hue=hue, where=where or [])
     else:

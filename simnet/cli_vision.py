@@ -176,10 +176,15 @@ def render_cmd(
     truth: Annotated[bool, typer.Option(help="also draw ground-truth boxes")] = False,
     final_ids: Annotated[bool, typer.Option(help="colour by final_global_id")] = False,
     codec: Annotated[str, typer.Option(help="four-character video codec")] = "mp4v",
+    overwrite: Annotated[
+        bool, typer.Option("--overwrite", help="replace an earlier video folder at --out")
+    ] = False,
 ) -> None:
     """Write an annotated video per camera of a run (boxes coloured by global id)."""
+    from simnet.targets import VIDEO, check
     from simnet.vision import deps
 
+    check(out or run_dir / "video", VIDEO, overwrite=overwrite, default=out is None)
     if not deps.available("cv2"):
         raise InputError(deps.MISSING_EXTRA)
     from rich.console import Console

@@ -23,6 +23,7 @@ from typing import Any
 import yaml
 
 from simnet.errors import InputError
+from simnet.preflight import budget_problem
 from simnet.scenario import (
     LoadedScenario,
     Scenario,
@@ -32,7 +33,7 @@ from simnet.scenario import (
 )
 from simnet.sweep.keys import key_of_data
 from simnet.sweep.spec import SweepFile, load_sweep_file
-from simnet.yamlsource import KeyPath, YamlSource, format_key, load_yaml
+from simnet.yamlsource import KeyPath, YamlSource, format_key, load_yaml, parse_value
 
 
 @dataclass(frozen=True)
@@ -210,9 +211,12 @@ def _command_line(assignments: list[str], spec: SweepFile, src: YamlSource) -> l
         key, value_text = (s.strip() for s in text.split("=", 1))
         try:
             path = parse_key_path(key)
-            value = yaml.safe_load(value_text) if value_text else ""
-        except (ValueError, yaml.YAMLError) as exc:
+        except ValueError as exc:
             raise InputError(f"--set {text!r}: {exc}") from None
+        try:
+            value = parse_value(value_text)
+        except InputError as exc:
+            raise InputError(f"--set {key}: {exc.message}") from None
         for other, where in swept:
             o = parse_key_path(other)
             n = min(len(o), len(path))
@@ -259,7 +263,11 @@ def _plan_run(
     overrides = [*fixed, *point]
     if seed is not None:
         overrides.append(Override("seed", seed, ("seeds",), ("seeds",)))
-    scenario = _validate(sources, overrides).scenario
+    loaded = _validate(sources, overrides)
+    problem = budget_problem(loaded.scenario)
+    if problem is not None:
+        raise _budget_error(sources, overrides, *problem)
+    scenario = loaded.scenario
     return PlannedRun(
         index=index,
         key=key_of_data(scenario.model_dump(mode="json")),
@@ -297,6 +305,17 @@ def _validate(sources: tuple[YamlSource, YamlSource], overrides: list[Override])
         exact = parse_key_path(culprit.key) == path
         message = exc.message if exact else f"{format_key(path)}: {exc.message}"
         raise _at(sweep_src, culprit, message, exact) from None
+
+
+def _budget_error(
+    sources: tuple[YamlSource, YamlSource], overrides: list[Override], path: KeyPath, message: str
+) -> InputError:
+    """A size over its bound, at the override that set it, else in the base scenario."""
+    sweep_src, base_src = sources
+    culprit = _culprit(path, overrides)
+    if culprit is None:
+        return base_src.error(path, message)
+    return _at(sweep_src, culprit, message, parse_key_path(culprit.key) == path)
 
 
 def _culprit(path: KeyPath, overrides: list[Override]) -> Override | None:

@@ -42,6 +42,10 @@ class SeedRange(Section):
     count: StrictInt = Field(gt=0, description="number of seeds")
 
 
+MAX_RUNS = 100_000
+"""Most runs one sweep file may expand to."""
+
+
 class SweepFile(Section):
     """A sweep: a base scenario, the axes to vary and the seeds to repeat each setting with."""
 
@@ -65,6 +69,21 @@ class SweepFile(Section):
     variants: dict[str, dict[str, Any]] = Field(
         default_factory=dict, description="named override sets, each swept in full"
     )
+
+    def n_runs(self) -> int:
+        """Runs the sweep expands to, computed from the sizes alone (nothing materialised)."""
+        n = max(len(self.variants), 1)
+        for values in self.grid.values():
+            n *= len(values)
+        for group in self.zip:
+            n *= len(next(iter(group.values()), []))
+        if isinstance(self.seeds, int):
+            n *= max(self.seeds, 0)
+        elif isinstance(self.seeds, SeedRange):
+            n *= self.seeds.count
+        elif isinstance(self.seeds, list):
+            n *= len(self.seeds)
+        return n
 
     def seed_list(self) -> list[int] | None:
         """The seeds to run, or None to keep the base scenario's seed."""
@@ -94,6 +113,10 @@ def load_sweep_file(file: str | Path) -> tuple[SweepFile, YamlSource]:
         path, message = first_error(exc, src.data, SweepFile)
         raise src.error(path, message) from None
     _check(spec, src)
+    n = spec.n_runs()
+    if n > MAX_RUNS:
+        where = ("grid",) if spec.grid else ("seeds",) if spec.seeds else ()
+        raise src.error(where, f"expands to {n} runs; at most {MAX_RUNS} per sweep file")
     return spec, src
 
 
@@ -122,6 +145,10 @@ def _check(spec: SweepFile, src: YamlSource) -> None:
     for name, overrides in spec.variants.items():
         for key in overrides:
             _clash(src, owner, key, ("variants", name, key))
+    if isinstance(spec.seeds, int) and spec.seeds < 1:
+        raise src.error(("seeds",), f"a count of seeds must be at least 1 (got {spec.seeds})")
+    if isinstance(spec.seeds, list) and not spec.seeds:
+        raise src.error(("seeds",), "needs at least one seed")
     seeds = spec.seed_list()
     if seeds is not None:
         if len(set(seeds)) != len(seeds):

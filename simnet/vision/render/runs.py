@@ -26,7 +26,6 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-import yaml
 
 from simnet.errors import InputError
 from simnet.platform import Pose
@@ -74,8 +73,9 @@ class CameraSpec:
 def _read_yaml(path: Path) -> dict[str, Any]:
     if not path.is_file():
         raise InputError("not a run folder: scenario.yaml is missing", file=path)
-    with path.open(encoding="utf-8") as fh:
-        data = yaml.safe_load(fh)
+    from simnet.yamlsource import load_yaml
+
+    data = load_yaml(path, what="scenario").data
     if not isinstance(data, dict) or "sensors" not in data:
         raise InputError("expected a resolved scenario with 'sensors'", file=path)
     return data

@@ -188,7 +188,7 @@ def render_run(
         frames = camera_frames(run, cam, truth, final_ids)
         first = next(frames, None)
         size: Any = (cam.intr.width, cam.intr.height) if first is None else first.shape[1::-1]
-        path = out / f"{cam.id}{suffix}"
+        path = out / f"{_file_name(cam.id)}{suffix}"
         with VideoSink(path, cam.fps, size, codec) as sink:
             if first is not None:
                 sink.write(first)
@@ -198,3 +198,15 @@ def render_run(
                     progress(cam.id, sink.frames, cam.n_frames)
         written[cam.id] = path
     return written
+
+
+def _file_name(camera_id: str) -> str:
+    """``camera_id`` if it is safe as a file name (a run written by an older simnet may
+    hold ``../x``); else an InputError."""
+    from simnet.configbase import check_safe_name
+    from simnet.errors import InputError
+
+    try:
+        return check_safe_name(camera_id)
+    except ValueError as exc:
+        raise InputError(str(exc), key="sensors.id") from None
