@@ -6,6 +6,20 @@ Exit status: 0 success, 2 bad input (one line on stderr, no traceback), 1 intern
 from __future__ import annotations
 
 import os
+import signal
+
+INTERRUPTED = "simnet: interrupted; nothing written"
+
+
+def _interrupted_while_starting(signum: int, frame: object) -> None:
+    """Ctrl-C while this module imports: one line, exit 130 (no import traceback)."""
+    os.write(2, (INTERRUPTED + "\n").encode())
+    os._exit(130)
+
+
+_PREVIOUS_SIGINT = signal.getsignal(signal.SIGINT)
+if _PREVIOUS_SIGINT is signal.default_int_handler:
+    signal.signal(signal.SIGINT, _interrupted_while_starting)
 
 # The simulator's linear algebra is many small products: BLAS threads only add overhead
 # (and on 2 cores, contention with sweep workers). Set before numpy loads; users may override.
@@ -130,11 +144,46 @@ _COMMAND_MODULES = ("simnet.cli_eval", "simnet.cli_sweep", "simnet.cli_vision", 
 _register_optional()
 
 
+if signal.getsignal(signal.SIGINT) is _interrupted_while_starting:
+    signal.signal(signal.SIGINT, _PREVIOUS_SIGINT)
+
+_OWN_INTERRUPT_MESSAGE = ("sweep",)
+"""Commands that report an interruption themselves (a sweep keeps its finished runs)."""
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of the console script; returns the exit status."""
+    """Entry point of the console script; returns the exit status.
+
+    Ctrl-C ends any command with one line, ``simnet: interrupted; nothing written``, and
+    exit status 130 (typer turns the KeyboardInterrupt into that status; a run's
+    temporary folder is removed on the way out).
+    """
+    args = list(sys.argv[1:] if argv is None else argv)
+    interrupted: list[bool] = []
+
+    def on_sigint(signum: int, frame: object) -> None:
+        interrupted.append(True)
+        raise KeyboardInterrupt
+
+    previous = signal.getsignal(signal.SIGINT)
+    own = previous is signal.default_int_handler
+    if own:
+        signal.signal(signal.SIGINT, on_sigint)
+    try:
+        rv = _main(args)
+    finally:
+        if own:
+            signal.signal(signal.SIGINT, previous)
+    first = next((a for a in args if not a.startswith("-")), "")
+    if rv == 130 and interrupted and first not in _OWN_INTERRUPT_MESSAGE:
+        print(INTERRUPTED, file=sys.stderr)
+    return rv
+
+
+def _main(args: list[str]) -> int:
     command = typer.main.get_command(app)
     try:
-        rv = command.main(args=argv, prog_name="simnet", standalone_mode=False)
+        rv = command.main(args=args, prog_name="simnet", standalone_mode=False)
     except InputError as exc:
         print(exc.one_line(), file=sys.stderr)
         return 2
@@ -144,7 +193,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"simnet: {exc.format_message()}", file=sys.stderr)
         return 2
     except (typer.Abort, KeyboardInterrupt):
-        print("simnet: interrupted; nothing written", file=sys.stderr)
+        print(INTERRUPTED, file=sys.stderr)
         return 130
     except Exception:
         traceback.print_exc()

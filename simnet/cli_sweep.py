@@ -94,10 +94,10 @@ def sweep_cmd(
         err.print(f"interrupted: finished runs are recorded in {sweep_dir}; rerun to resume")
         raise typer.Exit(130) from None
     _print_report(report, executor.description, sweep_dir)
-    if report.failed and not report.ok:
+    if report.failed and not report.ok and not report.skipped:
         first = report.failures[0][1] if report.failures else ""
         print(
-            f"simnet: every run of this invocation failed ({report.failed}); first error: {first}",
+            f"simnet: all {report.failed} runs of the sweep failed; first error: {first}",
             file=sys.stderr,
         )
         raise typer.Exit(1)

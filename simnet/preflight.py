@@ -104,7 +104,9 @@ def build_simulation(loaded: LoadedScenario) -> Simulation:
     except InputError as exc:
         raise relocate(exc, loaded) from None
     except UnicodeDecodeError as exc:
-        raise relocate(InputError(f"not UTF-8 text ({exc.reason})"), loaded) from None
+        culprit = _undecodable_file(loaded)
+        err = InputError(f"not UTF-8 text ({exc.reason})", culprit)
+        raise relocate(err, loaded) from None
     except OSError as exc:
         err = InputError(exc.strerror or str(exc), exc.filename)
         raise relocate(err, loaded) from None
@@ -118,24 +120,43 @@ def _string_leaves(data: Any, path: KeyPath = ()) -> list[tuple[KeyPath, str]]:
     return [(path, data)] if isinstance(data, str) and data else []
 
 
-def _referencing_key(loaded: LoadedScenario, file: str) -> KeyPath | None:
-    """The scenario key whose path value names ``file`` or a folder holding it."""
+def _candidates(loaded: LoadedScenario) -> list[tuple[KeyPath, str]]:
+    """(key path, absolute path) of every string value of the resolved scenario, resolved
+    against the scenario's folder and the data root."""
     from simnet.datasets.root import default_data_root
 
-    src = loaded.source
-    if src is None:
-        return None
-    target = os.path.abspath(file)
     roots = [loaded.base_dir]
     with contextlib.suppress(InputError, OSError):
         roots.append(default_data_root())
-    best: tuple[int, KeyPath] | None = None
-    for path, value in _string_leaves(src.data):
+    out = []
+    for path, value in _string_leaves(loaded.scenario.model_dump(mode="json")):
         for root in roots:
-            candidate = os.path.abspath(Path(root) / os.path.expandvars(value))
-            if target == candidate or target.startswith(candidate.rstrip("/") + "/"):
-                if best is None or len(candidate) > best[0]:
-                    best = (len(candidate), path)
+            out.append((path, os.path.abspath(Path(root) / os.path.expandvars(value))))
+    return out
+
+
+def _undecodable_file(loaded: LoadedScenario) -> str | None:
+    """The first referenced regular file that is not UTF-8 text."""
+    for _, candidate in _candidates(loaded):
+        if os.path.isfile(candidate):
+            with contextlib.suppress(OSError), open(candidate, "rb") as fh:
+                try:
+                    fh.read(16 * 1024 * 1024).decode("utf-8")
+                except UnicodeDecodeError:
+                    return candidate
+    return None
+
+
+def _referencing_key(loaded: LoadedScenario, file: str) -> KeyPath | None:
+    """The scenario key whose path value names ``file`` or a folder holding it."""
+    if loaded.source is None:
+        return None
+    target = os.path.abspath(file)
+    best: tuple[int, KeyPath] | None = None
+    for path, candidate in _candidates(loaded):
+        inside = target == candidate or target.startswith(candidate.rstrip("/") + "/")
+        if inside and (best is None or len(candidate) > best[0]):
+            best = (len(candidate), path)
     return None if best is None else best[1]
 
 
@@ -170,6 +191,8 @@ def relocate(exc: InputError, loaded: LoadedScenario) -> InputError:
         by_file = _referencing_key(loaded, exc.file)
         if by_file is not None:
             key_path, inner_key = by_file, exc.key if key_path is None else None
+    if inner_key and inner_key in exc.message:
+        inner_key = None  # the message names it already (``column 4 (top)``)
     where = ""
     if exc.file is not None:
         name = Path(exc.file).name

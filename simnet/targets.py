@@ -52,6 +52,9 @@ class Kind:
         suffixes an earlier output of this kind has.
     resumable : bool
         An earlier output is continued, not replaced (sweep folders).
+    alt_markers : tuple of str
+        Any one of these files also identifies an output of this kind (a sweep folder
+        whose driver has only taken its lock).
     """
 
     noun: str
@@ -59,10 +62,13 @@ class Kind:
     markers: tuple[str, ...] = ()
     suffixes: tuple[str, ...] = ()
     resumable: bool = False
+    alt_markers: tuple[str, ...] = ()
 
 
 RUN = Kind("run folder", markers=("manifest.json", "scenario.yaml"))
-SWEEP = Kind("sweep folder", markers=("results.sqlite",), resumable=True)
+SWEEP = Kind(
+    "sweep folder", markers=("results.sqlite",), resumable=True, alt_markers=(".lock",)
+)
 REPORT = Kind("report folder", markers=("report.md",))
 VIDEO = Kind("video folder", suffixes=(".mp4", ".avi"))
 IMAGE = Kind("figure file", folder=False, suffixes=(".png", ".pdf"))
@@ -138,6 +144,8 @@ def _is_kind(path: Path, kind: Kind) -> bool:
     """``path`` (an existing folder or file) is an earlier output of ``kind``."""
     if not kind.folder:
         return path.suffix in kind.suffixes
+    if any((path / m).is_file() for m in kind.alt_markers):
+        return True
     if kind.markers:
         return all((path / m).is_file() for m in kind.markers)
     entries = list(path.iterdir())

@@ -80,6 +80,8 @@ def _check_frames(path: Path, data: np.ndarray, n_frames: int) -> None:
 def gt_table(path: Path, flavour: Flavour, n_frames: int) -> tuple[BoxTable, BoxTable]:
     """Read a ``gt.txt``: ``(kept, ignored)`` tables (see the module docstring)."""
     data = read_rows(path)
+    if len(data) == 0:
+        raise InputError("no ground-truth rows (empty file)", file=path)
     _check_frames(path, data, n_frames)
     ids = data[:, 1].astype(np.int64)
     bad = np.flatnonzero(ids < 1)

@@ -184,12 +184,13 @@ def load_weights(
     digest = file_sha256(path)
     if _is_torchscript(path):
         with warnings.catch_warnings():
-            warnings.simplefilter("ignore", DeprecationWarning)
+            warnings.simplefilter("ignore")  # torch's own warnings would add lines
             try:
                 module = torch.jit.load(str(path), map_location="cpu")
-            except RuntimeError as exc:
+            except (RuntimeError, ValueError, OSError) as exc:
+                first = " ".join(str(exc).split())[:200]
                 raise WeightsError(
-                    f"cannot load the TorchScript module ({exc})", file=path
+                    f"cannot load the TorchScript module ({first})", file=path
                 ) from None
         return LoadedWeights(module.eval(), "torchscript", None, {}, digest)
     data = _safe_load(path)
