@@ -26,11 +26,12 @@ if _PREVIOUS_SIGINT is signal.default_int_handler:
 for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
+import functools  # noqa: E402
 import json  # noqa: E402
 import sys  # noqa: E402
 import traceback  # noqa: E402
 from pathlib import Path  # noqa: E402
-from typing import Annotated  # noqa: E402
+from typing import Annotated, Any  # noqa: E402
 
 import typer  # noqa: E402
 
@@ -180,8 +181,14 @@ def main(argv: list[str] | None = None) -> int:
     return rv
 
 
+@functools.cache
+def _command() -> Any:
+    """The click command of ``app`` (built once: typer's conversion costs ~0.1 s)."""
+    return typer.main.get_command(app)
+
+
 def _main(args: list[str]) -> int:
-    command = typer.main.get_command(app)
+    command = _command()
     try:
         rv = command.main(args=args, prog_name="simnet", standalone_mode=False)
     except InputError as exc:

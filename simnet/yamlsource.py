@@ -81,6 +81,12 @@ class YamlSource:
 class _Limit(yaml.MarkedYAMLError):
     """A bound of :class:`BoundedLoader` was exceeded at ``problem_mark``."""
 
+    locate = True  # the key path at the mark can be found by a plain parse
+
+
+class _TooDeep(_Limit):
+    locate = False  # a plain parse of the text would recurse as deep
+
 
 class BoundedLoader(yaml.SafeLoader):
     """``yaml.SafeLoader`` with bounded depth and aliases, and no duplicate keys."""
@@ -101,7 +107,7 @@ class BoundedLoader(yaml.SafeLoader):
         try:
             if self._depth > MAX_DEPTH:
                 mark = self.peek_event().start_mark
-                raise _Limit(problem=f"nested deeper than {MAX_DEPTH} levels", problem_mark=mark)
+                raise _TooDeep(problem=f"nested deeper than {MAX_DEPTH} levels", problem_mark=mark)
             return super().compose_node(parent, index)
         finally:
             self._depth -= 1
@@ -170,31 +176,86 @@ def parse_text(text: str, file: str | Path | None = None, what: str = "value") -
     Raises
     ------
     InputError
-        Any YAML error or exceeded bound, as one line (file and line where known).
+        Any YAML error or exceeded bound, as one line naming the file, the line and (where
+        the rest of the text allows finding it) the key path.
     """
     if "\x00" in text:
         line = text.count("\n", 0, text.index("\x00")) + 1
-        raise InputError(f"NUL byte in the {what} (not a text file?)", file, line)
+        raise _located(
+            f"NUL byte in the {what} (not a text file?)", file, line, text.replace("\x00", " ")
+        )
     loader = BoundedLoader(text)
     try:
         node = loader.get_single_node()
         if node is None:
             return None, None
-        if _expanded_size(node, {}) > MAX_NODES:
-            raise InputError(
-                f"aliases expand to more than {MAX_NODES} nodes", file, node.start_mark.line + 1
-            )
+        sizes: dict[int, int] = {}
+        if _expanded_size(node, sizes) > MAX_NODES:
+            line = _largest_entry_line(node, sizes)
+            raise _located(f"aliases expand to more than {MAX_NODES} nodes", file, line, text)
         data = loader.construct_document(node)
     except yaml.YAMLError as exc:
         problem, line = _yaml_error(exc)
         plain = isinstance(exc, _Limit | yaml.constructor.ConstructorError)
         prefix = "" if plain else "YAML syntax error: "
-        raise InputError(" ".join(f"{prefix}{problem}".split()), file, line) from None
+        message = " ".join(f"{prefix}{problem}".split())
+        locate = plain and getattr(exc, "locate", True)
+        raise _located(message, file, line, text if locate else None) from None
     except RecursionError:
         raise InputError(f"nested too deeply ({what})", file) from None
     finally:
         loader.dispose()
     return node, data
+
+
+def _largest_entry_line(node: yaml.Node, sizes: dict[int, int]) -> int:
+    """Line of the first top-level entry whose expansion is over the bound."""
+    if isinstance(node, yaml.MappingNode):
+        for key_node, value_node in node.value:
+            if sizes.get(id(value_node), 0) > MAX_NODES:
+                return key_node.start_mark.line + 1
+    return node.start_mark.line + 1
+
+
+def _located(
+    message: str, file: str | Path | None, line: int | None, text: str | None
+) -> InputError:
+    """An InputError at ``line``, with the key path found there in ``text`` if it parses."""
+    key = None if line is None or text is None else key_at_line(text, line)
+    return InputError(message, file, line, key)
+
+
+def key_at_line(text: str, line: int) -> str | None:
+    """The deepest key path written on ``line`` of ``text`` (plain parse, bounded walk)."""
+    try:
+        node = yaml.compose(text, Loader=yaml.SafeLoader)
+    except (yaml.YAMLError, RecursionError):
+        return None
+    if node is None:
+        return None
+    found: list[tuple[KeyPath, int]] = []
+    _all_lines(node, (), found, [10_000])
+    at = [p for p, n in found if n == line and p and isinstance(p[-1], str)]
+    if not at:
+        return None
+    return format_key(max(at, key=len))
+
+
+def _all_lines(
+    node: yaml.Node, path: KeyPath, out: list[tuple[KeyPath, int]], budget: list[int]
+) -> None:
+    budget[0] -= 1
+    if budget[0] < 0 or len(path) > MAX_DEPTH:
+        return
+    if isinstance(node, yaml.MappingNode):
+        for key_node, value_node in node.value:
+            key = key_node.value if isinstance(key_node, yaml.ScalarNode) else str(key_node)
+            out.append(((*path, key), key_node.start_mark.line + 1))
+            _all_lines(value_node, (*path, key), out, budget)
+    elif isinstance(node, yaml.SequenceNode):
+        for i, item in enumerate(node.value):
+            out.append(((*path, i), item.start_mark.line + 1))
+            _all_lines(item, (*path, i), out, budget)
 
 
 def parse_value(text: str) -> Any:
@@ -244,13 +305,15 @@ def read_text_file(file: str | Path, what: str = "file", max_bytes: int = MAX_BY
 
 
 def decode_utf8(raw: bytes, path: str | Path) -> str:
-    """``raw`` as UTF-8 text; a decoding error names its line and byte."""
+    """``raw`` as UTF-8 text; a decoding error names its line, key (if YAML) and byte."""
     try:
         return raw.decode("utf-8")
     except UnicodeDecodeError as exc:
         line = raw.count(b"\n", 0, exc.start) + 1
-        byte = raw[exc.start]
-        raise InputError(f"not UTF-8 text (byte 0x{byte:02x})", path, line) from None
+        message = f"not UTF-8 text (byte 0x{raw[exc.start]:02x})"
+        if len(raw) > MAX_BYTES:
+            raise InputError(message, path, line) from None
+        raise _located(message, path, line, raw.decode("utf-8", errors="replace")) from None
 
 
 def _file_type(mode: int) -> str:

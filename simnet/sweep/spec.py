@@ -116,7 +116,7 @@ def load_sweep_file(file: str | Path) -> tuple[SweepFile, YamlSource]:
     n = spec.n_runs()
     if n > MAX_RUNS:
         where = ("grid",) if spec.grid else ("seeds",) if spec.seeds else ()
-        raise src.error(where, f"expands to {n} runs; at most {MAX_RUNS} per sweep file")
+        raise src.error(where, f"expands to {n:.3g} runs; at most {MAX_RUNS} per sweep file")
     return spec, src
 
 
