@@ -34,7 +34,9 @@ def paper_cmd(
     """Re-ID, single-camera (Table I) and multi-camera (Table II) studies → OUT/report.md."""
     from simnet.datasets.root import default_data_root
     from simnet.study import StudyOptions, write_paper_report
+    from simnet.targets import STUDY, check
 
+    check(out, STUDY)  # absent, or an earlier study folder (continued); else refused
     root = data if data is not None else default_data_root()
     if not (root / "mot15").is_dir():
         typer.echo(f"error: no mot15/ under the data root {root} (set SIMNET_DATA)", err=True)

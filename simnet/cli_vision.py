@@ -65,8 +65,16 @@ def train_cmd(
     frame_step: Annotated[int, typer.Option(min=1, help="use every n-th frame")] = 1,
     seed: Annotated[int, typer.Option(help="random seed")] = 0,
     threads: Annotated[int, typer.Option(min=1, help="torch CPU threads")] = 2,
+    overwrite: Annotated[
+        bool, typer.Option("--overwrite", help="replace an existing checkpoint at --out")
+    ] = False,
 ) -> None:
     """Train the project's CNN on ground-truth crops with identity labels."""
+    from simnet.targets import WEIGHTS, check
+
+    if out.suffix not in WEIGHTS.suffixes:
+        raise InputError("must end in .pt or .pth", file=out, key="--out")
+    check(out, WEIGHTS, overwrite=overwrite)
     _require_extra()
     import numpy as np
     import torch
@@ -156,10 +164,15 @@ def extract_cmd(
     if embedder not in ("color-hist", "torch"):
         raise InputError(f"must be color-hist or torch, got {embedder!r}", key="--embedder")
     seq = _sequence(sequence)
+    target = out or Path("features") / f"{seq.name}-{source}-{embedder}.parquet"
+    from simnet.targets import FEATURES, check
+
+    if target.suffix != ".parquet":
+        raise InputError("must end in .parquet", file=target, key="--out")
+    check(target, FEATURES, default=True)  # an earlier feature file is the cache
     cfg = EmbedderConfig(kind=embedder, weights=None if weights is None else str(weights))  # type: ignore[arg-type]
     model = build_embedder(cfg, Path.cwd())
     estimator = PoseEstimator(margin=pose_margin) if pose else None
-    target = out or Path("features") / f"{seq.name}-{source}-{embedder}.parquet"
     res = extract_features(seq, target, model, estimator, source, force)
     state = "cache hit" if res.cache_hit else f"computed in {res.seconds:.1f} s"
     Console().print(f"{res.path}: {res.n_boxes} boxes ({state})")

@@ -23,6 +23,14 @@ dotted paths `simnet run --set` takes: `[]` marks a list item, `{}` a mapping va
 `<kind=x>` the keys that exist when the section's `kind` is `x`. Units are in the
 descriptions (seconds, metres, degrees, pixels, bits per second, bytes).
 
+Every number must be a finite number: `.inf`, `.nan`, `true` and quoted strings such as `'5'`
+are errors (`1e6` and `1.0e6` read as numbers). Names that become file names (`name`,
+`sensors[].id`, a sweep's `name`) are letters, digits, `_`, `-` and `.` (not first), at most
+128 characters. A run whose size would exhaust time or memory (more than 2·10⁷ camera frames,
+10⁵ people, 2·10⁹ walker updates or 10⁸ world-table rows) is refused with the number it
+would need. YAML files are read as plain data: no tags, no duplicate keys, at most 64 levels
+of nesting and 1000 aliases.
+
 | key | type | default | description |
 |---|---|---|---|
 """

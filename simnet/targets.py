@@ -73,6 +73,9 @@ REPORT = Kind("report folder", markers=("report.md",))
 VIDEO = Kind("video folder", suffixes=(".mp4", ".avi"))
 IMAGE = Kind("figure file", folder=False, suffixes=(".png", ".pdf"))
 TABLE = Kind("metrics file", folder=False, suffixes=(".csv", ".json"))
+WEIGHTS = Kind("weights file", folder=False, suffixes=(".pt", ".pth"))
+FEATURES = Kind("feature file", folder=False, suffixes=(".parquet",))
+STUDY = Kind("study folder", markers=("report.md",), resumable=True, alt_markers=("runs",))
 
 
 @dataclass(frozen=True)
@@ -144,7 +147,7 @@ def _is_kind(path: Path, kind: Kind) -> bool:
     """``path`` (an existing folder or file) is an earlier output of ``kind``."""
     if not kind.folder:
         return path.suffix in kind.suffixes
-    if any((path / m).is_file() for m in kind.alt_markers):
+    if any((path / m).exists() for m in kind.alt_markers):
         return True
     if kind.markers:
         return all((path / m).is_file() for m in kind.markers)

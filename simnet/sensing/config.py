@@ -35,7 +35,9 @@ class DetectorConfig(Section):
     full_visibility: float = Field(0.5, ge=0, le=1, description="p_detect reached at, fraction")
     min_height: float = Field(10.0, ge=0, description="never detected below, px")
     full_height: float = Field(30.0, ge=0, description="p_detect reached at, px")
-    box_noise: float = Field(0.05, ge=0, description="box noise std as a fraction of box size")
+    box_noise: float = Field(
+        0.05, ge=0, le=10, description="box noise std as a fraction of box size"
+    )
     clutter_rate: float = Field(0.2, ge=0, description="mean false detections per frame")
     clutter_height: float = Field(0.3, gt=0, le=1, description="median clutter height / image")
     clutter_height_spread: float = Field(0.5, ge=0, description="log-normal sigma, clutter size")

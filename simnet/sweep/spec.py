@@ -12,7 +12,7 @@ A sweep file names a base scenario and the keys to vary::
     zip:                           # groups whose lists advance together (equal lengths)
       - network.link.latency: [0.01, 0.2]
         fusion.period_frames: [5, 20]
-    seeds: 3                       # a count (0, 1, 2), a list [4, 9] or {start: 10, count: 3}
+    seeds: 3                       # a count >= 1 (0, 1, 2), a list [4, 9] or {start: 10, count: 3}
     variants:                      # named sets of overrides, one sweep per variant
       ring: {network.topology.kind: ring}
       full: {network.topology: {kind: full}}
