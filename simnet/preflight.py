@@ -99,6 +99,7 @@ def build_simulation(loaded: LoadedScenario) -> Simulation:
     """
     from simnet.engine import Simulation
 
+    _refuse_special_files(loaded)
     try:
         return Simulation(loaded)
     except InputError as exc:
@@ -110,6 +111,69 @@ def build_simulation(loaded: LoadedScenario) -> Simulation:
     except OSError as exc:
         err = InputError(exc.strerror or str(exc), exc.filename)
         raise relocate(err, loaded) from None
+
+
+MAX_SCANNED = 5000
+"""Most entries of referenced folders checked for FIFOs and devices."""
+
+
+def _refuse_special_files(loaded: LoadedScenario) -> None:
+    """A referenced FIFO or device (also inside a referenced folder) is refused: reading it
+    would block forever or never end."""
+    import stat
+
+    roots = {os.path.abspath(loaded.base_dir)}
+    roots.update(os.path.abspath(c) for k, c in _candidates(loaded) if k[-1:] == ("root",))
+    budget = [MAX_SCANNED]
+    for key, candidate in _candidates(loaded):
+        if key[-1:] == ("root",) or any(
+            r == candidate or r.startswith(candidate + "/") for r in roots
+        ):
+            continue
+        try:
+            mode = os.lstat(candidate).st_mode
+        except OSError:
+            continue
+        bad = (
+            candidate
+            if not (stat.S_ISREG(mode) or stat.S_ISDIR(mode) or stat.S_ISLNK(mode))
+            else None
+        )
+        if bad is None and stat.S_ISDIR(mode):
+            bad = _special_inside(candidate, 2, budget)
+        if bad is not None:
+            from simnet.yamlsource import file_type
+
+            kind = file_type(os.lstat(bad).st_mode)
+            raise _at(
+                loaded, key, f"{os.path.relpath(bad, loaded.base_dir)}: not a regular file ({kind})"
+            )
+
+
+def _special_inside(folder: str, depth: int, budget: list[int]) -> str | None:
+    """The first FIFO, device or socket under ``folder`` (``depth`` levels), if any."""
+    import stat
+
+    try:
+        entries = list(os.scandir(folder))
+    except OSError:
+        return None
+    for entry in entries:
+        budget[0] -= 1
+        if budget[0] < 0:
+            return None
+        try:
+            mode = entry.stat(follow_symlinks=False).st_mode
+        except OSError:
+            continue
+        if stat.S_ISDIR(mode):
+            if depth > 0:
+                found = _special_inside(entry.path, depth - 1, budget)
+                if found is not None:
+                    return found
+        elif not (stat.S_ISREG(mode) or stat.S_ISLNK(mode)):
+            return entry.path
+    return None
 
 
 def _string_leaves(data: Any, path: KeyPath = ()) -> list[tuple[KeyPath, str]]:
@@ -201,4 +265,3 @@ def relocate(exc: InputError, loaded: LoadedScenario) -> InputError:
     if key_path is None:
         return InputError(inner, loaded.file)
     return _at(loaded, key_path, inner)
-

@@ -288,7 +288,7 @@ def read_text_file(file: str | Path, what: str = "file", max_bytes: int = MAX_BY
             raise InputError(f"is a directory, expected a {what}", path)
         if not stat.S_ISREG(info.st_mode):
             raise InputError(
-                f"not a regular file ({_file_type(info.st_mode)}), expected a {what}", path
+                f"not a regular file ({file_type(info.st_mode)}), expected a {what}", path
             )
         if info.st_size > max_bytes:
             raise InputError(f"too large for a {what} ({info.st_size} bytes > {max_bytes})", path)
@@ -316,7 +316,8 @@ def decode_utf8(raw: bytes, path: str | Path) -> str:
         raise _located(message, path, line, raw.decode("utf-8", errors="replace")) from None
 
 
-def _file_type(mode: int) -> str:
+def file_type(mode: int) -> str:
+    """``a FIFO``, ``a character device``, … for messages."""
     for test, name in (
         (stat.S_ISFIFO, "a FIFO"),
         (stat.S_ISCHR, "a character device"),

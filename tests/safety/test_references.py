@@ -129,3 +129,20 @@ def test_validate_accepts_sweep_files(capsys) -> None:
 def test_validate_accepts_every_shipped_sweep_file(capsys) -> None:
     rc, lines, _ = run_cli(["validate", *SWEEP_FILES], capsys)
     assert (rc, lines) == (0, [])
+
+
+def test_a_fifo_inside_a_referenced_sequence_is_refused_without_blocking(
+    tmp_path: Path, capsys
+) -> None:
+    import os
+
+    scenario = _dataset(tmp_path)
+    det = tmp_path / "seq" / "det" / "det.txt"
+    det.unlink()
+    os.mkfifo(det)  # reading it would block forever
+    rc, lines, elapsed = run_cli(["validate", scenario], capsys)
+    assert rc == 2
+    assert_one_line(
+        lines, "tiny.yaml:7: world.sequence: seq/det/det.txt: not a regular file (a FIFO)"
+    )
+    assert elapsed < 5.0
