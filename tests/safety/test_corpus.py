@@ -17,6 +17,8 @@ from typing import Any
 import pytest
 import yaml
 
+import simnet.runner  # imported here, outside the timed calls
+import simnet.sweep.expand  # noqa: F401
 from tests.safety.helpers import (
     SCENARIO_FILES,
     SWEEP_FILES,
