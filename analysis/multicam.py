@@ -21,12 +21,12 @@ per camera-frame.
 
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from analysis.clear import ClearCounts, Coverage, clear_counts_and_coverage
-from analysis.frames import align_sequence, keep_gt_rows
+from analysis.frames import AlignedSequence, align_sequence, keep_gt_rows
 from analysis.identity import CoOccurrence, co_occurrence, identity_counts
 
 MULTICAM_KEYS: tuple[str, ...] = (
@@ -84,27 +84,64 @@ def multicam_identity(
         cameras.
     """
     cameras = sorted(set(gt_by_cam) | set(res_by_cam))
-    clear = ClearCounts()
-    parts: list[CoOccurrence] = []
-    covers: list[Coverage] = []
-    n_gt = n_res = 0
+    seqs = {}
     for cam in cameras:
         gt = keep_gt_rows(np.asarray(gt_by_cam.get(cam, _EMPTY), dtype=np.float64))
-        seq = align_sequence(gt, res_by_cam.get(cam, _EMPTY), allow_duplicate_res_ids=True)
-        counts, cover = clear_counts_and_coverage(seq, iou_threshold)
-        clear = clear + counts
-        covers.append(cover)
-        parts.append(co_occurrence(seq, iou_threshold))
-        n_gt += seq.n_gt
-        n_res += seq.n_res
-    coverage = Coverage.concat(covers)
+        seqs[cam] = align_sequence(gt, res_by_cam.get(cam, _EMPTY), allow_duplicate_res_ids=True)
+    return multicam_from_sequences(seqs, iou_threshold)
+
+
+@dataclass(frozen=True)
+class MulticamPart:
+    """What one camera contributes to the multi-camera scores (counts only, no rows)."""
+
+    clear: ClearCounts
+    coverage: Coverage
+    co_occurrence: CoOccurrence
+    n_gt: int
+    n_res: int
+
+
+def multicam_part(seq: AlignedSequence, iou_threshold: float = 0.5) -> MulticamPart:
+    """One camera's counts: ground truth aligned with tracker rows labelled by global id."""
+    counts, cover = clear_counts_and_coverage(seq, iou_threshold)
+    return MulticamPart(counts, cover, co_occurrence(seq, iou_threshold), seq.n_gt, seq.n_res)
+
+
+def multicam_combine(parts: dict[str, MulticamPart]) -> dict[str, float]:
+    """The :data:`MULTICAM_KEYS` scores from every camera's :class:`MulticamPart`."""
+    cams = sorted(parts)
+    clear = ClearCounts()
+    for cam in cams:
+        clear = clear + parts[cam].clear
+    coverage = Coverage.concat([parts[c].coverage for c in cams])
     n_mt, n_pt, n_ml = coverage.mt_pt_ml()
     clear = replace(clear, mt=n_mt, pt=n_pt, ml=n_ml)
-    ident = identity_counts(CoOccurrence.concat(parts), n_gt, n_res)
+    n_gt = sum(parts[c].n_gt for c in cams)
+    n_res = sum(parts[c].n_res for c in cams)
+    ident = identity_counts(
+        CoOccurrence.concat([parts[c].co_occurrence for c in cams]), n_gt, n_res
+    )
     out: dict[str, float] = {}
     out.update(ident.scores())
     out.update(clear.scores())
     out.update(
-        {"GT_IDs": len(coverage.labels), "Dets": n_res, "GT_Dets": n_gt, "Cameras": len(cameras)}
+        {"GT_IDs": len(coverage.labels), "Dets": n_res, "GT_Dets": n_gt, "Cameras": len(cams)}
     )
     return {k: out[k] for k in MULTICAM_KEYS}
+
+
+def multicam_from_sequences(
+    seqs: dict[str, AlignedSequence], iou_threshold: float = 0.5
+) -> dict[str, float]:
+    """:func:`multicam_identity` of cameras already aligned (tracker ids = global ids).
+
+    Parameters
+    ----------
+    seqs : dict of str to AlignedSequence
+        Per camera, ground truth (filtered) aligned with the tracker rows labelled by global
+        id (duplicates within a frame allowed).
+    iou_threshold : float
+        Minimum IoU of a co-occurrence / CLEAR match.
+    """
+    return multicam_combine({c: multicam_part(seq, iou_threshold) for c, seq in seqs.items()})

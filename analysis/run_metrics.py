@@ -8,14 +8,15 @@ part of ``metrics.json`` comes from :mod:`analysis.communication`, not from here
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from analysis.evaluate import evaluate_sequence
-from analysis.frames import SequenceError
-from analysis.multicam import multicam_identity
+from analysis.evaluate import evaluate_aligned
+from analysis.frames import AlignedSequence, SequenceError, align_sequence, keep_gt_rows
+from analysis.multicam import MulticamPart, multicam_combine, multicam_part
 
 TRUTH_COLUMNS = ("camera", "frame", "person_id", "left", "top", "width", "height")
 TRACK_COLUMNS = ("camera", "frame", "track_id", "global_id", "left", "top", "width", "height")
@@ -46,11 +47,89 @@ def _mot_rows(table: pd.DataFrame, id_column: str) -> np.ndarray:
     return out
 
 
+def camera_rows(table: pd.DataFrame) -> dict[str, np.ndarray]:
+    """Per camera (sorted), the row positions of ``table`` in table order, shape (n_c,)."""
+    if len(table) == 0:
+        return {}
+    codes, names = pd.factorize(table["camera"], sort=True)
+    order = np.argsort(codes, kind="stable")
+    bounds = np.searchsorted(codes[order], np.arange(len(names) + 1))
+    return {str(names[k]): order[bounds[k] : bounds[k + 1]] for k in range(len(names))}
+
+
 def rows_by_camera(table: pd.DataFrame, id_column: str) -> dict[str, np.ndarray]:
     """Per camera, (n, 10) MOTChallenge rows of ``table`` with ids from ``id_column``."""
-    return {
-        str(cam): _mot_rows(part, id_column) for cam, part in table.groupby("camera", sort=True)
-    }
+    rows = _mot_rows(table, id_column)
+    return {cam: rows[idx] for cam, idx in camera_rows(table).items()}
+
+
+def with_res_ids(seq: AlignedSequence, res_rows: np.ndarray, ids: np.ndarray) -> AlignedSequence:
+    """``seq`` with its tracker rows relabelled: the alignment of the same boxes, other ids.
+
+    Parameters
+    ----------
+    seq : AlignedSequence
+        Aligned from tracker rows ``res_rows`` (MOTChallenge, in their original order).
+    res_rows : ndarray, shape (m, >=6)
+    ids : ndarray, shape (m,), int64
+        New identity of each of ``res_rows`` (duplicates within a frame allowed).
+    """
+    order = np.argsort(np.asarray(res_rows, np.float64)[:, 0], kind="stable")
+    labels, index = np.unique(
+        np.asarray(ids, np.float64).astype(np.int64)[order], return_inverse=True
+    )
+    return replace(seq, res_id=index.astype(np.int64), res_labels=labels)
+
+
+class RunScorer:
+    """Per-camera and multi-camera metrics of a run, accumulated one camera at a time.
+
+    Each camera's truth and track boxes are aligned once (same-frame IoUs); the local,
+    global and final-global scorings share that alignment, and only counts are kept
+    between cameras, so memory is bounded by one camera's rows.
+
+    Parameters
+    ----------
+    iou_threshold : float
+        Minimum IoU of a match.
+    min_visibility : float
+        Ground-truth rows with ``visibility < min_visibility`` are not scored.
+    final_ids : bool
+        Also score ``final_global_id`` across cameras (key ``multicam_final``).
+    """
+
+    def __init__(
+        self, iou_threshold: float = 0.5, min_visibility: float = 0.0, final_ids: bool = False
+    ) -> None:
+        self.iou_threshold = iou_threshold
+        self.min_visibility = min_visibility
+        self.id_columns = ("global_id", "final_global_id") if final_ids else ("global_id",)
+        self.cameras: dict[str, dict] = {}
+        self.parts: dict[str, dict[str, MulticamPart]] = {c: {} for c in self.id_columns}
+
+    def add(self, camera: str, truth: pd.DataFrame, tracks: pd.DataFrame) -> None:
+        """Score one camera from its truth and track rows (table order)."""
+        _require(truth, TRUTH_COLUMNS, "truth")
+        _require(tracks, TRACK_COLUMNS + self.id_columns[1:], "tracks")
+        if "visibility" in truth.columns and self.min_visibility > 0:
+            truth = truth[truth["visibility"].to_numpy() >= self.min_visibility]
+        res = _mot_rows(tracks, "track_id")
+        try:
+            seq = align_sequence(keep_gt_rows(_mot_rows(truth, "person_id")), res)
+        except SequenceError as exc:
+            raise RunOutputError(f"camera {camera}: {exc}") from exc
+        self.cameras[camera] = evaluate_aligned(seq, self.iou_threshold)
+        for c in self.id_columns:
+            relabelled = with_res_ids(seq, res, tracks[c].to_numpy(np.int64))
+            self.parts[c][camera] = multicam_part(relabelled, self.iou_threshold)
+
+    def result(self) -> dict[str, dict]:
+        """``cameras`` (sorted), ``multicam`` and, with final ids, ``multicam_final``."""
+        out: dict[str, dict] = {"cameras": {c: self.cameras[c] for c in sorted(self.cameras)}}
+        out["multicam"] = multicam_combine(self.parts["global_id"])
+        if "final_global_id" in self.parts:
+            out["multicam_final"] = multicam_combine(self.parts["final_global_id"])
+        return out
 
 
 def metrics_from_tables(
@@ -59,6 +138,7 @@ def metrics_from_tables(
     *,
     iou_threshold: float = 0.5,
     min_visibility: float = 0.0,
+    final_ids: bool = False,
 ) -> dict[str, dict]:
     """Per-camera and multi-camera metrics from in-memory run tables.
 
@@ -68,18 +148,21 @@ def metrics_from_tables(
         Columns ``camera, frame, person_id, left, top, width, height`` (and optionally
         ``visibility`` in 0..1), one row per (camera, frame, visible person); boxes in pixels.
     tracks : pandas.DataFrame
-        Columns ``camera, frame, track_id, global_id, left, top, width, height``.
+        Columns ``camera, frame, track_id, global_id, left, top, width, height`` (and
+        ``final_global_id`` with ``final_ids``).
     iou_threshold : float
         Minimum IoU of a match.
     min_visibility : float
         Ground-truth rows with ``visibility < min_visibility`` are not scored (0 keeps all,
         as MOTChallenge scores occluded people).
+    final_ids : bool
+        Also score ``final_global_id`` across cameras (key ``multicam_final``).
 
     Returns
     -------
     dict
-        ``{"cameras": {camera: evaluate_sequence(...)}, "multicam": multicam_identity(...)}``;
-        cameras are those appearing in either table, sorted.
+        ``{"cameras": {camera: evaluate_sequence(...)}, "multicam": multicam_identity(...)}``
+        (and ``multicam_final``); cameras are those appearing in either table, sorted.
 
     Raises
     ------
@@ -87,27 +170,15 @@ def metrics_from_tables(
         If a required column is missing.
     """
     _require(truth, TRUTH_COLUMNS, "truth")
-    _require(tracks, TRACK_COLUMNS, "tracks")
+    _require(tracks, TRACK_COLUMNS + (("final_global_id",) if final_ids else ()), "tracks")
     if "visibility" in truth.columns and min_visibility > 0:
         truth = truth[truth["visibility"].to_numpy() >= min_visibility]
-    gt_by_cam = rows_by_camera(truth, "person_id")
-    local = rows_by_camera(tracks, "track_id")
-    global_ = rows_by_camera(tracks, "global_id")
-    empty = np.zeros((0, 10))
-    cameras = sorted(set(gt_by_cam) | set(local))
-    per_camera = {}
-    for cam in cameras:
-        try:
-            per_camera[cam] = evaluate_sequence(
-                gt_by_cam.get(cam, empty), local.get(cam, empty), iou_threshold
-            )
-        except SequenceError as exc:
-            raise RunOutputError(f"camera {cam}: {exc}") from exc
-    try:
-        multicam = multicam_identity(gt_by_cam, global_, iou_threshold)
-    except SequenceError as exc:
-        raise RunOutputError(f"global ids: {exc}") from exc
-    return {"cameras": per_camera, "multicam": multicam}
+    scorer = RunScorer(iou_threshold, min_visibility, final_ids)
+    t_rows, h_rows = camera_rows(truth), camera_rows(tracks)
+    none = np.zeros(0, np.int64)
+    for cam in sorted(set(t_rows) | set(h_rows)):
+        scorer.add(cam, truth.iloc[t_rows.get(cam, none)], tracks.iloc[h_rows.get(cam, none)])
+    return scorer.result()
 
 
 def compute_run_metrics(run_dir: str | Path, **kwargs: float) -> dict[str, dict]:

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import yaml
 
 from simnet.errors import InputError
@@ -57,12 +58,25 @@ class YamlSource:
     data : Any
         The plain Python data (dicts, lists, scalars).
     lines : dict
-        Key path → line of the key (for mapping entries) or item (for list entries).
+        Key path → line of the key (for mapping entries) or item (for list entries);
+        computed from the YAML node tree on first use (only errors need it).
     """
 
     file: Path
     data: Any
-    lines: dict[KeyPath, int] = field(default_factory=dict)
+    _lines: dict[KeyPath, int] | None = field(default=None, repr=False)
+    _node: yaml.Node | None = field(default=None, repr=False, compare=False)
+
+    @property
+    def lines(self) -> dict[KeyPath, int]:
+        """Key path → line (see the class docstring)."""
+        if self._lines is None:
+            self._lines = {}
+            if self._node is not None:
+                self._lines[()] = self._node.start_mark.line + 1
+                _walk(self._node, (), self._lines, [MAX_NODES])
+                self._node = None
+        return self._lines
 
     def line_of(self, path: KeyPath) -> int | None:
         """Line of ``path``, or of its nearest ancestor that has one."""
@@ -184,6 +198,9 @@ def parse_text(text: str, file: str | Path | None = None, what: str = "value") -
         raise _located(
             f"NUL byte in the {what} (not a text file?)", file, line, text.replace("\x00", " ")
         )
+    fast = _fast_parse(text)
+    if fast is not None:
+        return fast
     loader = BoundedLoader(text)
     try:
         node = loader.get_single_node()
@@ -206,6 +223,74 @@ def parse_text(text: str, file: str | Path | None = None, what: str = "value") -
     finally:
         loader.dispose()
     return node, data
+
+
+class _FastLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):  # type: ignore[misc]
+    """libyaml's safe loader (~10x faster) with :class:`BoundedLoader`'s scalar resolution."""
+
+
+_FastLoader.yaml_implicit_resolvers = BoundedLoader.yaml_implicit_resolvers
+
+FAST_NESTING = 256
+"""Indentation plus bracket depth up to which libyaml's (recursive, C) composer is used."""
+
+
+def _fast_parse(text: str) -> tuple[Any, Any] | None:
+    """Parse with libyaml when the text is plainly within every bound, else None.
+
+    The C composer cannot be stopped mid-way, so it runs only on text whose indentation and
+    bracket depth are small; its node tree is then checked for depth, aliases, expanded size
+    and duplicate keys. Anything outside the bounds, and any YAML error, returns None: the
+    pure-Python :class:`BoundedLoader` then parses the text again and reports the problem.
+    """
+    if not hasattr(yaml, "CSafeLoader") or _nesting_estimate(text) > FAST_NESTING:
+        return None
+    loader = _FastLoader(text)
+    try:
+        node = loader.get_single_node()
+        if node is None or not _within_bounds(node):
+            return None
+        return node, loader.construct_document(node)
+    except (yaml.YAMLError, RecursionError):
+        return None
+    finally:
+        loader.dispose()
+
+
+def _nesting_estimate(text: str) -> int:
+    """An upper bound of the nesting depth: deepest indentation plus deepest bracket depth."""
+    indent = max((len(ln) - len(ln.lstrip(" ")) for ln in text.splitlines()), default=0)
+    raw = np.frombuffer(text.encode("utf-8"), dtype=np.uint8)
+    opens = (raw == ord("[")) | (raw == ord("{"))
+    closes = (raw == ord("]")) | (raw == ord("}"))
+    depth = np.cumsum(opens.astype(np.int64) - closes.astype(np.int64))
+    return indent + (int(depth.max()) if len(depth) else 0)
+
+
+def _within_bounds(root: yaml.Node) -> bool:
+    """Depth, aliases (repeated nodes), expanded size and key uniqueness of a node tree."""
+    seen: set[int] = set()
+    aliases = 0
+    stack: list[tuple[yaml.Node, int]] = [(root, 1)]
+    while stack:
+        node, depth = stack.pop()
+        if id(node) in seen:
+            aliases += 1
+            if aliases > MAX_ALIASES:
+                return False
+            continue
+        seen.add(id(node))
+        if depth > MAX_DEPTH:
+            return False
+        if isinstance(node, yaml.MappingNode):
+            keys = [(k.tag, k.value) for k, _ in node.value if isinstance(k, yaml.ScalarNode)]
+            if len(set(keys)) != len(keys) or any(k[1] == "<<" for k in keys):
+                return False  # duplicates (or merge keys): let the bounded loader decide
+            stack.extend((v, depth + 1) for _, v in node.value)
+            stack.extend((k, depth + 1) for k, _ in node.value)
+        elif isinstance(node, yaml.SequenceNode):
+            stack.extend((item, depth + 1) for item in node.value)
+    return aliases == 0 or _expanded_size(root, {}) <= MAX_NODES
 
 
 def _largest_entry_line(node: yaml.Node, sizes: dict[int, int]) -> int:
@@ -360,6 +445,4 @@ def load_yaml(file: str | Path, *, what: str = "file") -> YamlSource:
     node, data = parse_text(text, path, what)
     if node is None or data is None:
         raise InputError(f"empty {what}", path)
-    lines: dict[KeyPath, int] = {(): node.start_mark.line + 1}
-    _walk(node, (), lines, [MAX_NODES])
-    return YamlSource(path, data, lines)
+    return YamlSource(path, data, None, node)
