@@ -22,7 +22,7 @@ import numpy as np
 import pandas as pd
 
 from analysis.clear import ClearCounts, clear_counts_and_coverage, clear_matches
-from analysis.frames import AlignedSequence, _pair_indices, _relabel
+from analysis.frames import AlignedSequence, _relabel
 from analysis.identity import CoOccurrence, co_occurrence, identity_counts
 
 #: Similarity above which a pair counts as matched: every pair within the distance threshold.
@@ -61,7 +61,7 @@ def align_ground(
     gt_start = np.append(np.searchsorted(gf, frames), len(gt)).astype(np.int64)
     res_start = np.append(np.searchsorted(rf, frames), len(res)).astype(np.int64)
     gt_frame = np.searchsorted(frames, gf)
-    pg, pr = _pair_indices(np.arange(len(gt)), np.diff(res_start), res_start[:-1], gt_frame)
+    pg, pr = _same_frame_pairs(gt_frame, np.diff(res_start), res_start[:-1])
     d = np.hypot(gt[pg, 2] - res[pr, 2], gt[pg, 3] - res[pr, 3])
     sim = 1.0 - d / threshold
     keep = sim > 0
@@ -80,6 +80,21 @@ def align_ground(
         pair_iou=sim,
         pair_start=np.concatenate([[0], np.cumsum(counts)]).astype(np.int64),
     )
+
+
+def _same_frame_pairs(
+    gt_frame: np.ndarray, res_count: np.ndarray, res_first: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Every same-frame (gt row, res row) pair, by gt row then res row.
+
+    ``gt_frame (G,)`` is each gt row's frame index, ``res_count`` / ``res_first (F,)`` the
+    tracker rows per frame and the first of them.
+    """
+    reps = res_count[gt_frame]
+    pair_gt = np.repeat(np.arange(len(gt_frame)), reps)
+    start = np.cumsum(reps) - reps
+    offset = np.arange(len(pair_gt)) - np.repeat(start, reps)
+    return pair_gt, np.repeat(res_first[gt_frame], reps) + offset
 
 
 def _rmse(seq: AlignedSequence, threshold: float) -> tuple[float, int]:

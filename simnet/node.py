@@ -109,8 +109,9 @@ class SensorNode:
             self.max_id = max(self.max_id, int(out.track_ids.max()))
         self.agent.observe(frame, t, out, obs.detections)
         self.stats.frames += 1
-        self._log(frame, t, obs, out)
-        if view is not None:
+        if len(out) or len(obs.detections) or len(obs.truth_ids):
+            self._log(frame, t, obs, out)
+        if view is not None and len(out):
             self._log_ground(frame, t, out, view)
         if frame % self.period == 0:
             self.agent.tick(frame, t)
