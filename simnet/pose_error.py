@@ -6,7 +6,8 @@ the usual one for a consumer GNSS receiver fused with an IMU/AHRS:
 - **position**: white noise of std ``gnss_sigma`` per horizontal axis and ``gnss_sigma_z``
   vertically, plus a slowly varying bias per axis (multipath, atmosphere, ephemeris), a
   first-order Gauss–Markov process of stationary std ``bias_sigma`` (horizontal),
-  ``bias_sigma_z`` (vertical) and time constant ``bias_tau`` s;
+  ``bias_sigma_z`` (vertical) and time constant ``bias_tau`` s, drawn on knots ``τ/10``
+  apart and interpolated (:class:`GaussMarkovKnots`);
 - **attitude**: yaw, pitch and roll errors of std ``yaw_sigma``, ``pitch_sigma``,
   ``roll_sigma`` (degrees), white when ``attitude_tau`` is 0, else Gauss–Markov with that
   time constant (AHRS errors drift slowly rather than jitter);
@@ -19,10 +20,12 @@ estimate at a time does not depend on who asks for it or in which order.
 
 Defaults (:func:`default_pose_error`): masts are surveyed (zero error). Drones: a
 consumer multi-constellation receiver gives about 1-3 m CEP horizontally (u-blox M8/M9
-class data sheets give 1.5-2.5 m CEP; most of it is the slowly varying part), about twice
-that vertically before barometric fusion, and a consumer AHRS holds pitch and roll to
-about 0.5° and heading to 1-2° (magnetometer-aided). Ground robots: the same receiver
-fused with wheel odometry (smaller white noise, the same bias) and a heading of about 1°.
+class data sheets give 1.5-2.5 m CEP), almost all of it slowly varying once the navigation
+filter has fused it with the IMU (the published solution is smooth: a few cm of
+frame-to-frame jitter), more vertically before barometric fusion, and a consumer AHRS
+holds pitch and roll to about 0.5° and heading to 1-2° (magnetometer-aided), errors that
+wander over tens of seconds (a 20 s time constant). Ground robots:
+the same receiver fused with wheel odometry (smaller jitter) and a heading of about 1°.
 RTK receivers reach about 1-2 cm (set ``gnss_sigma``/``bias_sigma`` to 0.01-0.02).
 """
 
@@ -79,26 +82,26 @@ class PoseErrorConfig(Section):
 DEFAULT_POSE_ERROR: dict[str, dict[str, float]] = {
     "mast": {},
     "drone": {
-        "gnss_sigma": 0.3,
-        "gnss_sigma_z": 0.5,
+        "gnss_sigma": 0.05,
+        "gnss_sigma_z": 0.1,
         "bias_sigma": 1.2,
         "bias_sigma_z": 1.5,
         "bias_tau": 60.0,
         "yaw_sigma": 1.5,
         "pitch_sigma": 0.5,
         "roll_sigma": 0.5,
-        "attitude_tau": 5.0,
+        "attitude_tau": 20.0,
     },
     "robot": {
-        "gnss_sigma": 0.1,
-        "gnss_sigma_z": 0.1,
+        "gnss_sigma": 0.03,
+        "gnss_sigma_z": 0.03,
         "bias_sigma": 1.2,
         "bias_sigma_z": 0.5,
         "bias_tau": 60.0,
         "yaw_sigma": 1.0,
         "pitch_sigma": 0.5,
         "roll_sigma": 0.5,
-        "attitude_tau": 5.0,
+        "attitude_tau": 20.0,
     },
 }
 
@@ -140,8 +143,61 @@ def pose_sigmas(cfg: PoseErrorConfig, dt: float | None = None) -> np.ndarray:
     return np.array([h, h, v, *(att * inc(cfg.attitude_tau))])
 
 
+class GaussMarkovKnots:
+    """A first-order Gauss–Markov process on knots, linearly interpolated in between.
+
+    Knots are ``step`` s apart, ``x_{j+1} = φ x_j + σ √(1 - φ²) w_j`` with ``φ = e^(-step/τ)``,
+    so the process is stationary with std ``σ`` and correlation time ``τ``; between knots it
+    is interpolated, which keeps a navigation error smooth from frame to frame (a real
+    filter's output has no white jumps in its slowly varying part).
+
+    Parameters
+    ----------
+    sigma : ndarray, shape (c,)
+        Stationary std of each component.
+    tau : float
+        Time constant, s (> 0).
+    step : float
+        Knot spacing, s.
+    rng : numpy.random.Generator
+        This process's own stream; knots are drawn in index order whatever the queries.
+    """
+
+    def __init__(self, sigma: np.ndarray, tau: float, step: float, rng: np.random.Generator):
+        self.sigma = np.asarray(sigma, dtype=np.float64)
+        self.step = float(step)
+        self.phi = math.exp(-self.step / tau)
+        self.rng = rng
+        self._knots = np.zeros((0, len(self.sigma)))
+
+    def _extend(self, j: int) -> None:
+        n_old = len(self._knots)
+        z = self.rng.standard_normal((j + 1 - n_old, len(self.sigma)))
+        out = np.empty_like(z)
+        prev = self._knots[-1] if n_old else None
+        drive = self.sigma * math.sqrt(1.0 - self.phi**2)
+        for i in range(len(z)):
+            prev = self.sigma * z[i] if prev is None else self.phi * prev + drive * z[i]
+            out[i] = prev
+        self._knots = np.concatenate([self._knots, out])
+
+    def value(self, t: float) -> np.ndarray:
+        """The process at ``t >= 0`` s, ``(c,)``."""
+        u = max(t, 0.0) / self.step
+        j = math.floor(u)
+        if j + 1 >= len(self._knots):
+            self._extend(j + 1)
+        f = u - j
+        return (1.0 - f) * self._knots[j] + f * self._knots[j + 1]
+
+
 class PoseErrorProcess:
     """The error of one platform's pose estimate over time.
+
+    The error held at grid index ``k`` (time ``k / rate``) is the white part drawn for that
+    index plus the two Gauss–Markov parts (position bias, attitude; knots ``τ / 10`` apart,
+    at most one grid step) evaluated at ``k / rate``. With ``attitude_tau: 0`` the attitude
+    error is white. Each part draws from its own generator derived from ``rng``.
 
     Parameters
     ----------
@@ -153,38 +209,43 @@ class PoseErrorProcess:
     def __init__(self, cfg: PoseErrorConfig, rng: np.random.Generator | None) -> None:
         self.cfg = cfg
         self.zero = cfg.is_zero()
-        self.rng = rng
         self._dt = 1.0 / cfg.rate
-        self._white = np.array(
-            [cfg.gnss_sigma, cfg.gnss_sigma, cfg.gnss_sigma_z, 0.0, 0.0, 0.0], np.float64
-        )
         att = np.radians([cfg.yaw_sigma, cfg.pitch_sigma, cfg.roll_sigma])
-        self._gm_sigma = np.array([cfg.bias_sigma, cfg.bias_sigma, cfg.bias_sigma_z, *att])
-        tau = np.array([cfg.bias_tau] * 3 + [cfg.attitude_tau] * 3)
-        with np.errstate(divide="ignore"):
-            self._phi = np.where(tau > 0, np.exp(-self._dt / np.where(tau > 0, tau, 1.0)), 0.0)
-        self._drive = self._gm_sigma * np.sqrt(1.0 - self._phi**2)
-        self._gm = np.zeros((0, 6))
+        white_att = att if cfg.attitude_tau == 0 else np.zeros(3)
+        self._white = np.array([cfg.gnss_sigma, cfg.gnss_sigma, cfg.gnss_sigma_z, *white_att])
         self._total = np.zeros((0, 6))
+        self._white_rng: np.random.Generator | None = None
+        self._bias: GaussMarkovKnots | None = None
+        self._att: GaussMarkovKnots | None = None
+        if rng is None or not cfg.has_noise():
+            return
+        seeds = rng.integers(0, 2**63 - 1, 3)
+        gens = [np.random.Generator(np.random.PCG64(int(x))) for x in seeds]
+        self._white_rng = gens[0]
+        pos = np.array([cfg.bias_sigma, cfg.bias_sigma, cfg.bias_sigma_z])
+        if pos.any():
+            self._bias = GaussMarkovKnots(pos, cfg.bias_tau, self._knot(cfg.bias_tau), gens[1])
+        if cfg.attitude_tau > 0 and att.any():
+            self._att = GaussMarkovKnots(
+                att, cfg.attitude_tau, self._knot(cfg.attitude_tau), gens[2]
+            )
+
+    def _knot(self, tau: float) -> float:
+        return max(self._dt, tau / 10.0)
 
     def _extend(self, k: int) -> None:
-        """Draw grid samples up to index ``k`` inclusive."""
-        assert self.rng is not None
+        """Error samples up to grid index ``k`` inclusive."""
+        assert self._white_rng is not None
         n_old = len(self._total)
-        n_new = k + 1 - n_old
-        z = self.rng.standard_normal((n_new, 12))
-        gm = np.empty((n_new, 6))
-        prev = self._gm[-1] if n_old else None
-        for i in range(n_new):
-            if prev is None:
-                cur = self._gm_sigma * z[i, :6]
-            else:
-                cur = self._phi * prev + self._drive * z[i, :6]
-            gm[i] = cur
-            prev = cur
-        total = gm + self._white * z[:, 6:]
-        self._gm = np.concatenate([self._gm, gm])
-        self._total = np.concatenate([self._total, total])
+        z = self._white_rng.standard_normal((k + 1 - n_old, 6))
+        out = self._white * z
+        for i in range(len(out)):
+            t = (n_old + i) * self._dt
+            if self._bias is not None:
+                out[i, :3] += self._bias.value(t)
+            if self._att is not None:
+                out[i, 3:] += self._att.value(t)
+        self._total = np.concatenate([self._total, out])
 
     def error(self, t: float) -> np.ndarray:
         """Error ``(6,)`` (x, y, z m; yaw, pitch, roll rad) held at camera time ``t`` s."""

@@ -3,7 +3,7 @@
 # The plaza_overlap scenario (four drones and a ground robot, overlapping views, ground-plane
 # trackers, position-gated association) swept over the pose error every node's estimate
 # carries: the GNSS position error (a Gauss-Markov bias of stationary std sigma per horizontal
-# axis, time constant 60 s) and the heading error (std in degrees, Gauss-Markov with a 5 s
+# axis, time constant 60 s) and the heading error (std in degrees, Gauss-Markov with a 20 s
 # time constant); every other error term is zero. 4 GNSS sigmas x 3 yaw sigmas x 2 policies
 # (position-gated orientation galleries, positions only) x 5 seeds = 120 runs.
 #
@@ -14,11 +14,11 @@ name: pose_error
 base: ../plaza_overlap.yaml
 set:
   duration: 60
-  sensors[0].platform.pose_error.attitude_tau: 5
-  sensors[1].platform.pose_error.attitude_tau: 5
-  sensors[2].platform.pose_error.attitude_tau: 5
-  sensors[3].platform.pose_error.attitude_tau: 5
-  sensors[4].platform.pose_error.attitude_tau: 5
+  sensors[0].platform.pose_error.attitude_tau: 20
+  sensors[1].platform.pose_error.attitude_tau: 20
+  sensors[2].platform.pose_error.attitude_tau: 20
+  sensors[3].platform.pose_error.attitude_tau: 20
+  sensors[4].platform.pose_error.attitude_tau: 20
 grid:
   fusion.policy: [orientation, positions]
 zip:

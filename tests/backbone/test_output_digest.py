@@ -101,7 +101,7 @@ EXPECTED_TABLES = {
     "world": "ad7b7249bfa10406c936435870d2c3d6e3d9a1cc680e3f52277da2f79bfa4744",
     # re-recorded for issue 15: platforms gained pitch, roll and the estimated pose (columns
     # yaw_deg … est_roll_deg); the original columns are unchanged
-    "platforms": "39250ace3eb30308e0fc4bb60e00812d9a25ad5471bb5376b07614a601e2d639",
+    "platforms": "b88e789710ce277d662d15269b04ebbb1386d499ecb840a698a6ca7cd2efefb9",
 }
 # cameras, multicam, multicam_online and fusion sections of metrics.json. Re-recorded on main
 # (the unoptimised code) when multi-camera MT/PT/ML changed to count global persons

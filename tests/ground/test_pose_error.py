@@ -46,13 +46,14 @@ def test_error_statistics_match_the_configuration() -> None:
         proc = PoseErrorProcess(cfg, component_rng(seed, "err"))
         e = np.array([proc.error(k / 10) for k in range(2000)])
         stds.append(e.std(axis=0))
-        bias = proc._gm[:, 0]
-        corr.append(np.corrcoef(bias[:-1], bias[1:])[0, 1])
+        assert proc._bias is not None
+        knots = proc._bias._knots[:, 0]
+        corr.append(np.corrcoef(knots[:-1], knots[1:])[0, 1])
     std = np.mean(stds, axis=0)
     assert std[0] == pytest.approx(np.hypot(0.5, 1.0), rel=0.05)
     assert std[3] == pytest.approx(np.radians(2.0), rel=0.05)
     assert std[4] == 0.0 and std[5] == 0.0
-    assert np.mean(corr) == pytest.approx(np.exp(-0.1 / 2.0), abs=0.01)
+    assert np.mean(corr) == pytest.approx(np.exp(-0.2 / 2.0), abs=0.015)  # knots tau/10 apart
     assert pose_sigmas(cfg)[0] == pytest.approx(np.hypot(0.5, 1.0))
 
 
