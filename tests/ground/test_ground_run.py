@@ -97,3 +97,20 @@ def test_gallery_messages_carry_ground_states() -> None:
     )
     back = GalleryMessage.decode(msg.encode())
     assert back.ground is not None and back.ground[0, 0] == 1.0
+
+
+def test_a_tracker_without_ground_variant_is_a_located_error(tmp_path: Path) -> None:
+    import pytest
+
+    from simnet.errors import InputError
+
+    data = _scenario(moving=True)
+    data["tracker"] = {"id": "none", "frame": "ground"}
+    f = tmp_path / "s.yaml"
+    f.write_text(yaml.safe_dump(data), encoding="utf-8")
+    with pytest.raises(InputError, match=r"tracker\.frame: tracker 'none' has no ground-frame"):
+        load_scenario(f)
+    data["tracker"] = {"id": "sort", "frame": "ground", "params": {"iou_threshold": 0.3}}
+    f.write_text(yaml.safe_dump(data), encoding="utf-8")
+    with pytest.raises(InputError, match=r"tracker\.params\.iou_threshold"):
+        load_scenario(f)
