@@ -63,6 +63,7 @@ def run_one(scenario: str, name: str, overrides: list[str], seed: int) -> dict:
         result, m, _ = execute(loaded, Path(tmp) / "run")
     cams = m["cameras"]
     moving = [s.id for s in loaded.scenario.sensors if s.platform.moving]
+    drones = [s.id for s in loaded.scenario.sensors if s.platform.kind == "drone"]
     duration = loaded.scenario.duration
     n_nodes = len(loaded.scenario.sensors)
     return {
@@ -70,6 +71,8 @@ def run_one(scenario: str, name: str, overrides: list[str], seed: int) -> dict:
         "variant": name,
         "seed": seed,
         "moving_idf1": float(np.mean([cams[c]["IDF1"] for c in moving if c in cams])),
+        "drone_idf1": float(np.mean([cams[c]["IDF1"] for c in drones if c in cams])),
+        "camera_idf1": {c: v["IDF1"] for c, v in cams.items()},
         "moving_idsw": float(np.mean([cams[c]["IDSW"] for c in moving if c in cams])),
         "multicam_idf1": m["multicam"]["IDF1"],
         "multicam_online_idf1": m["multicam_online"]["IDF1"],
@@ -100,7 +103,7 @@ def table(path: Path) -> str:
             rs = [r for r in sel if r["variant"] == v]
             cells = []
             for k in keys:
-                x = np.array([np.nan if r[k] is None else r[k] for r in rs], float)
+                x = np.array([np.nan if r.get(k) is None else r[k] for r in rs], float)
                 cells.append(
                     f"{np.nanmean(x):.3f} ± {np.nanstd(x):.3f}" if len(x) > 1 else f"{x[0]:.3f}"
                 )
