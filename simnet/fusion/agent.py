@@ -210,6 +210,7 @@ class FusionAgent:
             view.last_seen,
             now,
             self.positions,
+            evidence_only=self.cfg.policy == "positions",
         )
 
     # --- sending --------------------------------------------------------------------------

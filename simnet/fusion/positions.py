@@ -13,11 +13,14 @@ velocity, covariance at the message's ``created_at``) to its gallery message. A 
    the distance between the two last positions must not exceed ``max_walk_speed`` times
    the gap plus three position stds;
 3. adds ``position_weight · d² / position_gate`` (a number in [0, position_weight] for
-   accepted pairs, 0 for plausible transits) to the appearance distance, so one threshold
-   (``match_threshold``) decides; the ``positions`` policy shares no features and uses the
-   position term alone.
+   accepted pairs; ``position_weight``, the most an accepted pair is charged, for a plausible
+   transit, which is no positive evidence) to the appearance distance, so one threshold
+   (``match_threshold``) decides.
 
-Pairs where either side has no ground state are neither gated nor charged.
+Pairs where either side has no ground state are charged ``position_weight`` and not gated.
+The ``positions`` policy shares no features: only position evidence can unite two tracks,
+so it uses the Mahalanobis term alone and rules out transits and pairs without states
+(``evidence_only``).
 """
 
 from __future__ import annotations
@@ -74,6 +77,7 @@ def position_cost(
     remote_last: np.ndarray,
     now: float,
     params: PositionParams,
+    evidence_only: bool = False,
 ) -> np.ndarray:
     """The position term ``(a, b)`` added to the association distance (``inf``: gated out).
 
@@ -88,6 +92,9 @@ def position_cost(
     now : float
         Association time, s.
     params : PositionParams
+    evidence_only : bool
+        Only pairs seen at the same time and gated by position are allowed (``inf`` for
+        transits and for pairs without states): the ``positions`` policy.
     """
     xa, Pa = predict_positions(own, np.maximum(now - own_time, 0.0), params.accel, params.vel_sigma)
     xb, Pb = predict_positions(
@@ -105,10 +112,11 @@ def position_cost(
         np.maximum(remote[None, :, 4] + remote[None, :, 6], 0.0)
     )
     plausible = dist <= params.max_walk_speed * gap + 3.0 * sigma
-    transit = np.where(plausible, 0.0, np.inf)
+    unproven = np.inf if evidence_only else params.weight
+    transit = np.where(plausible, unproven, np.inf)
     cost = np.where(gap > params.overlap_s, transit, cost)
     missing = (
         ~np.isfinite(own[:, :2]).all(axis=1)[:, None]
         | ~np.isfinite(remote[:, :2]).all(axis=1)[None, :]
     )
-    return np.where(missing, 0.0, cost)
+    return np.where(missing, unproven, cost)

@@ -46,10 +46,22 @@ def test_position_cost_gates_by_mahalanobis_and_transit_time() -> None:
         8.0,
         p,
     )
-    assert c[0, 0] == 0.0 and c[0, 1] == np.inf
-    # no ground state: neither gated nor charged
+    assert c[0, 0] == p.weight and c[0, 1] == np.inf
+    strict = position_cost(
+        own,
+        np.zeros(1),
+        np.zeros(1),
+        np.vstack([remote[1:], far]),
+        np.full(2, 8.0),
+        np.full(2, 8.0),
+        8.0,
+        p,
+        evidence_only=True,
+    )
+    assert (strict == np.inf).all()  # positions only: a plausible transit is no evidence
+    # no ground state: not gated, charged the most an accepted pair is
     nan = np.full((1, 7), np.nan)
-    assert position_cost(own, t[0], t[0], nan, t[0], t[0], 5.0, p)[0, 0] == 0.0
+    assert position_cost(own, t[0], t[0], nan, t[0], t[0], 5.0, p)[0, 0] == p.weight
     # a 5 s old remote state is predicted (its uncertainty grows) rather than compared as is
     old = position_cost(own, t[0], t[0], remote, np.zeros(2), t[1], 5.0, p)
     assert 0 < old[0, 1] < np.inf
