@@ -86,6 +86,7 @@ def run_one(scenario: str, name: str, overrides: list[str], seed: int) -> dict:
 def table(path: Path) -> str:
     rows = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
     keys = [
+        "drone_idf1",
         "moving_idf1",
         "moving_idsw",
         "multicam_idf1",

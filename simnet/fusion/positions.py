@@ -13,11 +13,12 @@ velocity, covariance at the message's ``created_at``) to its gallery message. A 
    the distance between the two last positions must not exceed ``max_walk_speed`` times
    the gap plus three position stds;
 3. adds ``position_weight · d² / position_gate`` (a number in [0, position_weight] for
-   accepted pairs; ``position_weight``, the most an accepted pair is charged, for a plausible
-   transit, which is no positive evidence) to the appearance distance, so one threshold
+   accepted pairs, 0 for a plausible transit) to the appearance distance, so one threshold
    (``match_threshold``) decides.
 
-Pairs where either side has no ground state are charged ``position_weight`` and not gated.
+Pairs where either side has no ground state are neither gated nor charged (appearance
+decides alone: charging them rejects the many pairs where one track has ended, measured on
+plaza_overlap as a drop of online multi-camera IDF1 from 0.69 to 0.44).
 The ``positions`` policy shares no features: only position evidence can unite two tracks,
 so it uses the Mahalanobis term alone and rules out transits and pairs without states
 (``evidence_only``).
@@ -112,7 +113,7 @@ def position_cost(
         np.maximum(remote[None, :, 4] + remote[None, :, 6], 0.0)
     )
     plausible = dist <= params.max_walk_speed * gap + 3.0 * sigma
-    unproven = np.inf if evidence_only else params.weight
+    unproven = np.inf if evidence_only else 0.0
     transit = np.where(plausible, unproven, np.inf)
     cost = np.where(gap > params.overlap_s, transit, cost)
     missing = (

@@ -46,7 +46,7 @@ def test_position_cost_gates_by_mahalanobis_and_transit_time() -> None:
         8.0,
         p,
     )
-    assert c[0, 0] == p.weight and c[0, 1] == np.inf
+    assert c[0, 0] == 0.0 and c[0, 1] == np.inf
     strict = position_cost(
         own,
         np.zeros(1),
@@ -59,9 +59,10 @@ def test_position_cost_gates_by_mahalanobis_and_transit_time() -> None:
         evidence_only=True,
     )
     assert (strict == np.inf).all()  # positions only: a plausible transit is no evidence
-    # no ground state: not gated, charged the most an accepted pair is
+    # no ground state: neither gated nor charged (but no evidence for the positions policy)
     nan = np.full((1, 7), np.nan)
-    assert position_cost(own, t[0], t[0], nan, t[0], t[0], 5.0, p)[0, 0] == p.weight
+    assert position_cost(own, t[0], t[0], nan, t[0], t[0], 5.0, p)[0, 0] == 0.0
+    assert position_cost(own, t[0], t[0], nan, t[0], t[0], 5.0, p, True)[0, 0] == np.inf
     # a 5 s old remote state is predicted (its uncertainty grows) rather than compared as is
     old = position_cost(own, t[0], t[0], remote, np.zeros(2), t[1], 5.0, p)
     assert 0 < old[0, 1] < np.inf
