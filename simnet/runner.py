@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import contextlib
 import shutil
 import tempfile
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -11,7 +13,7 @@ from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from simnet.engine import RunResult
+from simnet.engine import RunResult, Simulation
 from simnet.logs import TableStore
 from simnet.metrics import run_metrics
 from simnet.outputs import write_run
@@ -31,22 +33,33 @@ def execute(
 ) -> tuple[RunResult, dict[str, Any], Path]:
     """Simulate ``loaded``, compute its metrics and write its run folder.
 
-    The engine is built here (:func:`simnet.preflight.build_simulation`: a bad referenced file
-    is reported at its scenario key before anything is simulated). The run's tables stream to
-    Parquet in a temporary sibling of the run folder while the simulation goes (memory
-    bounded in run length); :func:`write_run` moves them in.
+    The engine is built first (:func:`simnet.preflight.build_simulation`: a bad referenced
+    file is reported at its scenario key before anything is simulated). The run's tables
+    stream to Parquet in a temporary sibling of the run folder while the simulation goes
+    (memory bounded in run length); :func:`write_run` moves them in.
     """
     out_dir = Path(out or default_out_dir(loaded))
+    with _spooled(loaded, out_dir) as sim:
+        return _finish(sim, loaded, out_dir, progress)
+
+
+@contextlib.contextmanager
+def _spooled(loaded: LoadedScenario, out_dir: Path) -> Iterator[Simulation]:
+    """The engine of ``loaded``, streaming its tables to a temporary sibling of ``out_dir``."""
     out_dir.parent.mkdir(parents=True, exist_ok=True)
     spool = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.spool-", dir=out_dir.parent))
     try:
-        sim = build_simulation(loaded, spool=spool)
-        result = sim.run(progress)
-        metrics = run_metrics(result) if loaded.scenario.output.metrics else {}
-        folder = write_run(result, loaded, out_dir, metrics)
+        yield build_simulation(loaded, spool=spool)
     finally:
         shutil.rmtree(spool, ignore_errors=True)
-    return result, metrics, folder
+
+
+def _finish(
+    sim: Simulation, loaded: LoadedScenario, out_dir: Path, progress: Any
+) -> tuple[RunResult, dict[str, Any], Path]:
+    result = sim.run(progress)
+    metrics = run_metrics(result) if loaded.scenario.output.metrics else {}
+    return result, metrics, write_run(result, loaded, out_dir, metrics)
 
 
 def run_loaded(
@@ -61,16 +74,15 @@ def run_loaded(
     (:func:`simnet.preflight.build_simulation`).
     """
     check_budget(loaded)
-    target = out if out is not None else default_out_dir(loaded)
-    with claim(target, RUN, overwrite=overwrite):
-        return _run_claimed(loaded, target, quiet)
+    target = Path(out if out is not None else default_out_dir(loaded))
+    with claim(target, RUN, overwrite=overwrite), _spooled(loaded, target) as sim:
+        if quiet:
+            return _finish(sim, loaded, target, None)[2]
+        return _run_with_progress(sim, loaded, target)
 
 
-def _run_claimed(loaded: LoadedScenario, out: Path, quiet: bool) -> Path:
+def _run_with_progress(sim: Simulation, loaded: LoadedScenario, out: Path) -> Path:
     console = Console(stderr=True)
-    if quiet:
-        _, metrics, folder = execute(loaded, out)
-        return folder
     duration = loaded.scenario.duration
     columns = (
         TextColumn("[bold]{task.description}"),
@@ -80,8 +92,8 @@ def _run_claimed(loaded: LoadedScenario, out: Path, quiet: bool) -> Path:
     )
     with Progress(*columns, console=console, transient=True) as bar:
         task = bar.add_task(loaded.scenario.name, total=duration)
-        result, metrics, folder = execute(
-            loaded, out, progress=lambda t: bar.update(task, completed=t)
+        result, metrics, folder = _finish(
+            sim, loaded, out, lambda t: bar.update(task, completed=t)
         )
     Console().print(summary_table(result, metrics))
     Console().print(f"wrote [bold]{folder}[/] in {result.wall_time:.2f} s wall time")
