@@ -78,7 +78,7 @@ def communication_metrics(
         "bytes_on_air_per_s": total / duration_s,
         "bytes_on_air_per_node_per_s": per_node,
         "bytes_on_air_per_node_per_s_mean": _mean(list(per_node.values())),
-        "transmissions": int(_transmission_keys(m, via, on_air).nunique()) if len(m) else 0,
+        "transmissions": _transmissions(m, via, on_air),
         "attempts": len(m),
         "links": _links(m, via, on_air),
         "delivery_ratio": _delivery_ratio(m),
@@ -111,11 +111,29 @@ def _transmission_keys(m: pd.DataFrame, via: pd.Series, on_air: pd.Series) -> pd
     return keys[on_air]
 
 
+def _attempts(m: pd.DataFrame) -> pd.Series:
+    """Times each row's copy went on air (1 unless the table has ``attempts``)."""
+    if "attempts" in m.columns:
+        return m["attempts"].astype(np.int64)
+    return pd.Series(1, m.index, dtype=np.int64)
+
+
 def _transmission_bytes(m: pd.DataFrame, via: pd.Series, on_air: pd.Series) -> pd.Series:
     keys = _transmission_keys(m, via, on_air)
-    frame = pd.DataFrame({"key": keys, "via": via[on_air], "bytes": m.loc[on_air, "bytes"]})
+    frame = pd.DataFrame(
+        {"key": keys, "via": via[on_air], "bytes": (m["bytes"] * _attempts(m))[on_air]}
+    )
     once = frame.drop_duplicates("key")
     return once.groupby("via")["bytes"].sum()
+
+
+def _transmissions(m: pd.DataFrame, via: pd.Series, on_air: pd.Series) -> int:
+    """Transmissions on air: distinct transmissions, each counted once per attempt."""
+    if not len(m):
+        return 0
+    keys = _transmission_keys(m, via, on_air)
+    frame = pd.DataFrame({"key": keys, "attempts": _attempts(m)[on_air]})
+    return int(frame.drop_duplicates("key")["attempts"].sum())
 
 
 def _links(m: pd.DataFrame, via: pd.Series, on_air: pd.Series) -> dict[str, dict[str, int]]:
@@ -123,7 +141,7 @@ def _links(m: pd.DataFrame, via: pd.Series, on_air: pd.Series) -> dict[str, dict
         {
             "via": via,
             "dst": m["dst"],
-            "bytes": m["bytes"].where(on_air, 0),
+            "bytes": (m["bytes"] * _attempts(m)).where(on_air, 0),
             "delivered": m["delivered_at"].notna(),
         }
     )

@@ -12,6 +12,7 @@ from pydantic import Field, model_validator
 
 from simnet.configbase import Section
 from simnet.network.failure_config import FailuresConfig
+from simnet.network.medium_config import IndependentMedium, MediumConfig
 from simnet.network.topology_config import TopologyConfig
 from simnet.network.window_config import WindowConfig
 
@@ -199,6 +200,10 @@ class NetworkConfig(Section):
     link: LinkConfig = Field(default_factory=LinkConfig)
     links: list[LinkOverride] = Field(default_factory=list)
     interface: InterfaceConfig = Field(default_factory=InterfaceConfig)
+    medium: MediumConfig = Field(
+        default_factory=IndependentMedium,
+        description="independent links (default) or one shared CSMA/CA radio channel",
+    )
     forwarding: ForwardingConfig = Field(default_factory=ForwardingConfig)
     delivery: DeliveryConfig = Field(default_factory=DeliveryConfig)
     windows: list[WindowConfig] = Field(default_factory=list)

@@ -12,6 +12,7 @@ from simnet.errors import InputError
 from simnet.network.base import Network
 from simnet.network.config import LinkOverride, NetworkConfig, referenced_nodes
 from simnet.network.connectivity import Connectivity
+from simnet.network.csma import SharedMediumNetwork
 from simnet.network.draws import DrawStream
 from simnet.network.dynamics import FailureDriver, WindowDriver, drive_trace
 from simnet.network.links import LinkFactory
@@ -45,7 +46,8 @@ def build_network(
         Node ids in scenario order.
     rngs : RngFactory
         Streams ``network/loss``, ``network/jitter``, ``network/gossip``,
-        ``network/failures`` and ``network/topology`` are taken from it.
+        ``network/failures``, ``network/topology`` and (shared medium)
+        ``network/mac`` are taken from it.
     position_fn : callable
         ``position_fn(node, t) -> (3,)`` platform position, m (range topologies).
     base_dir : Path
@@ -67,13 +69,19 @@ def build_network(
     topo = cfg.topology
     dynamic = isinstance(topo, RangeTopology | TraceTopology)
     conn = Connectivity(len(nodes), links, dynamic, lambda: float(env.now))
-    net = PacketNetwork(env, cfg, nodes, conn, DrawStream(rngs("network/gossip")))
+
+    def positions(t: float) -> np.ndarray:
+        return np.array([position_fn(name, t) for name in nodes], dtype=np.float64)
+
+    net: PacketNetwork
+    gossip = DrawStream(rngs("network/gossip"))
+    if cfg.medium.kind == "shared":
+        mac = DrawStream(rngs("network/mac"))
+        net = SharedMediumNetwork(env, cfg, nodes, conn, gossip, mac, positions)
+    else:
+        net = PacketNetwork(env, cfg, nodes, conn, gossip)
     if isinstance(topo, RangeTopology):
         distance = any(lk.loss.kind == "distance" for lk in [cfg.link, *cfg.links] if lk.loss)
-
-        def positions(t: float) -> np.ndarray:
-            return np.array([position_fn(name, t) for name in nodes], dtype=np.float64)
-
         driver = RangeDriver(env, conn, positions, topo.range_m, topo.period, distance)
         net.drivers.append(driver.start)
         net.range_driver = driver

@@ -51,9 +51,14 @@ class RecordTable(Sequence[MessageRecord]):
         ``""`` or one of :data:`~simnet.network.base.DROP_REASONS`.
     tx : list of int
         Transmission id per row (-1 while the copy has not gone on air).
+    attempts : list of int
+        Times this copy was put on air (retransmissions of a unicast on a shared
+        channel); written as a column only when ``with_attempts``.
     """
 
-    def __init__(self) -> None:
+    def __init__(self, with_attempts: bool = False) -> None:
+        self.with_attempts = with_attempts
+        self.attempts: list[int] = []
         self.meta: list[Meta] = []
         self.dst: list[str] = []
         self.delivered_at: list[float] = []
@@ -68,6 +73,7 @@ class RecordTable(Sequence[MessageRecord]):
         self.delivered_at.append(_NAN)
         self.dropped_reason.append("")
         self.tx.append(tx)
+        self.attempts.append(1)
         return row
 
     def add_many(self, meta: Meta, dsts: list[str], tx: int) -> int:
@@ -78,6 +84,7 @@ class RecordTable(Sequence[MessageRecord]):
         self.delivered_at.extend(repeat(_NAN, k))
         self.dropped_reason.extend(repeat("", k))
         self.tx.extend(repeat(tx, k))
+        self.attempts.extend(repeat(1, k))
         return row
 
     def __len__(self) -> int:
@@ -125,4 +132,7 @@ class RecordTable(Sequence[MessageRecord]):
     def to_frame(self) -> pd.DataFrame:
         """The rows as a DataFrame with the :class:`MessageRecord` fields as columns."""
         frame = pd.DataFrame({c: self.column(c) for c in COLUMNS}, columns=list(COLUMNS))
-        return frame.astype(_DTYPES)
+        frame = frame.astype(_DTYPES)
+        if self.with_attempts:
+            frame["attempts"] = pd.Series(self.attempts, dtype="int64")
+        return frame
