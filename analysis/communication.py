@@ -12,9 +12,17 @@ if the copy never went on air). Definitions:
   dropped by ``buffer`` or ``ttl`` are taken as never sent.
 - *per link*: bytes carried on each directed link ``via → dst`` (every receiver of
   a broadcast counts the full message), attempts and deliveries.
-- *delivery ratio*: over the distinct (message, receiving node) pairs attempted,
-  excluding copies relayed back to the origin; a pair counts as delivered if any
-  copy arrived.
+- *delivery ratio*: delivered (message, intended recipient) pairs over intended
+  pairs, when the network lists what each message was meant for (``intended``:
+  ``id, src, dst, kind, recipients``): a unicast's final destination; every other
+  node for flooding, gossip and epidemic traffic; the sender's topology neighbours
+  at send time for a one-hop broadcast, at least one, so a broadcast into a closed
+  window or to nobody counts as undelivered. A broadcast counts at most
+  ``recipients`` delivered pairs. Overall (``delivery_ratio``) and per message kind
+  (``delivery_ratio_by_kind``). ``delivery_ratio_of_attempts`` is the older figure:
+  over the distinct (message, receiving node) pairs that have a row, excluding
+  copies relayed back to the origin, the fraction with an arrival. Without
+  ``intended``, ``delivery_ratio`` falls back to it.
 - *latency*: first arrival minus the origin's send time, per delivered pair.
 - *age of information* (galleries only): for each ordered pair (holder, origin),
   the age ``t - sent_at`` of the newest gallery from the origin the holder has
@@ -39,7 +47,10 @@ class MessagesTableError(ValueError):
 
 
 def communication_metrics(
-    messages: pd.DataFrame, nodes: list[str], duration_s: float
+    messages: pd.DataFrame,
+    nodes: list[str],
+    duration_s: float,
+    intended: pd.DataFrame | None = None,
 ) -> dict[str, Any]:
     """Figures for ``metrics.json["network"]``.
 
@@ -51,6 +62,9 @@ def communication_metrics(
         All node ids (nodes that sent nothing get zero rates).
     duration_s : float
         Run duration, s (> 0).
+    intended : pandas.DataFrame, optional
+        One row per message sent: ``id, src, dst`` ("" = broadcast), ``kind``,
+        ``recipients`` (see the module docstring).
 
     Returns
     -------
@@ -81,10 +95,8 @@ def communication_metrics(
         "transmissions": _transmissions(m, via, on_air),
         "attempts": len(m),
         "links": _links(m, via, on_air),
-        "delivery_ratio": _delivery_ratio(m),
-        "dropped": {
-            r: int((m.get("dropped_reason", pd.Series(dtype=str)) == r).sum()) for r in _REASONS
-        },
+        **delivery_ratios(m, intended),
+        "dropped": _dropped(m),
         "latency_s": _latency(m),
         "aoi_s": age_of_information(m, nodes, duration_s),
     }
@@ -171,6 +183,57 @@ def _delivery_ratio(m: pd.DataFrame) -> float | None:
     if not len(pairs):
         return None
     return float(pairs["first"].notna().mean())
+
+
+def _dropped(m: pd.DataFrame) -> dict[str, int]:
+    """Rows per drop reason: the standard ones always, others when they occur."""
+    reason = m.get("dropped_reason", pd.Series(dtype=str))
+    counts = reason[reason != ""].value_counts()
+    out = {r: int(counts.get(r, 0)) for r in _REASONS}
+    out.update({str(r): int(c) for r, c in sorted(counts.items()) if r not in out})
+    return out
+
+
+def delivery_ratios(
+    messages: pd.DataFrame, intended: pd.DataFrame | None
+) -> dict[str, float | dict[str, float | None] | None]:
+    """Delivered over intended (message, recipient) pairs, overall and per kind.
+
+    Returns
+    -------
+    dict
+        ``delivery_ratio``, ``delivery_ratio_by_kind`` (kind → ratio) and
+        ``delivery_ratio_of_attempts`` (see the module docstring).
+    """
+    m = messages
+    attempts = _delivery_ratio(m)
+    if intended is None:
+        return {"delivery_ratio": attempts, "delivery_ratio_of_attempts": attempts}
+    ok = m["delivered_at"].notna().to_numpy() & (m["dst"] != m["src"]).to_numpy()
+    got = m.loc[ok, ["id", "dst"]].drop_duplicates().astype({"id": "int64", "dst": object})
+    intended = intended.astype({"id": "int64", "dst": object})
+    uni = intended[intended["dst"] != ""]
+    hit = uni.merge(got, on=["id", "dst"], how="left", indicator=True)["_merge"] == "both"
+    uni_got = pd.Series(hit.to_numpy(np.int64), index=uni.index)
+    bc = intended[intended["dst"] == ""]
+    per_id = got.groupby("id").size()
+    n_got = bc["id"].map(per_id).fillna(0).to_numpy(np.int64)
+    bc_got = pd.Series(np.minimum(n_got, bc["recipients"].to_numpy(np.int64)), index=bc.index)
+    frame = pd.DataFrame(
+        {
+            "kind": intended["kind"],
+            "want": intended["recipients"].astype(np.int64),
+            "got": pd.concat([uni_got, bc_got]).reindex(intended.index).astype(np.int64),
+        }
+    )
+    sums = frame.groupby("kind", sort=True)[["want", "got"]].sum()
+    by_kind = {str(k): float(r.got / r.want) if r.want else None for k, r in sums.iterrows()}
+    want = int(sums["want"].sum())
+    return {
+        "delivery_ratio": float(sums["got"].sum() / want) if want else None,
+        "delivery_ratio_by_kind": by_kind,
+        "delivery_ratio_of_attempts": attempts,
+    }
 
 
 def _latency(m: pd.DataFrame) -> dict[str, float | None]:

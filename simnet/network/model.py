@@ -150,6 +150,8 @@ class PacketNetwork(Network):
         self._default_byte_rate = _INF if rate is None else rate / 8.0
         self._next_tx = 0
         self.stats = {"sends_while_down": 0, "silent_transmissions": 0}
+        #: Per message sent: (id, src, final dst or "", kind, intended recipients).
+        self.intended: list[tuple[int, str, str, str, int]] = []
         self.drivers: list[Callable[[], None]] = []
         self.range_driver: Any = None
         self._started = self.finished = False
@@ -176,6 +178,13 @@ class PacketNetwork(Network):
             self.stats["sends_while_down"] += 1
             return mid
         d = -1 if dst is None else self.index[dst]
+        if d >= 0:
+            recipients = 1
+        elif self._forward is not None:
+            recipients = max(len(self.nodes) - 1, 1)
+        else:
+            recipients = max(len(self.conn.out[s]), 1)  # to nobody: one undelivered
+        self.intended.append((mid, src, "" if dst is None else dst, kind, recipients))
         now = float(self.env.now)
         size = len(payload) + self._header
         mtu = self._mtu
@@ -247,12 +256,26 @@ class PacketNetwork(Network):
         """The ``messages`` table (every ``MessageRecord`` field as a column)."""
         return self.records.to_frame()
 
+    def intended_frame(self) -> pd.DataFrame:
+        """Every message sent: ``id, src, dst`` ("" = broadcast), ``kind``, ``recipients``.
+
+        ``recipients`` is who the message was meant for when it was sent: the final
+        destination of a unicast (1); every other node when forwarding floods or
+        gossips; otherwise the sender's neighbours in the topology at that moment,
+        whatever the state of windows, failures and partitions (at least 1, so a
+        broadcast to nobody counts as one undelivered).
+        """
+        cols = ["id", "src", "dst", "kind", "recipients"]
+        frame = pd.DataFrame(self.intended, columns=cols)
+        return frame.astype({"id": "int64", "recipients": "int64"})
+
     def summary(self) -> dict[str, Any]:
         """Figures for ``metrics.json["network"]`` (see :mod:`analysis.communication`)."""
         duration = float(self.env.now)
         out: dict[str, Any] = {"transmissions": self._next_tx, **self.stats}
         if duration > 0:
-            out.update(communication_metrics(self.records_frame(), self.nodes, duration))
+            frame, intended = self.records_frame(), self.intended_frame()
+            out.update(communication_metrics(frame, self.nodes, duration, intended))
         if self.range_driver is not None:
             out["range_updates"] = self.range_driver.updates
         return jsonable(out)
