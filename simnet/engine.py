@@ -189,7 +189,8 @@ class Simulation:
     def _messages(self) -> pd.DataFrame:
         """The ``messages`` table in the documented column order, sorted by send time."""
         table = self.network.records_frame()
-        table = table[list(MESSAGE_COLUMNS)].astype(
+        extra = [c for c in ("attempts",) if c in table.columns]  # shared medium only
+        table = table[[*MESSAGE_COLUMNS, *extra]].astype(
             {c: t for c, t in MESSAGE_COLUMNS.items() if t is not object}
         )
         return table.sort_values(["sent_at", "id", "dst"], kind="stable").reset_index(drop=True)

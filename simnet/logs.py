@@ -110,6 +110,8 @@ MESSAGE_COLUMNS = {
     "sent_at": np.float64,
     "delivered_at": np.float64,
     "dropped_reason": object,
+    "via": object,
+    "tx": np.int64,
 }
 
 

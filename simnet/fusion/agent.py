@@ -25,6 +25,7 @@ import numpy as np
 from simnet.fusion.book import TrackBook
 from simnet.fusion.cache import GalleryCache, RemoteView
 from simnet.fusion.config import FusionConfig
+from simnet.fusion.dissemination import make_disseminator
 from simnet.fusion.labels import GlobalLabels, Key, global_to_key
 from simnet.fusion.messages import (
     ALIAS_DTYPE,
@@ -90,6 +91,7 @@ class FusionAgent:
         self.spec = representation(cfg)
         self.labels = GlobalLabels()
         self.stats = FusionStats()
+        self.out = make_disseminator(cfg.dissemination, index, node_id, network)
         self._reset_state()
 
     def _reset_state(self) -> None:
@@ -104,6 +106,7 @@ class FusionAgent:
     def reset(self) -> None:
         """Forget tracks and caches (node restart); labels already learnt stay valid."""
         self._reset_state()
+        self.out.reset()
 
     # --- own tracks -----------------------------------------------------------------------
 
@@ -184,7 +187,7 @@ class FusionAgent:
             precision=self.cfg.precision,
             sparse=kind == "gallery" and self.spec.kind == "full",
         )
-        self.network.send(self.node_id, msg.encode(), kind)
+        self.out.send(msg.encode(), kind)
         self.stats.sent += 1
         for tid in ids.tolist():
             self.sent_labels[tid] = self._label_evidence(tid)
@@ -241,13 +244,17 @@ class FusionAgent:
             aliases=self._aliases(track_of),
             precision=self.cfg.precision,
         )
-        self.network.send(self.node_id, msg.encode(), "detections")
+        self.out.send(msg.encode(), "detections")
         self.stats.sent += 1
 
     # --- receiving ------------------------------------------------------------------------
 
     def receive(self, delivery: Delivery) -> None:
         """Cache a delivered message and apply the label evidence it carries."""
+        unwrapped = self.out.receive(delivery)  # delay-tolerant bundles are unwrapped here
+        if unwrapped is None:
+            return
+        delivery = unwrapped
         try:
             msg = decode_message(delivery.payload)
         except MessageFormatError:

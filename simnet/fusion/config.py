@@ -5,9 +5,14 @@ from __future__ import annotations
 import itertools
 from typing import Literal
 
-from pydantic import Field, model_validator
+from pydantic import Field, field_validator, model_validator
 
 from simnet.configbase import Section
+from simnet.fusion.dissemination import (
+    BroadcastDissemination,
+    DisseminationConfig,
+    dissemination_from,
+)
 
 Policy = Literal["none", "detections", "full", "mean", "random", "orientation"]
 POLICIES: tuple[str, ...] = ("none", "detections", "full", "mean", "random", "orientation")
@@ -93,6 +98,17 @@ class FusionConfig(Section):
         description="associate with own galleries merged with already matched remote ones "
         "(the paper's merge after association)",
     )
+
+    dissemination: DisseminationConfig = Field(
+        default_factory=BroadcastDissemination,
+        description="broadcast (one hop, default) | store_forward | epidemic: delay-tolerant "
+        "bundles kept in a buffer and carried to later contacts",
+    )
+
+    @field_validator("dissemination", mode="before")
+    @classmethod
+    def _dissemination_shorthand(cls, value: object) -> object:
+        return dissemination_from(value)
 
     @model_validator(mode="after")
     def _edges_increase(self) -> FusionConfig:

@@ -99,6 +99,10 @@ class Network(ABC):
         self.up: dict[str, bool] = dict.fromkeys(self.nodes, True)
         self._next_id = 0
         self._state_callbacks: list[NodeStateCallback] = []
+        #: State other layers keep per network (e.g. the bundle log of delay-tolerant fusion).
+        self.extras: dict[str, Any] = {}
+        #: ``(key, fn)``: ``fn()`` is added to :meth:`summary` under ``key``.
+        self.summary_hooks: list[tuple[str, Callable[[], Any]]] = []
 
     def attach(self, node: str, handler: Handler) -> None:
         """Register the function called for every payload delivered to ``node``."""

@@ -278,6 +278,8 @@ class PacketNetwork(Network):
             out.update(communication_metrics(frame, self.nodes, duration, intended))
         if self.range_driver is not None:
             out["range_updates"] = self.range_driver.updates
+        for key, fn in self.summary_hooks:
+            out[key] = fn()
         return jsonable(out)
 
     # --- queueing --------------------------------------------------------------------------
