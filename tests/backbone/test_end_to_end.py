@@ -67,6 +67,8 @@ def test_tables_have_the_documented_columns(quickstart_run: Path) -> None:
         "sent_at",
         "delivered_at",
         "dropped_reason",
+        "via",
+        "tx",
     ]
     assert len(msgs) > 0
     delivered = msgs["delivered_at"].notna()
