@@ -33,7 +33,10 @@ class UniformJitter(Section):
 
 
 class NormalJitter(Section):
-    """Extra delay ``N(0, std²)`` s; the total propagation delay is clipped at 0."""
+    """Extra delay ``N(0, std²)`` s truncated at 0 (half-normal, mean ``std·√(2/π)``).
+
+    A message is never delivered before the link's latency.
+    """
 
     kind: Literal["normal"] = "normal"
     std: float = Field(ge=0, description="standard deviation, s")

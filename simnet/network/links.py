@@ -29,7 +29,7 @@ def make_delay(latency: float, jitter: JitterConfig, draws: DrawStream) -> Delay
         return lambda: latency + hi * draws.uniform()
     if isinstance(jitter, NormalJitter):
         std = jitter.std
-        return lambda: max(latency + std * draws.normal(), 0.0)
+        return lambda: latency + std * abs(draws.normal())  # truncated at 0: never early
     if isinstance(jitter, ExponentialJitter):
         mean = jitter.mean
         return lambda: latency + mean * draws.exponential()

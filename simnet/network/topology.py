@@ -87,7 +87,13 @@ def _index(
 
 def _grid(n: int, rows: int, periodic: bool) -> nx.Graph:
     cols = math.ceil(n / rows) if n else 0
-    lattice = nx.grid_2d_graph(rows, cols, periodic=periodic and rows > 2 and cols > 2)
+    if periodic and (rows < 3 or cols < 3):
+        raise InputError(
+            f"a periodic grid (torus) needs at least 3 rows and 3 columns, got {rows} x {cols} "
+            f"for {n} nodes; use kind: ring for a cycle",
+            key="network.topology.periodic",
+        )
+    lattice = nx.grid_2d_graph(rows, cols, periodic=periodic)
     g = nx.empty_graph(n)
     for (r1, c1), (r2, c2) in lattice.edges():
         a, b = r1 * cols + c1, r2 * cols + c2

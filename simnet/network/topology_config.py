@@ -45,7 +45,9 @@ class GridTopology(Section):
 
     kind: Literal["grid"] = "grid"
     rows: int = Field(ge=1, description="number of rows; cols = ceil(nodes / rows)")
-    periodic: bool = Field(False, description="wrap around (torus)")
+    periodic: bool = Field(
+        False, description="wrap around (torus); needs at least 3 rows and 3 columns"
+    )
 
 
 class RandomGeometricTopology(Section):

@@ -127,3 +127,21 @@ def test_asymmetric_link_parameters() -> None:
     h.env.run(1)
     assert h.inbox["b"][0].delivered_at == pytest.approx(0.3)
     assert h.inbox["a"][0].delivered_at == pytest.approx(0.01)
+
+
+def test_normal_jitter_is_truncated_at_the_latency() -> None:
+    h = _two(
+        {
+            "latency": 0.01,
+            "rate_bps": None,
+            "jitter": {"kind": "normal", "std": 0.02},
+            "reorder": True,
+        }
+    )
+    h.every(0.001, lambda: h.net.send("a", bytes(10), "gallery", "b"), until=4.0)
+    h.env.run(5)
+    delay = np.array([x.delivered_at - x.sent_at for x in h.inbox["b"]])
+    assert len(delay) == 4000
+    assert delay.min() >= 0.01 - 1e-12  # never before the latency
+    # half-normal extra delay: mean std·sqrt(2/pi), here ±4 standard errors
+    assert delay.mean() - 0.01 == pytest.approx(0.02 * np.sqrt(2 / np.pi), abs=4 * 0.0121 / 63)

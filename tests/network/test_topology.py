@@ -8,6 +8,7 @@ import networkx as nx
 import numpy as np
 import pytest
 
+from simnet.errors import InputError
 from simnet.network.config import NetworkConfig
 from simnet.network.topology import static_edges
 
@@ -68,3 +69,18 @@ def test_graph_files(tmp_path: Path) -> None:
 def test_tiny_networks(kind: str) -> None:
     assert _edges({"kind": kind}, ["only"]) == set()
     assert _edges({"kind": kind}, ["a", "b"]) == {(0, 1), (1, 0)}
+
+
+def test_periodic_grid_is_a_torus() -> None:
+    edges = _edges({"kind": "grid", "rows": 3, "periodic": True}, nodes=[f"n{i}" for i in range(9)])
+    g = nx.Graph(list(edges))
+    assert g.number_of_edges() == 18 and all(d == 4 for _, d in g.degree())
+    assert (0, 2) in edges and (0, 6) in edges  # the wrap-around links
+
+
+@pytest.mark.parametrize("rows", [1, 2])
+def test_periodic_grid_too_thin_for_a_torus_is_refused(rows: int) -> None:
+    with pytest.raises(InputError) as err:
+        _edges({"kind": "grid", "rows": rows, "periodic": True})
+    assert err.value.key == "network.topology.periodic"
+    assert "use kind: ring" in str(err.value)
