@@ -164,7 +164,8 @@ def animate_topdown(
         for k, cam in enumerate(view.cameras):
             if cam.sensor in poses.index:
                 p = poses.loc[cam.sensor]
-                poly = footprint(p["x"], p["y"], p["z"], p["yaw"], cam, max_range)
+                yaw = np.radians(p["yaw"])  # platforms.parquet angles are degrees
+                poly = footprint(p["x"], p["y"], p["z"], yaw, cam, max_range)
                 feet[k].set_xy(poly)
                 outlines[k].set_data(*np.vstack([poly, poly[:1]]).T)
                 sensors[k].set_data([p["x"]], [p["y"]])

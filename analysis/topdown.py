@@ -78,7 +78,7 @@ def _initial_poses(scenario: dict) -> pd.DataFrame:
                 "x": float(p.get("x", 0.0)),
                 "y": float(p.get("y", 0.0)),
                 "z": float(p.get("z", 5.0)),
-                "yaw": np.radians(float(p.get("yaw", 0.0))),
+                "yaw": float(p.get("yaw", 0.0)),
             }
         )
     return pd.DataFrame(rows, columns=["time", "sensor", "x", "y", "z", "yaw"])
@@ -225,7 +225,8 @@ def _draw_static(ax: Axes, view: RunView, t: float, max_range: float) -> None:
         if cam.sensor not in poses.index:
             continue
         p = poses.loc[cam.sensor]
-        poly = footprint(p["x"], p["y"], p["z"], p["yaw"], cam, max_range)
+        yaw = np.radians(p["yaw"])  # platforms.parquet angles are degrees
+        poly = footprint(p["x"], p["y"], p["z"], yaw, cam, max_range)
         ax.fill(poly[:, 0], poly[:, 1], color=f"C{k % 10}", alpha=0.06, linewidth=0)
         ax.plot(*np.vstack([poly, poly[:1]]).T, color=f"C{k % 10}", linewidth=0.8, alpha=0.7)
         ax.plot(

@@ -7,6 +7,7 @@ Message deliveries are network callbacks, not processes.
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -152,7 +153,17 @@ class Simulation:
         )
         for sid, plat in self.platforms.items():
             p = plat.pose(t)
-            self.logs.platforms.append(1, time=t, sensor=sid, x=p.x, y=p.y, z=p.z, yaw=p.yaw)
+            self.logs.platforms.append(  # angles in degrees, like the scenario's pose
+                1,
+                time=t,
+                sensor=sid,
+                x=p.x,
+                y=p.y,
+                z=p.z,
+                yaw=math.degrees(p.yaw),
+                pitch=math.degrees(p.pitch),
+                roll=math.degrees(p.roll),
+            )
 
     # --- run ------------------------------------------------------------------------------
 

@@ -99,6 +99,8 @@ PLATFORM_COLUMNS = {
     "y": np.float64,
     "z": np.float64,
     "yaw": np.float64,
+    "pitch": np.float64,
+    "roll": np.float64,
 }
 MESSAGE_COLUMNS = {
     "id": np.int64,

@@ -103,7 +103,7 @@ def make_run(
                 }
             )
     platforms = [
-        {"time": 0.0, "sensor": cam, "x": x, "y": y, "z": 5.0, "yaw": np.radians(yaw)}
+        {"time": 0.0, "sensor": cam, "x": x, "y": y, "z": 5.0, "yaw": float(yaw)}
         for cam, x, y, yaw in CAMERAS
     ]
     for name, rows in (

@@ -254,7 +254,7 @@ class RunFolder:
             return [cam.pose] * len(times)
         ts = rows["time"].to_numpy()
         x, y, z = (np.interp(times, ts, rows[c].to_numpy()) for c in ("x", "y", "z"))
-        yaw = np.interp(times, ts, np.unwrap(rows["yaw"].to_numpy()))
+        yaw = np.interp(times, ts, np.unwrap(np.radians(rows["yaw"].to_numpy())))  # degrees
         return [
             Pose(float(a), float(b), float(c), float(w), cam.pose.pitch, cam.pose.roll)
             for a, b, c, w in zip(x, y, z, yaw, strict=True)
