@@ -40,7 +40,9 @@ SEND_EVERY = 10  # frames: 1 Hz
 SIM_S = 20.0
 
 
-def _mobile_network(env: simpy.Environment, seed: int) -> tuple[Any, list[str]]:
+def _mobile_network(
+    env: simpy.Environment, seed: int, medium: dict | None = None
+) -> tuple[Any, list[str]]:
     nodes = [f"d{i}" for i in range(N_NODES)]
     rngs = RngFactory(seed)
     mcfg = MobilityConfig.model_validate(
@@ -62,20 +64,24 @@ def _mobile_network(env: simpy.Environment, seed: int) -> tuple[Any, list[str]]:
                 "loss": {"kind": "gilbert_elliott_time", "mean_good": 20.0, "mean_bad": 2.0},
             },
             "interface": {"mtu_bytes": 1500, "header_bytes": 28, "buffer_bytes": 262144},
+            "medium": medium or {"kind": "independent"},
         }
     )
     net = build_network(env, cfg, nodes, rngs, lambda n, t: mobs[n].position(t), Path("."))
     return net, nodes
 
 
-def bench_mobile(sim_s: float = SIM_S, seed: int = 1, tracker: bool = False) -> dict[str, float]:
+def bench_mobile(
+    sim_s: float = SIM_S, seed: int = 1, tracker: bool = False, medium: dict | None = None
+) -> dict[str, float]:
     """Case (a): simulated seconds per CPU second of the 1000-node mobile network.
 
     ``tracker`` calls the null tracker's ``step`` in every frame (its own cost is the
     lead's ``TrackFrame.empty()``); otherwise the frame tick only yields its timeout.
+    ``medium`` is a ``network.medium`` section (default: independent links).
     """
     env = simpy.Environment()
-    net, nodes = _mobile_network(env, seed)
+    net, nodes = _mobile_network(env, seed, medium)
     received = [0]
 
     def on_delivery(_d: Delivery) -> None:

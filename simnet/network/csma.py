@@ -61,13 +61,8 @@ _EPS = 1e-12
 IDLE, CONTEND, TX = 0, 1, 2
 
 
-class _Rx:
-    """One reception in progress; ``corrupt`` once anything interferes with it."""
-
-    __slots__ = ("corrupt",)
-
-    def __init__(self, corrupt: bool) -> None:
-        self.corrupt = corrupt
+#: One reception in progress: a one-element list, ``[True]`` once anything interferes.
+_Rx = list[bool]
 
 
 class _Air:
@@ -145,7 +140,9 @@ class SharedMediumNetwork(PacketNetwork):
         self.mac = {"attempts": 0, "retries": 0, "collisions": 0, "retry_limit": 0}
         everyone = list(range(n))
         self._cs: list[list[int]] = [everyone] * n
-        self._intf: list[list[int]] = [[j for j in everyone if j != i] for i in everyone]
+        self._intf: list[list[int]] = []
+        if med.interference_m is None:
+            self._intf = [[j for j in everyone if j != i] for i in everyone]
         if med.carrier_sense_m is not None or med.interference_m is not None:
             self.drivers.insert(0, self._start_sets)
 
@@ -163,10 +160,13 @@ class SharedMediumNetwork(PacketNetwork):
         pos = np.asarray(self._positions(float(self.env.now)), dtype=np.float64)
         n = len(pos)
         med = self.medium
-        if med.carrier_sense_m is not None:
-            self._cs = [[i, *nb] for i, nb in enumerate(_neighbour_lists(pos, med.carrier_sense_m))]
-        if med.interference_m is not None:
-            self._intf = _neighbour_lists(pos, med.interference_m)
+        cs_m, intf_m = med.carrier_sense_m, med.interference_m
+        intf = None if intf_m is None else _neighbour_lists(pos, intf_m)
+        if cs_m is not None:
+            near = intf if cs_m == intf_m and intf is not None else _neighbour_lists(pos, cs_m)
+            self._cs = [[i, *nb] for i, nb in enumerate(near)]
+        if intf is not None:
+            self._intf = intf
         assert len(self._cs) == len(self._intf) == n
 
     # --- queueing and contention -----------------------------------------------------------
@@ -293,24 +293,25 @@ class SharedMediumNetwork(PacketNetwork):
             self.stats["silent_transmissions"] += 1
         self.mac["attempts"] += 1
         onair, intf_count, rx_active = self._onair, self._intf_count, self._rx_active
-        rx = []
-        for row, lk in enumerate(links, first):
-            r = lk.dst
-            rx.append((lk, row, lk.epoch, _Rx(onair[r] or intf_count[r] > 0)))
+        rx = [
+            (lk, row, lk.epoch, [onair[lk.dst] or intf_count[lk.dst] > 0])
+            for row, lk in enumerate(links, first)
+        ]
         for old in rx_active[i]:  # half duplex: what i was receiving is lost
-            old.corrupt = True
+            old[0] = True
         intf = self._intf[i]
         for r in intf:
             intf_count[r] += 1
-            for old in rx_active[r]:
-                old.corrupt = True
+            if rx_active[r]:
+                for old in rx_active[r]:
+                    old[0] = True
         for lk, _row, _epoch, reception in rx:
             rx_active[lk.dst].append(reception)
         cs = self._cs[i]
         busy, state, busy_start = self._busy, self._state, self._busy_start
         for j in cs:
-            busy[j] += 1
-            if busy[j] == 1:
+            b = busy[j] = busy[j] + 1
+            if b == 1:
                 busy_start[j] = now
                 if state[j] == CONTEND:
                     self._freeze(j, now)
@@ -334,12 +335,17 @@ class SharedMediumNetwork(PacketNetwork):
         frag_dt = (now - air.start) / msg.nfrag
         groups: dict[float, list[tuple[Link, int, int]]] = {}
         ok = False
+        rx_total, rx_collided = self.rx_total, self.rx_collided
         for lk, row, epoch, reception in air.rx:
             r = lk.dst
-            rx_active[r].remove(reception)
-            self.rx_total[r] += 1
-            if reception.corrupt:
-                self.rx_collided[r] += 1
+            active = rx_active[r]
+            for k, cell in enumerate(active):  # by identity: equal cells are different receptions
+                if cell is reception:
+                    del active[k]
+                    break
+            rx_total[r] += 1
+            if reception[0]:
+                rx_collided[r] += 1
                 self.mac["collisions"] += 1
                 dropped[row] = "collision"
                 continue
@@ -391,12 +397,13 @@ class SharedMediumNetwork(PacketNetwork):
 
     def _release(self, air: _Air, now: float) -> None:
         """The frame (and its ACK) is over: its carrier-sense set may count down again."""
-        busy, state = self._busy, self._state
+        busy, state, idle_since = self._busy, self._state, self._idle_since
+        busy_time, busy_start = self.busy_time, self._busy_start
         for j in air.cs:
-            busy[j] -= 1
-            if busy[j] == 0:
-                self._idle_since[j] = now
-                self.busy_time[j] += now - self._busy_start[j]
+            b = busy[j] = busy[j] - 1
+            if b == 0:
+                idle_since[j] = now
+                busy_time[j] += now - busy_start[j]
                 if state[j] == CONTEND:
                     self._schedule(j)
 
