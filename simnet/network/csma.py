@@ -138,11 +138,11 @@ class SharedMediumNetwork(PacketNetwork):
         self.rx_total = [0] * n
         self.rx_collided = [0] * n
         self.mac = {"attempts": 0, "retries": 0, "collisions": 0, "retry_limit": 0}
-        everyone = list(range(n))
-        self._cs: list[list[int]] = [everyone] * n
-        self._intf: list[list[int]] = []
-        if med.interference_m is None:
-            self._intf = [[j for j in everyone if j != i] for i in everyone]
+        unbounded = med.carrier_sense_m is None or med.interference_m is None
+        others = [[j for j in range(n) if j != i] for i in range(n)] if unbounded else []
+        # per node, the other nodes it senses / whose receptions it disturbs
+        self._cs: list[list[int]] = others
+        self._intf: list[list[int]] = others
         if med.carrier_sense_m is not None or med.interference_m is not None:
             self.drivers.insert(0, self._start_sets)
 
@@ -163,8 +163,7 @@ class SharedMediumNetwork(PacketNetwork):
         cs_m, intf_m = med.carrier_sense_m, med.interference_m
         intf = None if intf_m is None else _neighbour_lists(pos, intf_m)
         if cs_m is not None:
-            near = intf if cs_m == intf_m and intf is not None else _neighbour_lists(pos, cs_m)
-            self._cs = [[i, *nb] for i, nb in enumerate(near)]
+            self._cs = intf if cs_m == intf_m and intf is not None else _neighbour_lists(pos, cs_m)
         if intf is not None:
             self._intf = intf
         assert len(self._cs) == len(self._intf) == n
@@ -315,6 +314,9 @@ class SharedMediumNetwork(PacketNetwork):
                 busy_start[j] = now
                 if state[j] == CONTEND:
                     self._freeze(j, now)
+        b = busy[i] = busy[i] + 1  # a sender senses its own frame
+        if b == 1:
+            busy_start[i] = now
         onair[i] = True
         nfrag = msg.nfrag
         airtime = nfrag * self.medium.phy_header_s + msg.size * self._byte_time
@@ -399,7 +401,7 @@ class SharedMediumNetwork(PacketNetwork):
         """The frame (and its ACK) is over: its carrier-sense set may count down again."""
         busy, state, idle_since = self._busy, self._state, self._idle_since
         busy_time, busy_start = self.busy_time, self._busy_start
-        for j in air.cs:
+        for j in [*air.cs, air.sender]:
             b = busy[j] = busy[j] - 1
             if b == 0:
                 idle_since[j] = now

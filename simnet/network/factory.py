@@ -70,8 +70,13 @@ def build_network(
     dynamic = isinstance(topo, RangeTopology | TraceTopology)
     conn = Connectivity(len(nodes), links, dynamic, lambda: float(env.now))
 
+    last: list = [None, None]  # the range links and the shared channel ask at the same times
+
     def positions(t: float) -> np.ndarray:
-        return np.array([position_fn(name, t) for name in nodes], dtype=np.float64)
+        if last[0] != t:
+            last[1] = np.array([position_fn(name, t) for name in nodes], dtype=np.float64)
+            last[0] = t
+        return last[1]
 
     net: PacketNetwork
     gossip = DrawStream(rngs("network/gossip"))
