@@ -132,6 +132,7 @@ def write_run_report(
         table = pd.DataFrame({"value": list(network.values())}, index=list(network))
         table.index.name = "network figure"
         parts += ["", "## Network", "", markdown_table(table)]
+    parts += _network_figures(run_dir, scenario, metrics, out)
     plot_topdown(run_dir, out / "topdown")
     parts += ["", "## Top-down view", "", "![top-down view](topdown.png)"]
     if animate:
@@ -142,6 +143,34 @@ def write_run_report(
     report = out / "report.md"
     report.write_text("\n".join(parts) + "\n", encoding="utf-8")
     return report
+
+
+def _network_figures(run_dir: Path, scenario: dict, metrics: dict, out: Path) -> list[str]:
+    """Per-link bytes, connectivity over time (range topologies), channel utilisation."""
+    from analysis.network_figures import (
+        plot_channel_utilisation,
+        plot_connectivity,
+        plot_link_bytes,
+    )
+
+    nodes = [str(s["id"]) for s in scenario.get("sensors", [])]
+    lines: list[str] = []
+    path = run_dir / "messages.parquet"
+    if path.is_file() and plot_link_bytes(pd.read_parquet(path), nodes, out / "link_bytes"):
+        lines.append("![bytes on air per link](link_bytes.png)")
+    topo = scenario.get("network", {}).get("topology", {})
+    plat = run_dir / "platforms.parquet"
+    if topo.get("kind") == "range" and plat.is_file():
+        cols = ["time", "sensor", "x", "y", "z"]
+        drawn = plot_connectivity(
+            pd.read_parquet(plat, columns=cols), float(topo["range_m"]), out / "connectivity"
+        )
+        if drawn:
+            lines.append("![connectivity over time](connectivity.png)")
+    medium = metrics.get("network", {}).get("medium")
+    if isinstance(medium, dict) and plot_channel_utilisation(medium, out / "channel"):
+        lines.append("![shared channel per node](channel.png)")
+    return ["", "## Network figures", "", *lines] if lines else []
 
 
 def find_runs(sweep_dir: Path, depth: int = 3) -> list[Path]:
