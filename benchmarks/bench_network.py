@@ -38,11 +38,19 @@ N_NODES = 1000
 SIM_S = 5.0
 
 
-def bench_mobile(sim_s: float = SIM_S, n_nodes: int = N_NODES) -> dict[str, Any]:
-    """Case (a): simulated seconds per CPU second of the swarm on the real engine."""
+def bench_mobile(
+    sim_s: float = SIM_S, n_nodes: int = N_NODES, medium: dict[str, Any] | None = None
+) -> dict[str, Any]:
+    """Case (a): simulated seconds per CPU second of the swarm on the real engine.
+
+    ``medium`` is a ``network.medium`` section (default: independent links).
+    """
+    scenario = drones_scenario(n_nodes, sim_s)
+    if medium is not None:
+        scenario["network"]["medium"] = medium
     with tempfile.TemporaryDirectory(prefix="simnet-bench-") as tmp:
         path = Path(tmp) / "swarm.yaml"
-        path.write_text(yaml.safe_dump(drones_scenario(n_nodes, sim_s), sort_keys=False))
+        path.write_text(yaml.safe_dump(scenario, sort_keys=False))
         sim = Simulation(load_scenario(path))
     seed_galleries(sim)
     start, start_wall = time.process_time(), time.perf_counter()

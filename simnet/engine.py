@@ -7,6 +7,7 @@ Message deliveries are network callbacks, not processes.
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
@@ -159,7 +160,17 @@ class Simulation:
         )
         for sid, plat in self.platforms.items():
             p = plat.pose(t)
-            self.logs.platforms.append(1, time=t, sensor=sid, x=p.x, y=p.y, z=p.z, yaw=p.yaw)
+            self.logs.platforms.append(  # angles in degrees, like the scenario's pose
+                1,
+                time=t,
+                sensor=sid,
+                x=p.x,
+                y=p.y,
+                z=p.z,
+                yaw=math.degrees(p.yaw),
+                pitch=math.degrees(p.pitch),
+                roll=math.degrees(p.roll),
+            )
 
     # --- run ------------------------------------------------------------------------------
 
@@ -196,7 +207,8 @@ class Simulation:
     def _messages(self) -> pd.DataFrame:
         """The ``messages`` table in the documented column order, sorted by send time."""
         table = self.network.records_frame()
-        table = table[list(MESSAGE_COLUMNS)].astype(
+        extra = [c for c in ("attempts",) if c in table.columns]  # shared medium only
+        table = table[[*MESSAGE_COLUMNS, *extra]].astype(
             {c: t for c, t in MESSAGE_COLUMNS.items() if t is not object}
         )
         return table.sort_values(["sent_at", "id", "dst"], kind="stable").reset_index(drop=True)

@@ -229,6 +229,8 @@ PLATFORM_COLUMNS = {
     "y": np.float64,
     "z": np.float64,
     "yaw": np.float64,
+    "pitch": np.float64,
+    "roll": np.float64,
 }
 MESSAGE_COLUMNS = {
     "id": np.int64,
@@ -240,6 +242,8 @@ MESSAGE_COLUMNS = {
     "sent_at": np.float64,
     "delivered_at": np.float64,
     "dropped_reason": object,
+    "via": object,
+    "tx": np.int64,
 }
 
 
