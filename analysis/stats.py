@@ -1,16 +1,37 @@
-"""Summaries over seeds: mean and 95 % confidence interval of the mean (Student t)."""
+"""Summaries over seeds: mean and 95 % confidence interval of the mean (Student t).
+
+Metrics that live in [0, 1] (IDF1, IDP, IDR, HOTA, recall, precision, MOTP, delivery
+ratios; :func:`unit_bounded`) get a *transformed* interval: the t-interval is computed on
+the logit of the values (clipped to ``[EPS, 1 - EPS]``) and mapped back, so it never leaves
+[0, 1] and is asymmetric near the ends, where a symmetric interval of a few seeds would
+cross 0 or 1. It is widened where needed to contain the arithmetic mean it is reported with.
+"""
 
 from __future__ import annotations
 
 import numpy as np
 import pandas as pd
-from scipy import stats
+from scipy import special, stats
+
+EPS = 1e-3
+"""Clip of unit-bounded values before the logit (keeps a seed at exactly 0 or 1 finite)."""
+
+_UNIT_WORDS = ("idf1", "idp", "idr", "hota", "deta", "assa", "recall", "precision", "motp",
+               "ratio", "agreement")  # fmt: skip
 
 SUMMARY_COLUMNS = ("mean", "lo", "hi", "n")
 """Columns :func:`seed_summary` adds next to the group keys."""
 
 
-def mean_ci(values: np.ndarray, level: float = 0.95) -> tuple[float, float, float]:
+def unit_bounded(name: str) -> bool:
+    """Whether the metric called ``name`` lies in [0, 1] (by the words in its name)."""
+    low = name.lower()
+    return any(w in low for w in _UNIT_WORDS) and "bytes" not in low
+
+
+def mean_ci(
+    values: np.ndarray, level: float = 0.95, unit: bool = False
+) -> tuple[float, float, float]:
     """Mean and the two-sided ``level`` t-interval of the mean.
 
     Parameters
@@ -19,6 +40,8 @@ def mean_ci(values: np.ndarray, level: float = 0.95) -> tuple[float, float, floa
         One value per seed (NaN values are ignored).
     level : float
         Confidence level.
+    unit : bool
+        The values lie in [0, 1]: the interval is the logit-transformed one (module doc).
 
     Returns
     -------
@@ -32,8 +55,14 @@ def mean_ci(values: np.ndarray, level: float = 0.95) -> tuple[float, float, floa
     mean = float(v.mean())
     if len(v) == 1:
         return mean, mean, mean
-    half = float(stats.t.ppf(0.5 + level / 2, len(v) - 1) * v.std(ddof=1) / np.sqrt(len(v)))
-    return mean, mean - half, mean + half
+    t = float(stats.t.ppf(0.5 + level / 2, len(v) - 1))
+    if not unit:
+        half = t * float(v.std(ddof=1)) / np.sqrt(len(v))
+        return mean, mean - half, mean + half
+    z = special.logit(np.clip(v, EPS, 1.0 - EPS))
+    half = t * float(z.std(ddof=1)) / np.sqrt(len(z))
+    lo, hi = special.expit(z.mean() - half), special.expit(z.mean() + half)
+    return mean, min(float(lo), mean), max(float(hi), mean)
 
 
 def seed_summary(df: pd.DataFrame, by: list[str], value: str, level: float = 0.95) -> pd.DataFrame:
@@ -53,14 +82,16 @@ def seed_summary(df: pd.DataFrame, by: list[str], value: str, level: float = 0.9
     Returns
     -------
     pandas.DataFrame
-        Columns ``by + ["mean", "lo", "hi", "n"]``, sorted by ``by``.
+        Columns ``by + ["mean", "lo", "hi", "n"]``, sorted by ``by``; the interval of a
+        metric in [0, 1] (:func:`unit_bounded`) is the transformed one.
     """
+    unit = unit_bounded(value)
     missing = [c for c in [*by, value] if c not in df.columns]
     if missing:
         raise KeyError(f"missing column(s): {', '.join(missing)}")
     records = []
     for key, part in df.groupby(by, sort=True, dropna=False):
         key = key if isinstance(key, tuple) else (key,)
-        mean, lo, hi = mean_ci(part[value].to_numpy(), level)
+        mean, lo, hi = mean_ci(part[value].to_numpy(), level, unit)
         records.append((*key, mean, lo, hi, int(part[value].notna().sum())))
     return pd.DataFrame.from_records(records, columns=[*by, *SUMMARY_COLUMNS])

@@ -3,15 +3,17 @@
 Computed with :func:`analysis.stats.mean_ci` (the figures use the same): the interval is
 the two-sided Student-t confidence interval of the mean over the seeds of a setting,
 ``mean ± t(0.975, n-1) · s / √n`` with ``s`` the sample standard deviation
-(``ddof=1``); with one seed it collapses to the value. NaN values (a metric a run did
-not produce) are left out; only runs with status ``ok`` count.
+(``ddof=1``); with one seed it collapses to the value. For metrics in [0, 1] (IDF1, IDP,
+IDR, HOTA, recall, precision, ratios) it is computed on the logit scale and mapped back, so
+it stays inside [0, 1]. NaN values (a metric a run did not produce) are left out; only runs
+with status ``ok`` count.
 """
 
 from __future__ import annotations
 
 import pandas as pd
 
-from analysis.stats import mean_ci
+from analysis.stats import mean_ci, unit_bounded
 
 NON_METRIC = ("key", "variant", "seed", "status", "error", "attempts", "run_dir")
 """Bookkeeping columns of a results table (neither settings nor metrics)."""
@@ -59,6 +61,6 @@ def aggregate(
         key = key if isinstance(key, tuple) else (key,)
         values: list[float] = []
         for m in metrics:
-            values += mean_ci(part[m].to_numpy(), level)
+            values += mean_ci(part[m].to_numpy(), level, unit_bounded(m))
         records.append((*key, len(part), *values))
     return pd.DataFrame.from_records(records, columns=columns)

@@ -8,6 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 from PIL import Image
+from scipy import stats
 
 from analysis.animation import animate_topdown
 from analysis.plots import (
@@ -16,7 +17,7 @@ from analysis.plots import (
     plot_idf1_vs_loss,
     plot_rank1_bars,
 )
-from analysis.stats import mean_ci, seed_summary
+from analysis.stats import mean_ci, seed_summary, unit_bounded
 from analysis.topdown import CameraModel, footprint, place_tracks, plot_topdown
 from tests.analysis.fake_run import make_run
 
@@ -125,6 +126,22 @@ def test_footprint_geometry() -> None:
     far = footprint(0.0, 0.0, 5.0, np.pi / 2, up, max_range=30.0)
     np.testing.assert_allclose(np.hypot(far[:, 0], far[:, 1]), 30.0)  # never meets the ground
     assert (far[:, 1] > 0).all()  # looking along +y
+
+
+def test_unit_metric_intervals_stay_in_zero_one() -> None:
+    """Seeds near 1: the plain t-interval crosses 1; the logit one stays inside, holds the mean."""
+    values = np.array([0.99, 0.55, 0.98, 1.0, 0.97])
+    mean, _, hi = mean_ci(values)
+    assert hi > 1.0  # the symmetric interval a reviewer objected to
+    mean_u, lo_u, hi_u = mean_ci(values, unit=True)
+    z = np.log(np.clip(values, 1e-3, 1 - 1e-3) / (1 - np.clip(values, 1e-3, 1 - 1e-3)))
+    half = stats.t.ppf(0.975, 4) * z.std(ddof=1) / np.sqrt(5)
+    assert mean_u == mean == pytest.approx(0.898)
+    assert hi_u == pytest.approx(1 / (1 + np.exp(-(z.mean() + half))), abs=1e-12)
+    assert 0.0 <= lo_u <= mean_u <= hi_u < 1.0
+    assert lo_u == pytest.approx(min(mean, 1 / (1 + np.exp(-(z.mean() - half)))), abs=1e-12)
+    assert unit_bounded("multicam_idf1") and unit_bounded("IDF1")
+    assert not unit_bounded("MOTA") and not unit_bounded("bytes_per_node_s")
 
 
 def test_mean_ci_known_values() -> None:

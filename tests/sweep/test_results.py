@@ -135,11 +135,12 @@ def test_aggregate_mean_and_t_interval_over_seeds(sweep_dir: Path) -> None:
     assert len(agg) == 4 and list(agg["n"]) == [3, 3, 3, 3]  # the failed run is left out
     row = agg.iloc[1]  # mean, p = 0.5: values 0.7, 0.71, 0.72
     values = np.array([0.7, 0.71, 0.72])
-    half = stats.t.ppf(0.975, 2) * values.std(ddof=1) / math.sqrt(3)
+    z = np.log(values / (1 - values))  # IDF1 is in [0, 1]: the interval is on the logit scale
+    half = stats.t.ppf(0.975, 2) * z.std(ddof=1) / math.sqrt(3)
     assert (row["fusion.policy"], row["loss.p"]) == ("mean", 0.5)
     assert row["multicam_idf1_mean"] == pytest.approx(0.71, abs=1e-12)
-    assert row["multicam_idf1_lo"] == pytest.approx(0.71 - half, abs=1e-12)
-    assert row["multicam_idf1_hi"] == pytest.approx(0.71 + half, abs=1e-12)
+    assert row["multicam_idf1_lo"] == pytest.approx(1 / (1 + np.exp(half - z.mean())), abs=1e-12)
+    assert row["multicam_idf1_hi"] == pytest.approx(1 / (1 + np.exp(-half - z.mean())), abs=1e-12)
     one = aggregate(table[table["seed"] == 0], settings, ["multicam_idf1"])
     assert (one["multicam_idf1_lo"] == one["multicam_idf1_mean"]).all()
 
