@@ -100,6 +100,28 @@ EXPECTED_TABLES = {
     "world": "ad7b7249bfa10406c936435870d2c3d6e3d9a1cc680e3f52277da2f79bfa4744",
     "platforms": "bad7301eae89c56b16fb6ab660e48589dfddb0caace4cbb911beb2993e9dde0a",
 }
+# Columns of the tables as recorded. Later work added columns (messages: ``via``, ``tx``;
+# platforms: ``pitch``, ``roll`` and estimated poses) and changed platforms' ``yaw`` to degrees
+# (issue 18): the digests are taken over the recorded columns, with yaw converted back to
+# radians, so every value recorded then is still checked. The whole-output determinism of the
+# new columns is checked by the same-seed tests.
+RECORDED_COLUMNS = {
+    "messages": ["id", "src", "dst", "kind", "bytes", "hops", "sent_at", "delivered_at",
+                 "dropped_reason"],
+    "platforms": ["time", "sensor", "x", "y", "z", "yaw"],
+}  # fmt: skip
+
+
+def recorded_view(name: str, df: pd.DataFrame) -> pd.DataFrame:
+    """``df`` as the table was when its digest was recorded (see :data:`RECORDED_COLUMNS`)."""
+    if name not in RECORDED_COLUMNS:
+        return df
+    view = df[RECORDED_COLUMNS[name]].copy()
+    if name == "platforms":
+        view["yaw"] = np.radians(view["yaw"].to_numpy(np.float64))
+    return view
+
+
 # cameras, multicam, multicam_online and fusion sections of metrics.json. Re-recorded on main
 # (the unoptimised code) when multi-camera MT/PT/ML changed to count global persons
 # (an intended change of their definition, not of the scale work).
@@ -145,7 +167,8 @@ def run_digests(tmp_path: Path) -> tuple[dict[str, str], str, str]:
     file.write_text(yaml.safe_dump(SCENARIO, sort_keys=False), encoding="utf-8")
     _, _, folder = execute(load_scenario(file), tmp_path / "run")
     tables = {
-        name: table_digest(pd.read_parquet(folder / f"{name}.parquet")) for name in EXPECTED_TABLES
+        name: table_digest(recorded_view(name, pd.read_parquet(folder / f"{name}.parquet")))
+        for name in EXPECTED_TABLES
     }
     metrics = json.loads((folder / "metrics.json").read_text(encoding="utf-8"))
     return tables, metrics_digest(metrics), mot_digest(folder)

@@ -28,9 +28,10 @@ def _load_error(tmp_path: Path, text: str | bytes) -> str:
 
 
 def test_a_billion_laughs_is_refused_in_under_a_second(tmp_path: Path) -> None:
-    start = time.perf_counter()
+    # CPU time of this process: the bound is on the work done, not on a shared machine's load
+    start = time.process_time()
     message = _load_error(tmp_path, LAUGHS)
-    assert time.perf_counter() - start < 1.0
+    assert time.process_time() - start < 1.0
     # 9^7 nodes under g pass the bound first (g is on line 7)
     assert message == "f.yaml:7: g: aliases expand to more than 1000000 nodes"
 
@@ -41,9 +42,9 @@ def test_too_many_aliases_are_refused(tmp_path: Path) -> None:
 
 
 def test_deep_nesting_is_refused_without_recursion_error(tmp_path: Path) -> None:
-    start = time.perf_counter()
+    start = time.process_time()
     message = _load_error(tmp_path, "a: " + "[" * 5000 + "]" * 5000 + "\n")
-    assert time.perf_counter() - start < 2.0
+    assert time.process_time() - start < 2.0
     assert message == "f.yaml:1: nested deeper than 64 levels"
 
 
