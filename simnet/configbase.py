@@ -58,11 +58,33 @@ def _members(tp: Any) -> list[Any]:
     return [tp]
 
 
-def _not_a_number(tp: Any, value: Any) -> bool:
-    """True if ``value`` is a bool or str where ``tp`` only admits numbers (recursively)."""
+def _not_a_number(tp: Any, value: Any) -> tuple[Any, ...] | None:
+    """Where ``value`` holds a bool or str that ``tp`` only admits as a number.
+
+    Returns the path inside ``value`` (``()`` for ``value`` itself), or None if it is fine.
+    """
     members = [m for m in _members(tp) if m is not type(None)]
     if not members:
-        return False
+        return None
+    if isinstance(value, bool | str):
+        return () if all(m in _NUMBER_TYPES for m in members) else None
+    for m in members:
+        origin, args = typing.get_origin(m), typing.get_args(m)
+        if isinstance(value, list | tuple) and origin in (list, tuple):
+            homogeneous = origin is list or (len(args) == 2 and args[1] is Ellipsis)
+            types_ = [args[0]] * len(value) if homogeneous and args else list(args)
+            if len(types_) != len(value):
+                continue
+            for i, (a, v) in enumerate(zip(types_, value, strict=True)):
+                inner = _not_a_number(a, v)
+                if inner is not None:
+                    return (i, *inner)
+        elif isinstance(value, dict) and origin is dict and len(args) == 2:
+            for k, v in value.items():
+                inner = _not_a_number(args[1], v)
+                if inner is not None:
+                    return (k, *inner)
+    return None
     if isinstance(value, bool | str):
         return all(m in _NUMBER_TYPES for m in members)
     if isinstance(value, list | tuple):
@@ -82,6 +104,12 @@ def _not_a_number(tp: Any, value: Any) -> bool:
                 _not_a_number(a, v) for a, v in zip(args, value, strict=True)
             ):
                 return True
+    if isinstance(value, dict):
+        for m in members:
+            args = typing.get_args(m)
+            if typing.get_origin(m) is dict and len(args) == 2:
+                if any(_not_a_number(args[1], v) for v in value.values()):
+                    return True
     return False
 
 
@@ -96,21 +124,21 @@ class Section(BaseModel):
         """Refuse booleans and strings for number fields (pydantic would coerce them)."""
         if isinstance(data, dict):
             for name, value in data.items():
-                if not isinstance(value, bool | str | list | tuple):
+                if not isinstance(value, bool | str | list | tuple | dict):
                     continue
                 field = cls.model_fields.get(name) if isinstance(name, str) else None
-                if field is not None and _not_a_number(field.annotation, value):
+                where = None if field is None else _not_a_number(field.annotation, value)
+                if where is not None:
+                    bad = value
+                    for part in where:
+                        bad = bad[part]
                     raise PydanticCustomError(
                         "not_a_number",
                         "must be a valid number (got {what})",
-                        {"key": name, "what": _describe(value)},
+                        {"key": (name, *where), "what": _describe(bad)},
                     )
         return data
 
 
 def _describe(value: Any) -> str:
-    if isinstance(value, bool):
-        return str(value).lower()
-    if isinstance(value, str):
-        return repr(value)
-    return f"a list holding {', '.join(_describe(v) for v in value if isinstance(v, bool | str))}"
+    return str(value).lower() if isinstance(value, bool) else repr(value)

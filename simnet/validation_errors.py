@@ -139,7 +139,7 @@ def first_error(exc: ValidationError, data: Any, model: type[BaseModel]) -> tupl
     err = errors[0]
     loc = tuple(err["loc"])
     if err["type"] == "not_a_number":  # raised by a model validator: the key is in ctx
-        loc = (*loc, err["ctx"]["key"])
+        loc = (*loc, *err["ctx"]["key"])
     path = data_path(loc, data)
     message = _message(err, path, data, model)
     if len(errors) > 1:

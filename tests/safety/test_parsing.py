@@ -124,7 +124,7 @@ def test_a_sweep_name_that_escapes_is_refused(tmp_path: Path, capsys) -> None:
         ("duration='5'", "must be a valid number (got '5')"),
         ("network.link.latency=.nan", "must be a finite number (got nan)"),
         ("world.region=[0, 0, .inf, 30]", "must be a finite number (got inf)"),
-        ("world.region=[0, 0, true, 30]", "must be a valid number (got a list holding true)"),
+        ("world.region=[0, 0, true, 30]", "world.region[2]: must be a valid number (got true)"),
     ],
 )
 def test_numbers_are_finite_numbers(assignment: str, message: str, tmp_path: Path, capsys) -> None:
