@@ -25,7 +25,7 @@ from simnet.errors import InputError
 
 KeyPath = tuple[str | int, ...]
 
-MAX_BYTES = 16 * 1024 * 1024
+MAX_BYTES = 1024 * 1024
 """Largest YAML file read, bytes."""
 MAX_DEPTH = 64
 """Deepest nesting of mappings and lists."""
