@@ -28,6 +28,7 @@ import fcntl
 import os
 import shutil
 import stat
+import tempfile
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -141,6 +142,18 @@ def _check_place(path: Path, key: str) -> None:
             raise _refuse(path, f"is under {_describe(anchor.lstat().st_mode)} ({anchor})", key)
     if not os.access(anchor, os.W_OK | os.X_OK):
         raise _refuse(path, f"cannot write in {anchor} (permission denied)", key)
+    _probe(anchor, path, key)
+
+
+def _probe(folder: Path, path: Path, key: str) -> None:
+    """Create (and at once delete) a file in ``folder``: read-only mounts, ``/proc`` and the
+    like are found here, before any work, not after a whole simulation."""
+    try:
+        with tempfile.TemporaryFile(dir=folder, prefix=".simnet-probe-"):
+            pass
+    except OSError as exc:
+        why = exc.strerror or str(exc)
+        raise _refuse(path, f"cannot write in {folder} ({why})", key) from None
 
 
 def _is_kind(path: Path, kind: Kind) -> bool:
@@ -163,7 +176,7 @@ def check(
     key: str = "--out",
     default: bool = False,
 ) -> Target:
-    """Check that ``kind`` may be written at ``path``; nothing is written.
+    """Check that ``kind`` may be written at ``path``; nothing is left behind.
 
     Parameters
     ----------

@@ -189,3 +189,23 @@ def test_a_sweep_folder_must_be_absent_or_a_sweep(tmp_path: Path, capsys) -> Non
     assert rc == 2
     assert_one_line(lines, f"--out: {target}: exists and is a folder that is not a sweep folder")
     assert listing(target) == {"results.csv"}
+
+
+def test_an_unwritable_place_is_found_before_simulating(
+    tmp_path: Path, capsys, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import errno
+
+    import simnet.targets
+
+    def read_only(*args: object, **kwargs: object) -> None:
+        raise OSError(errno.EROFS, "Read-only file system")
+
+    simulated: list[bool] = []
+    monkeypatch.setattr(simnet.targets.tempfile, "TemporaryFile", read_only)
+    monkeypatch.setattr("simnet.engine.Simulation.run", lambda *a, **k: simulated.append(True))
+    out = tmp_path / "ro" / "run"
+    rc, lines = _run(out, capsys)
+    assert rc == 2
+    assert_one_line(lines, f"--out: {out}: cannot write in {tmp_path} (Read-only file system)")
+    assert simulated == [] and listing(tmp_path) == set()
