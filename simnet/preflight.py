@@ -261,6 +261,10 @@ def relocate(exc: InputError, loaded: LoadedScenario) -> InputError:
     if exc.file is not None:
         name = Path(exc.file).name
         where = name if exc.line is None else f"{name}:{exc.line}"
+    if key_path is None and loaded.source is None and inner_key:  # built in memory (sweeps)
+        return InputError(
+            ": ".join(p for p in (where, exc.message) if p), loaded.file, None, inner_key
+        )
     inner = ": ".join(p for p in (where, inner_key, exc.message) if p)
     if key_path is None:
         return InputError(inner, loaded.file)

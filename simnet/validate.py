@@ -3,14 +3,19 @@
 A scenario is validated (schema, cross-references), its size checked
 (:func:`simnet.preflight.check_budget`) and its engine built, which opens every
 referenced file (:func:`simnet.preflight.build_simulation`). A sweep file (a mapping
-with a ``base`` key) is expanded and every run validated and size-checked.
+with a ``base`` key) is expanded, every run validated and size-checked, and the engine
+of the first run of each variant built.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from simnet.yamlsource import load_yaml
+
+if TYPE_CHECKING:
+    from simnet.sweep.expand import SweepPlan
 
 
 def is_sweep(data: object) -> bool:
@@ -31,6 +36,7 @@ def validate_file(file: str | Path, overrides: list[str] | None = None) -> str:
         from simnet.sweep.expand import expand_sweep
 
         plan = expand_sweep(file, overrides)
+        _check_files(plan)
         n = len(plan.runs)
         return f"ok (sweep {plan.name} of {n} run{'s' if n != 1 else ''})"
     from simnet.preflight import build_simulation, check_budget
@@ -40,3 +46,15 @@ def validate_file(file: str | Path, overrides: list[str] | None = None) -> str:
     check_budget(loaded)
     build_simulation(loaded)
     return "ok"
+
+
+def _check_files(plan: SweepPlan) -> None:
+    """Build the engine of the first run of each variant: its referenced files are opened."""
+    from simnet.preflight import build_simulation
+    from simnet.scenario import LoadedScenario
+
+    seen: set[str | None] = set()
+    for run in plan.runs:
+        if run.variant not in seen:
+            seen.add(run.variant)
+            build_simulation(LoadedScenario(run.scenario, plan.file, plan.base_dir))

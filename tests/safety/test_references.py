@@ -146,3 +146,14 @@ def test_a_fifo_inside_a_referenced_sequence_is_refused_without_blocking(
         lines, "tiny.yaml:7: world.sequence: seq/det/det.txt: not a regular file (a FIFO)"
     )
     assert elapsed < 5.0
+
+
+def test_validate_opens_the_files_a_sweep_references(tmp_path: Path, capsys) -> None:
+    sweep = tmp_path / "s.yaml"
+    sweep.write_text(
+        f"base: {QUICKSTART}\n"
+        "set: {duration: 1, network.topology: {kind: file, path: nope.graphml}}\nseeds: 2\n"
+    )
+    rc, lines, _ = run_cli(["validate", sweep], capsys)
+    assert rc == 2
+    assert_one_line(lines, "s.yaml: network.topology.path: nope.graphml: file not found")
