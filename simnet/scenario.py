@@ -148,6 +148,7 @@ def _apply_all(data: dict[str, Any], overrides: list[str], file: Path) -> set[Ke
         old_kind = old.get("kind") if isinstance(old, dict) else None
         created: list[KeyPath] = []
         overridden.add(apply_override(data, item, file, created))
+        created.append(path)  # a mapping given whole (``world={n_walkers: 3}``) may lack a kind
         infer_kind(Scenario, data, created)
         if old_kind is not None:
             switch_kind(Scenario, data, path, old_kind)
@@ -217,6 +218,8 @@ def _located(src: YamlSource, path: KeyPath, message: str, overridden: set[KeyPa
     for o in overridden:
         if path[: len(o)] == o:
             return InputError(message, src.file, None, f"--set {format_key(path)}")
+    if path and (*path, "kind") in overridden:  # a bad kind given with --set x.kind=...
+        return InputError(message, src.file, None, f"--set {format_key((*path, 'kind'))}")
     return src.error(path, message)
 
 

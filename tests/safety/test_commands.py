@@ -97,10 +97,10 @@ def test_set_with_no_fitting_kind_lists_the_real_kinds(tmp_path: Path, capsys) -
     scenario.write_text(text)
     rc, lines, _ = run_cli(["validate", scenario, "--set", "network.link.loss.kind=nope"], capsys)
     assert rc == 2
-    line = assert_one_line(lines, "q.yaml:")
-    assert line.endswith(
-        "network.link.loss: unknown kind 'nope' (expected one of none, bernoulli, "
-        "gilbert_elliott, gilbert_elliott_time, distance)"
+    assert_one_line(
+        lines,
+        "q.yaml: --set network.link.loss.kind: unknown kind 'nope' (expected one of none, "
+        "bernoulli, gilbert_elliott, gilbert_elliott_time, distance)",
     )
 
 
@@ -153,3 +153,21 @@ def test_ctrl_c_during_a_run_is_one_line_exit_130_and_writes_nothing(tmp_path: P
     assert proc.returncode == 130
     assert err.splitlines() == ["simnet: interrupted; nothing written"]
     assert listing(tmp_path) == set()
+
+
+def test_a_section_given_whole_without_kind_gets_the_one_that_fits() -> None:
+    from simnet.errors import InputError
+    from simnet.scenario import load_scenario
+
+    sc = load_scenario(QUICKSTART, ["world={n_walkers: 3}", "network.link.loss={p: 0.25}"])
+    assert (sc.scenario.world.kind, sc.scenario.world.n_walkers) == ("walkers", 3)
+    assert (sc.scenario.network.link.loss.kind, sc.scenario.network.link.loss.p) == (
+        "bernoulli",
+        0.25,
+    )
+    with pytest.raises(InputError) as info:  # {r: 0.5} alone fits no kind
+        load_scenario(QUICKSTART, ["network.link.loss={r: 0.5}"])
+    assert info.value.one_line() == (
+        "quickstart.yaml: --set network.link.loss: needs a kind: one of none, bernoulli, "
+        "gilbert_elliott, gilbert_elliott_time, distance"
+    )
