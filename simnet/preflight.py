@@ -89,8 +89,10 @@ def _at(loaded: LoadedScenario, path: KeyPath, message: str) -> InputError:
     return InputError(message, loaded.file, line, format_key(path) or None)
 
 
-def build_simulation(loaded: LoadedScenario) -> Simulation:
+def build_simulation(loaded: LoadedScenario, spool: Path | None = None) -> Simulation:
     """Build the engine of ``loaded``; a bad referenced file is reported at its scenario key.
+
+    ``spool``, if given, is the folder the run's tables stream to while it runs.
 
     Raises
     ------
@@ -101,7 +103,7 @@ def build_simulation(loaded: LoadedScenario) -> Simulation:
 
     _refuse_special_files(loaded)
     try:
-        return Simulation(loaded)
+        return Simulation(loaded, spool=spool)
     except InputError as exc:
         raise relocate(exc, loaded) from None
     except UnicodeDecodeError as exc:

@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import contextlib
+import shutil
+import tempfile
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -10,6 +14,7 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
 from simnet.engine import RunResult, Simulation
+from simnet.logs import TableStore
 from simnet.metrics import run_metrics
 from simnet.outputs import write_run
 from simnet.preflight import build_simulation, check_budget
@@ -24,14 +29,37 @@ def default_out_dir(loaded: LoadedScenario) -> Path:
 
 
 def execute(
-    loaded: LoadedScenario, out: Path | None, progress: Any = None, sim: Simulation | None = None
+    loaded: LoadedScenario, out: Path | None, progress: Any = None
 ) -> tuple[RunResult, dict[str, Any], Path]:
-    """Simulate ``loaded`` (or the already built ``sim``), score it and write its run folder."""
-    sim = sim if sim is not None else build_simulation(loaded)
+    """Simulate ``loaded``, compute its metrics and write its run folder.
+
+    The engine is built first (:func:`simnet.preflight.build_simulation`: a bad referenced
+    file is reported at its scenario key before anything is simulated). The run's tables
+    stream to Parquet in a temporary sibling of the run folder while the simulation goes
+    (memory bounded in run length); :func:`write_run` moves them in.
+    """
+    out_dir = Path(out or default_out_dir(loaded))
+    with _spooled(loaded, out_dir) as sim:
+        return _finish(sim, loaded, out_dir, progress)
+
+
+@contextlib.contextmanager
+def _spooled(loaded: LoadedScenario, out_dir: Path) -> Iterator[Simulation]:
+    """The engine of ``loaded``, streaming its tables to a temporary sibling of ``out_dir``."""
+    out_dir.parent.mkdir(parents=True, exist_ok=True)
+    spool = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.spool-", dir=out_dir.parent))
+    try:
+        yield build_simulation(loaded, spool=spool)
+    finally:
+        shutil.rmtree(spool, ignore_errors=True)
+
+
+def _finish(
+    sim: Simulation, loaded: LoadedScenario, out_dir: Path, progress: Any
+) -> tuple[RunResult, dict[str, Any], Path]:
     result = sim.run(progress)
     metrics = run_metrics(result) if loaded.scenario.output.metrics else {}
-    folder = write_run(result, loaded, out or default_out_dir(loaded), metrics)
-    return result, metrics, folder
+    return result, metrics, write_run(result, loaded, out_dir, metrics)
 
 
 def run_loaded(
@@ -46,17 +74,15 @@ def run_loaded(
     (:func:`simnet.preflight.build_simulation`).
     """
     check_budget(loaded)
-    target = out if out is not None else default_out_dir(loaded)
-    with claim(target, RUN, overwrite=overwrite):
-        sim = build_simulation(loaded)
-        return _run_claimed(loaded, target, quiet, sim)
+    target = Path(out if out is not None else default_out_dir(loaded))
+    with claim(target, RUN, overwrite=overwrite), _spooled(loaded, target) as sim:
+        if quiet:
+            return _finish(sim, loaded, target, None)[2]
+        return _run_with_progress(sim, loaded, target)
 
 
-def _run_claimed(loaded: LoadedScenario, out: Path, quiet: bool, sim: Simulation) -> Path:
+def _run_with_progress(sim: Simulation, loaded: LoadedScenario, out: Path) -> Path:
     console = Console(stderr=True)
-    if quiet:
-        _, metrics, folder = execute(loaded, out, sim=sim)
-        return folder
     duration = loaded.scenario.duration
     columns = (
         TextColumn("[bold]{task.description}"),
@@ -66,8 +92,8 @@ def _run_claimed(loaded: LoadedScenario, out: Path, quiet: bool, sim: Simulation
     )
     with Progress(*columns, console=console, transient=True) as bar:
         task = bar.add_task(loaded.scenario.name, total=duration)
-        result, metrics, folder = execute(
-            loaded, out, progress=lambda t: bar.update(task, completed=t), sim=sim
+        result, metrics, folder = _finish(
+            sim, loaded, out, lambda t: bar.update(task, completed=t)
         )
     Console().print(summary_table(result, metrics))
     Console().print(f"wrote [bold]{folder}[/] in {result.wall_time:.2f} s wall time")
@@ -80,7 +106,7 @@ def summary_table(result: RunResult, metrics: dict[str, Any]) -> Table:
     for col in ("camera", "frames", "detections", "MOTA", "IDF1", "IDSW", "sent", "received"):
         table.add_column(col, justify="right" if col != "camera" else "left")
     tables, cams = result.tables, metrics.get("cameras", {})
-    det_counts = tables["detections"].groupby("camera").size()
+    det_counts = tables_read(tables, "detections", ["camera"]).groupby("camera").size()
     for sid, stats in result.node_stats.items():
         m = cams.get(sid, {})
         table.add_row(
@@ -101,6 +127,11 @@ def summary_table(result: RunResult, metrics: dict[str, Any]) -> Table:
             f"bytes on air {_fmt(net.get('bytes_on_air_total'), 'd')}"
         )
     return table
+
+
+def tables_read(tables: Any, name: str, columns: list[str]) -> Any:
+    """Columns of a run table, read from its file when the run streamed it."""
+    return tables.read(name, columns) if isinstance(tables, TableStore) else tables[name][columns]
 
 
 def _fmt(v: Any, kind: str = "f") -> str:

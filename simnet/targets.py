@@ -18,7 +18,8 @@ Every command that writes (``run``, ``sweep``, ``report``, ``render``, ``plot``,
 :func:`claim` also takes an exclusive lock beside the target (``.<name>.lock``, removed
 on release) so that two runs into one target cannot both succeed, checks that the parent
 can be written by creating that lock file, and removes the hidden temporary folders
-(``.<name>.tmp-*``, ``.<name>.old-*``) left by a run that was killed while writing.
+(``.<name>.tmp-*``, ``.<name>.old-*``, ``.<name>.spool-*``) left by a run that was killed
+while writing.
 """
 
 from __future__ import annotations
@@ -287,15 +288,16 @@ def _remove_empty(folders: list[Path]) -> None:
 
 
 def remove_stale(target: Path) -> list[Path]:
-    """Remove ``.<name>.tmp-*`` and ``.<name>.old-*`` folders beside ``target``.
+    """Remove ``.<name>.tmp-*``, ``.<name>.old-*`` and ``.<name>.spool-*`` folders beside
+    ``target`` (the latter: tables a killed run was streaming).
 
     Call only while holding the target's lock: no other writer then owns them.
     """
     removed = []
     parent = target.parent
     if parent.is_dir():
-        for pattern in (f".{target.name}.tmp-*", f".{target.name}.old-*"):
-            for leftover in parent.glob(pattern):
+        for kind in ("tmp", "old", "spool"):
+            for leftover in parent.glob(f".{target.name}.{kind}-*"):
                 shutil.rmtree(leftover, ignore_errors=True)
                 removed.append(leftover)
     return removed
