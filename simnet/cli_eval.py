@@ -131,6 +131,8 @@ def report_cmd(
     from analysis.report import write_report
     from simnet.targets import REPORT, check
 
+    if not run_or_sweep_dir.is_dir():
+        raise InputError("not a folder (a run or sweep folder expected)", file=run_or_sweep_dir)
     check(out or run_or_sweep_dir / "report", REPORT, overwrite=overwrite, default=out is None)
 
     try:

@@ -147,9 +147,9 @@ def _refuse_special_files(loaded: LoadedScenario) -> None:
             from simnet.yamlsource import file_type
 
             kind = file_type(os.lstat(bad).st_mode)
-            raise _at(
-                loaded, key, f"{os.path.relpath(bad, loaded.base_dir)}: not a regular file ({kind})"
-            )
+            shown = os.path.relpath(bad, loaded.base_dir)
+            shown = bad if shown.startswith("..") else shown
+            raise _at(loaded, key, f"{shown}: not a regular file ({kind})")
 
 
 def _special_inside(folder: str, depth: int, budget: list[int]) -> str | None:

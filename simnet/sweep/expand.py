@@ -194,8 +194,10 @@ def _base_source(spec: SweepFile, src: YamlSource) -> tuple[YamlSource, Path]:
         lines = {k[1:]: v for k, v in src.lines.items() if k[:1] == ("base",)}
         return YamlSource(src.file, copy.deepcopy(src.data["base"]), lines), here
     path = here / spec.base
-    if not path.is_file():
+    if not path.exists():
         raise src.error(("base",), f"base scenario not found: {path}")
+    if not path.is_file():
+        raise src.error(("base",), f"base scenario is not a regular file: {path}")
     base = load_yaml(path, what="scenario")
     return base, path.resolve().parent
 
