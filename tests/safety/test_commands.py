@@ -171,3 +171,57 @@ def test_a_section_given_whole_without_kind_gets_the_one_that_fits() -> None:
         "quickstart.yaml: --set network.link.loss: needs a kind: one of none, bernoulli, "
         "gilbert_elliott, gilbert_elliott_time, distance"
     )
+
+
+BATTERY = [
+    ["run", "DIR"],
+    ["run", "BIN"],
+    ["run", "LIST"],
+    ["run", "Q", "--seed", "abc"],
+    ["run", "Q", "--seed", "-3"],
+    ["run", "Q", "--set", "nokey"],
+    ["run", "Q", "--set", "sensors[99].id=x"],
+    ["run", "Q", "--set", "sensors[a]=1"],
+    ["run", "Q", "--set", "=1"],
+    ["run", "Q", "--set", "duration.x=1"],
+    ["run", "Q", "--set", "sensors=[]"],
+    ["run", "Q", "--set", "world=5"],
+    ["run", "Q", "--set", "tracker.id=nope"],
+    ["run", "Q", "--set", "network.topology.kind=file"],
+    ["run", "DIR/missing.yaml"],
+    ["validate", "FIFO"],
+    ["sweep", "SWFIFO", "--dry-run"],
+    ["sweep", "Q", "--dry-run"],
+    ["report", "DIR/missing"],
+    ["report", "Q"],
+    ["render", "DIR/missing"],
+    ["plot", "DIR/missing", "--x", "seed"],
+    ["eval", "DIR/missing", "DIR/missing"],
+    ["eval", "DIR", "DIR", "--iou", "2"],
+    ["eval", "DIR", "DIR", "--output", "DIR/x.txt"],
+    ["embedder", "train", "DIR", "--out", "DIR/w.bin"],
+    ["study", "paper", "--out", "Q"],
+]
+
+
+@pytest.mark.parametrize("command", BATTERY, ids=[" ".join(c) for c in BATTERY])
+def test_every_command_ends_bad_input_in_one_line(
+    command: list[str], tmp_path: Path, capsys, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    work = tmp_path / "w"
+    work.mkdir()
+    monkeypatch.chdir(work)
+    (work / "q.yaml").write_text(QUICKSTART.read_text())
+    (work / "bin.yaml").write_bytes(bytes(range(256)))
+    (work / "list.yaml").write_text("- 1\n- 2\n")
+    os.mkfifo(work / "pipe.yaml")
+    (work / "swfifo.yaml").write_text("base: pipe.yaml\n")
+    names = {"Q": "q.yaml", "BIN": "bin.yaml", "LIST": "list.yaml", "FIFO": "pipe.yaml"}
+    names["SWFIFO"] = "swfifo.yaml"
+    args = [names.get(a, a.replace("DIR", str(work))) for a in command]
+    before = listing(tmp_path)
+    rc, lines, elapsed = run_cli(args, capsys)
+    assert rc == 2
+    assert len(lines) == 1 and "Traceback" not in lines[0], lines
+    assert listing(tmp_path) == before
+    assert elapsed < 5.0
