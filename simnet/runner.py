@@ -92,9 +92,7 @@ def _run_with_progress(sim: Simulation, loaded: LoadedScenario, out: Path) -> Pa
     )
     with Progress(*columns, console=console, transient=True) as bar:
         task = bar.add_task(loaded.scenario.name, total=duration)
-        result, metrics, folder = _finish(
-            sim, loaded, out, lambda t: bar.update(task, completed=t)
-        )
+        result, metrics, folder = _finish(sim, loaded, out, lambda t: bar.update(task, completed=t))
     Console().print(summary_table(result, metrics))
     Console().print(f"wrote [bold]{folder}[/] in {result.wall_time:.2f} s wall time")
     return folder

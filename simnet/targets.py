@@ -68,9 +68,7 @@ class Kind:
 
 
 RUN = Kind("run folder", markers=("manifest.json", "scenario.yaml"))
-SWEEP = Kind(
-    "sweep folder", markers=("results.sqlite",), resumable=True, alt_markers=(".lock",)
-)
+SWEEP = Kind("sweep folder", markers=("results.sqlite",), resumable=True, alt_markers=(".lock",))
 REPORT = Kind("report folder", markers=("report.md",))
 VIDEO = Kind("video folder", suffixes=(".mp4", ".avi"))
 IMAGE = Kind("figure file", folder=False, suffixes=(".png", ".pdf"))
