@@ -134,7 +134,9 @@ def test_a_bad_torchscript_file_is_one_line(tmp_path: Path) -> None:
     assert line.startswith("net.pt: cannot load the TorchScript module (")
 
 
-def test_ctrl_c_during_a_run_is_one_line_exit_130_and_writes_nothing(tmp_path: Path) -> None:
+def test_a_concurrent_run_is_refused_and_ctrl_c_is_one_line_exit_130_writing_nothing(
+    tmp_path: Path, capsys
+) -> None:
     code = "from simnet.cli import main; import sys; sys.exit(main())"
     env = {**os.environ, "PYTHONPATH": str(REPO)}
     out = tmp_path / "run"
@@ -147,7 +149,11 @@ def test_ctrl_c_during_a_run_is_one_line_exit_130_and_writes_nothing(tmp_path: P
     while not lock.exists() and time.monotonic() < deadline and proc.poll() is None:
         time.sleep(0.05)  # the lock appears once the run has claimed its folder
     assert lock.exists()
-    time.sleep(0.5)
+    # a second run into the same target while the first one runs is refused
+    capsys.readouterr()
+    second = run_cli(["run", QUICKSTART, "--out", out, "-q"], capsys)
+    assert second[0] == 2
+    assert_one_line(second[1], f"--out: {out}: another simnet command is writing to it")
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130
