@@ -147,9 +147,9 @@ def _refuse_special_files(loaded: LoadedScenario) -> None:
             from simnet.yamlsource import file_type
 
             kind = file_type(os.lstat(bad).st_mode)
-            raise _at(
-                loaded, key, f"{os.path.relpath(bad, loaded.base_dir)}: not a regular file ({kind})"
-            )
+            shown = os.path.relpath(bad, loaded.base_dir)
+            shown = bad if shown.startswith("..") else shown
+            raise _at(loaded, key, f"{shown}: not a regular file ({kind})")
 
 
 def _special_inside(folder: str, depth: int, budget: list[int]) -> str | None:
@@ -263,6 +263,10 @@ def relocate(exc: InputError, loaded: LoadedScenario) -> InputError:
     if exc.file is not None:
         name = Path(exc.file).name
         where = name if exc.line is None else f"{name}:{exc.line}"
+    if key_path is None and loaded.source is None and inner_key:  # built in memory (sweeps)
+        return InputError(
+            ": ".join(p for p in (where, exc.message) if p), loaded.file, None, inner_key
+        )
     inner = ": ".join(p for p in (where, inner_key, exc.message) if p)
     if key_path is None:
         return InputError(inner, loaded.file)
