@@ -11,10 +11,11 @@ Three workloads, each through the real engine (:class:`simnet.engine.Simulation`
 - ``drones``: 1000 drones (random waypoints over 2 km x 2 km, 30 m altitude) with 10 Hz
   cameras over an empty world, SORT, a gallery broadcast per node at 1 Hz, range topology
   (100 m) re-evaluated at 1 Hz, time-based Gilbert-Elliott loss. An empty world gives a node
-  no tracks to share, so before the run each node's track book is given 5 tracks of 6
-  orientation bins x 128 fp16 features (what it would hold after seeing 5 people): every
-  second the node's real fusion step encodes and broadcasts a real ~8 kB gallery message
-  that its neighbours receive and decode. Loading the 1000-sensor YAML is timed on its own.
+  no tracks to share, so before the run each node's track book is given 5 old tracks of 6
+  orientation bins x 128 fp16 features (what it would hold after having seen 5 people):
+  every second the node's real fusion step encodes and broadcasts a real ~8 kB gallery
+  message that its neighbours receive, decode and cache (with nothing active to associate).
+  Loading the 1000-sensor YAML is timed on its own, listed and as a template.
 
 Every workload runs in a child process (a fresh interpreter) so peak RSS
 (``resource.getrusage(RUSAGE_SELF).ru_maxrss``) is that run's alone.
@@ -154,7 +155,12 @@ def drones_template(n: int, duration: float, seed: int = 13) -> dict[str, Any]:
 
 
 def seed_galleries(sim: Any, tracks: int = 5, seed: int = 0) -> None:
-    """Give every node's track book ``tracks`` tracks with features in every bin."""
+    """Give every node's track book ``tracks`` tracks with features in every bin.
+
+    The tracks were last seen long before the run (frame -1000, t = -100 s), so they are
+    not active (the world is empty: nothing to associate) but every gallery refresh sends
+    them (``refresh_every: 1``, ``cache_ttl_s`` far longer than the run).
+    """
     rng = np.random.default_rng(seed)
     edges = np.linspace(-0.9, 0.9, 6)
     for node in sim.nodes:
@@ -163,7 +169,7 @@ def seed_galleries(sim: Any, tracks: int = 5, seed: int = 0) -> None:
         boxes = np.tile([100.0, 100.0, 40.0, 100.0], (tracks, 1))
         for s2t in edges:
             feats = rng.standard_normal((tracks, 128)).astype(np.float32)
-            book.add(0, 0.0, ids, boxes, feats, np.full(tracks, s2t))
+            book.add(-1000, -100.0, ids, boxes, feats, np.full(tracks, s2t))
 
 
 # --- child measurements -------------------------------------------------------------------
@@ -173,8 +179,23 @@ def _peak_rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # Linux: kB
 
 
+def _spool_kwargs(out: Path) -> dict[str, Any]:
+    """``spool=`` for :class:`Simulation` as ``simnet run`` passes it (if the engine has it)."""
+    import inspect
+
+    from simnet.engine import Simulation
+
+    if "spool" not in inspect.signature(Simulation).parameters:
+        return {}  # an engine without streamed tables (before the scale work)
+    spool = out / ".spool"
+    spool.mkdir()
+    return {"spool": spool}
+
+
 def _child(kind: str, duration: float, n: int, out: Path) -> dict[str, Any]:
-    """One whole run in this process: stage times (s) and peak RSS (MB)."""
+    """One whole run in this process, as ``simnet run`` does it (:func:`simnet.runner.execute`:
+    tables streamed to a spool folder, metrics, run folder), timed stage by stage; peak RSS
+    (MB) after the loop and at the end."""
     from simnet.engine import Simulation
     from simnet.metrics import run_metrics
     from simnet.outputs import write_run
@@ -195,7 +216,7 @@ def _child(kind: str, duration: float, n: int, out: Path) -> dict[str, Any]:
         load_scenario(tpath)
         extra["load_template_s"] = round(time.perf_counter() - t0, 3)
     t0 = time.perf_counter()
-    sim = Simulation(loaded)
+    sim = Simulation(loaded, **_spool_kwargs(out))
     if kind == "drones":
         seed_galleries(sim)
     stages["build"] = time.perf_counter() - t0
@@ -222,12 +243,18 @@ def _child(kind: str, duration: float, n: int, out: Path) -> dict[str, Any]:
         "metrics_share": round(stages["metrics"] / total, 3),
         "peak_rss_loop_mb": round(rss_loop, 1),
         "peak_rss_mb": round(_peak_rss_mb(), 1),
-        "rows": {k: len(v) for k, v in result.tables.items()},
+        "rows": _rows(result.tables),
         "messages_delivered": int(np.isfinite(result.tables["messages"]["delivered_at"]).sum()),
         "bytes_on_air": net.get("bytes_on_air_total"),
         "load_avg_1min": round(os.getloadavg()[0], 2),
         **extra,
     }
+
+
+def _rows(tables: Any) -> dict[str, int]:
+    if hasattr(tables, "rows"):
+        return {k: tables.rows(k) for k in tables}
+    return {k: len(v) for k, v in tables.items()}
 
 
 def measure(kind: str, duration: float, n: int = 1000) -> dict[str, Any]:
