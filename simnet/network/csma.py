@@ -355,6 +355,9 @@ class SharedMediumNetwork(PacketNetwork):
             if loss is not None and loss.lost(air.start, frag_dt, msg.nfrag):
                 dropped[row] = "loss"
                 continue
+            if not self._up[r]:
+                dropped[row] = "node_down"  # a crashed receiver sends no ACK either
+                continue
             ok = True
             delay = lk.latency if lk.delay is None else lk.delay()
             if lk.fifo:

@@ -159,3 +159,17 @@ def test_same_seed_same_channel() -> None:
     b, _ = _saturated_throughput(5, sim_s=1.0, seed=3)
     c, _ = _saturated_throughput(5, sim_s=1.0, seed=4)
     assert a == b and a != c
+
+
+def test_unicast_to_a_crashed_node_is_not_acknowledged() -> None:
+    cfg = {
+        "topology": {"kind": "full"},
+        "medium": {"kind": "shared", "rate_bps": RATE, "retry_limit": 3},
+        "failures": {"nodes": [{"node": "b", "at": 0.0}]},
+    }
+    h = harness(cfg, ["a", "b"])
+    h.net.send("a", bytes(200), "gallery", "b")
+    h.env.run(until=1.0)
+    f = h.frame()
+    assert list(f["dropped_reason"]) == ["retry_limit"] and list(f["attempts"]) == [4]
+    assert h.inbox["b"] == []
