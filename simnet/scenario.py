@@ -10,22 +10,24 @@ from __future__ import annotations
 
 import copy
 import difflib
-from dataclasses import dataclass
+import re
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import yaml
 from pydantic import Field, ValidationError
 
-from simnet.configbase import Section
+from simnet.configbase import SafeName, Section
 from simnet.errors import InputError
 from simnet.fusion.config import FusionConfig
 from simnet.network.config import NetworkConfig
 from simnet.output_config import OutputConfig
 from simnet.sensing.config import SensorConfig
+from simnet.sensor_templates import TemplateError, expand_sensors, is_template, template_path
 from simnet.validation_errors import first_error
 from simnet.world.config import WorldConfig
-from simnet.yamlsource import KeyPath, YamlSource, format_key, load_yaml
+from simnet.yamlsource import KeyPath, YamlSource, format_key, load_yaml, parse_value
 
 
 class TrackerConfig(Section):
@@ -38,12 +40,18 @@ class TrackerConfig(Section):
 class Scenario(Section):
     """A complete simulation scenario."""
 
-    name: str = Field(min_length=1, description="scenario name (used for the run folder)")
+    name: SafeName = Field(
+        min_length=1, description="scenario name (a safe file name: the run folder)"
+    )
     description: str = Field("", description="free text")
     seed: int = Field(0, ge=0, description="the run's one random seed")
     duration: float = Field(gt=0, description="simulated time, s")
     world: WorldConfig = Field(default_factory=lambda: {"kind": "walkers"}, validate_default=True)
-    sensors: list[SensorConfig] = Field(min_length=1, description="camera nodes")
+    sensors: list[SensorConfig] = Field(
+        min_length=1,
+        description="camera nodes: a list, or {count, id_format, template, placement} to "
+        "generate count sensors from one template (simnet.sensor_templates)",
+    )
     network: NetworkConfig = Field(default_factory=dict, validate_default=True)
     tracker: TrackerConfig = Field(default_factory=lambda: TrackerConfig())
     fusion: FusionConfig = Field(default_factory=dict, validate_default=True)
@@ -61,6 +69,8 @@ class LoadedScenario:
     scenario: Scenario
     file: Path
     base_dir: Path
+    source: YamlSource | None = field(default=None, compare=False, repr=False)
+    """The parsed file (key lines), for locating later errors; None when built in memory."""
 
 
 # --- overrides ------------------------------------------------------------------------------
@@ -84,16 +94,27 @@ def parse_key_path(text: str) -> KeyPath:
     return tuple(path)
 
 
-def apply_override(data: dict[str, Any], assignment: str, file: Path) -> KeyPath:
-    """Apply one ``key.path=value`` (value parsed as YAML) to ``data`` in place."""
+def apply_override(
+    data: dict[str, Any],
+    assignment: str,
+    file: Path,
+    created: list[KeyPath] | None = None,
+) -> KeyPath:
+    """Apply one ``key.path=value`` (value parsed as YAML) to ``data`` in place.
+
+    Missing mappings on the way are created; their key paths are appended to ``created``.
+    """
     if "=" not in assignment:
         raise InputError(f"--set {assignment!r}: expected key.path=value", file)
     key, value_text = assignment.split("=", 1)
     try:
         path = parse_key_path(key.strip())
-        value = yaml.safe_load(value_text) if value_text.strip() else ""
-    except (ValueError, yaml.YAMLError) as exc:
+    except ValueError as exc:
         raise InputError(f"--set {assignment!r}: {exc}", file) from None
+    try:
+        value = parse_value(value_text)
+    except InputError as exc:
+        raise InputError(f"--set {key.strip()}: {exc.message}", file) from None
     node: Any = data
     for i, part in enumerate(path[:-1]):
         nxt = path[i + 1]
@@ -104,7 +125,11 @@ def apply_override(data: dict[str, Any], assignment: str, file: Path) -> KeyPath
         else:
             if not isinstance(node, dict):
                 raise InputError(f"--set {key}: {format_key(path[:i])} is not a mapping", file)
-            node = node.setdefault(part, [] if isinstance(nxt, int) else {})
+            if part not in node or node[part] is None:
+                node[part] = [] if isinstance(nxt, int) else {}
+                if created is not None:
+                    created.append(path[: i + 1])
+            node = node[part]
     last = path[-1]
     if isinstance(last, int):
         if not isinstance(node, list) or not -len(node) <= last < len(node):
@@ -113,6 +138,38 @@ def apply_override(data: dict[str, Any], assignment: str, file: Path) -> KeyPath
         raise InputError(f"--set {key}: {format_key(path[:-1])} is not a mapping", file)
     node[last] = value
     return path
+
+
+def _apply_all(data: dict[str, Any], overrides: list[str], file: Path) -> set[KeyPath]:
+    """Apply ``--set`` overrides in order, inferring and switching ``kind`` where needed."""
+    from simnet.kinds import infer_kind, switch_kind
+
+    overridden: set[KeyPath] = set()
+    for item in overrides:
+        try:
+            path = parse_key_path(item.split("=", 1)[0].strip())
+        except ValueError:
+            path = ()
+        old = _value_at(data, path[:-1]) if path[-1:] == ("kind",) else None
+        old_kind = old.get("kind") if isinstance(old, dict) else None
+        created: list[KeyPath] = []
+        overridden.add(apply_override(data, item, file, created))
+        infer_kind(Scenario, data, created)
+        if old_kind is not None:
+            switch_kind(Scenario, data, path, old_kind)
+    return overridden
+
+
+def _value_at(data: Any, path: KeyPath) -> Any:
+    node = data
+    for part in path:
+        if isinstance(node, dict) and part in node:
+            node = node[part]
+        elif isinstance(node, list) and isinstance(part, int) and -len(node) <= part < len(node):
+            node = node[part]
+        else:
+            return None
+    return node
 
 
 # --- loading --------------------------------------------------------------------------------
@@ -142,20 +199,39 @@ def validate_source(src: YamlSource, overrides: list[str]) -> LoadedScenario:
     if not isinstance(src.data, dict):
         got = type(src.data).__name__
         raise src.error((), f"a scenario must be a mapping of keys (got {_kind(got)})")
-    data = copy.deepcopy(src.data)
-    overridden: set[KeyPath] = set()
-    for item in overrides:
-        overridden.add(apply_override(data, item, src.file))
+    data = copy.deepcopy(src.data) if overrides else src.data  # validation does not mutate
+    overridden = _apply_all(data, overrides, src.file)
+    templated = is_template(data.get("sensors"))
+    if templated:
+        seed = data.get("seed", 0)
+        try:
+            sensors = expand_sensors(data["sensors"], seed if isinstance(seed, int) else 0)
+        except TemplateError as exc:
+            raise _located(src, exc.path, str(exc), overridden) from None
+        data = {**data, "sensors": sensors}
+    where = template_path if templated else (lambda p: p)
     try:
         scenario = Scenario.model_validate(data)
     except ValidationError as exc:
         path, message = first_error(exc, data, Scenario)
-        raise _located(src, path, message, overridden) from None
+        if templated:  # one error per generated sensor is one error in the template
+            message = _count_template_errors(exc, data, message)
+        raise _located(src, where(path), message, overridden) from None
     located = _check_references(scenario)
     if located is not None:
         path, message = located
-        raise _located(src, path, message, overridden)
-    return LoadedScenario(scenario, src.file, src.file.resolve().parent)
+        raise _located(src, where(path), message, overridden)
+    return LoadedScenario(scenario, src.file, src.file.resolve().parent, src)
+
+
+def _count_template_errors(exc: ValidationError, data: dict[str, Any], message: str) -> str:
+    """``message`` with its "(and n more errors)" counting distinct template keys."""
+    from simnet.validation_errors import data_path
+
+    base = re.sub(r" \(and \d+ more errors?\)$", "", message)
+    paths = {template_path(data_path(tuple(e["loc"]), data)) for e in exc.errors()}
+    more = len(paths) - 1
+    return base if more < 1 else f"{base} (and {more} more error{'s' if more > 1 else ''})"
 
 
 def _kind(type_name: str) -> str:

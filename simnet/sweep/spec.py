@@ -12,7 +12,7 @@ A sweep file names a base scenario and the keys to vary::
     zip:                           # groups whose lists advance together (equal lengths)
       - network.link.latency: [0.01, 0.2]
         fusion.period_frames: [5, 20]
-    seeds: 3                       # a count (0, 1, 2), a list [4, 9] or {start: 10, count: 3}
+    seeds: 3                       # a count >= 1 (0, 1, 2), a list [4, 9] or {start: 10, count: 3}
     variants:                      # named sets of overrides, one sweep per variant
       ring: {network.topology.kind: ring}
       full: {network.topology: {kind: full}}
@@ -29,7 +29,7 @@ from typing import Any
 
 from pydantic import Field, StrictInt, StrictStr, ValidationError
 
-from simnet.configbase import Section
+from simnet.configbase import SafeName, Section
 from simnet.scenario import parse_key_path
 from simnet.validation_errors import first_error
 from simnet.yamlsource import KeyPath, YamlSource, format_key, load_yaml
@@ -42,10 +42,16 @@ class SeedRange(Section):
     count: StrictInt = Field(gt=0, description="number of seeds")
 
 
+MAX_RUNS = 100_000
+"""Most runs one sweep file may expand to."""
+
+
 class SweepFile(Section):
     """A sweep: a base scenario, the axes to vary and the seeds to repeat each setting with."""
 
-    name: StrictStr | None = Field(None, min_length=1, description="sweep name (its folder)")
+    name: SafeName | None = Field(
+        None, min_length=1, description="sweep name (its folder; a safe file name)"
+    )
     description: StrictStr = Field("", description="free text")
     base: StrictStr | dict[str, Any] = Field(
         description="scenario file (relative to the sweep file) or an inline scenario mapping"
@@ -63,6 +69,21 @@ class SweepFile(Section):
     variants: dict[str, dict[str, Any]] = Field(
         default_factory=dict, description="named override sets, each swept in full"
     )
+
+    def n_runs(self) -> int:
+        """Runs the sweep expands to, computed from the sizes alone (nothing materialised)."""
+        n = max(len(self.variants), 1)
+        for values in self.grid.values():
+            n *= len(values)
+        for group in self.zip:
+            n *= len(next(iter(group.values()), []))
+        if isinstance(self.seeds, int):
+            n *= max(self.seeds, 0)
+        elif isinstance(self.seeds, SeedRange):
+            n *= self.seeds.count
+        elif isinstance(self.seeds, list):
+            n *= len(self.seeds)
+        return n
 
     def seed_list(self) -> list[int] | None:
         """The seeds to run, or None to keep the base scenario's seed."""
@@ -92,6 +113,10 @@ def load_sweep_file(file: str | Path) -> tuple[SweepFile, YamlSource]:
         path, message = first_error(exc, src.data, SweepFile)
         raise src.error(path, message) from None
     _check(spec, src)
+    n = spec.n_runs()
+    if n > MAX_RUNS:
+        where = ("grid",) if spec.grid else ("seeds",) if spec.seeds else ()
+        raise src.error(where, f"expands to {n:.3g} runs; at most {MAX_RUNS} per sweep file")
     return spec, src
 
 
@@ -120,6 +145,10 @@ def _check(spec: SweepFile, src: YamlSource) -> None:
     for name, overrides in spec.variants.items():
         for key in overrides:
             _clash(src, owner, key, ("variants", name, key))
+    if isinstance(spec.seeds, int) and spec.seeds < 1:
+        raise src.error(("seeds",), f"a count of seeds must be at least 1 (got {spec.seeds})")
+    if isinstance(spec.seeds, list) and not spec.seeds:
+        raise src.error(("seeds",), "needs at least one seed")
     seeds = spec.seed_list()
     if seeds is not None:
         if len(set(seeds)) != len(seeds):
