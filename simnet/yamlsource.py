@@ -201,6 +201,9 @@ def parse_text(text: str, file: str | Path | None = None, what: str = "value") -
     fast = _fast_parse(text)
     if fast is not None:
         return fast
+    deep = _flow_too_deep(text)
+    if deep is not None:
+        raise InputError(f"nested deeper than {MAX_DEPTH} levels", file, deep)
     loader = BoundedLoader(text)
     try:
         node = loader.get_single_node()
@@ -291,6 +294,24 @@ def _within_bounds(root: yaml.Node) -> bool:
         elif isinstance(node, yaml.SequenceNode):
             stack.extend((item, depth + 1) for item in node.value)
     return aliases == 0 or _expanded_size(root, {}) <= MAX_NODES
+
+
+_BRACKETS = re.compile(r"[\[\]{}]")
+
+
+def _flow_too_deep(text: str) -> int | None:
+    """Line where ``[``/``{`` nesting first passes :data:`MAX_DEPTH`, or None.
+
+    A fast pre-check: PyYAML's scanner reads a whole flow collection before the composer
+    sees its depth, which takes seconds for thousands of brackets.
+    """
+    depth = 0
+    for match in _BRACKETS.finditer(text):
+        depth += 1 if match.group() in "[{" else -1
+        if depth > MAX_DEPTH:
+            return text.count("\n", 0, match.start()) + 1
+        depth = max(depth, 0)
+    return None
 
 
 def _largest_entry_line(node: yaml.Node, sizes: dict[int, int]) -> int:
