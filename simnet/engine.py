@@ -7,6 +7,7 @@ Message deliveries are network callbacks, not processes.
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
@@ -186,23 +187,22 @@ class Simulation:
         )
         for sid, plat in self.platforms.items():
             p, e = plat.pose(t), plat.estimated_pose(t)
-            self.logs.platforms.append(
+            self.logs.platforms.append(  # angles in degrees, like the scenario's pose
                 1,
                 time=t,
                 sensor=sid,
                 x=p.x,
                 y=p.y,
                 z=p.z,
-                yaw=p.yaw,
-                yaw_deg=np.degrees(p.yaw),
-                pitch_deg=np.degrees(p.pitch),
-                roll_deg=np.degrees(p.roll),
+                yaw=math.degrees(p.yaw),
+                pitch=math.degrees(p.pitch),
+                roll=math.degrees(p.roll),
                 est_x=e.x,
                 est_y=e.y,
                 est_z=e.z,
-                est_yaw_deg=np.degrees(e.yaw),
-                est_pitch_deg=np.degrees(e.pitch),
-                est_roll_deg=np.degrees(e.roll),
+                est_yaw=math.degrees(e.yaw),
+                est_pitch=math.degrees(e.pitch),
+                est_roll=math.degrees(e.roll),
             )
 
     # --- run ------------------------------------------------------------------------------
@@ -240,7 +240,8 @@ class Simulation:
     def _messages(self) -> pd.DataFrame:
         """The ``messages`` table in the documented column order, sorted by send time."""
         table = self.network.records_frame()
-        table = table[list(MESSAGE_COLUMNS)].astype(
+        extra = [c for c in ("attempts",) if c in table.columns]  # shared medium only
+        table = table[[*MESSAGE_COLUMNS, *extra]].astype(
             {c: t for c, t in MESSAGE_COLUMNS.items() if t is not object}
         )
         return table.sort_values(["sent_at", "id", "dst"], kind="stable").reset_index(drop=True)

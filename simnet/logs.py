@@ -229,15 +229,14 @@ PLATFORM_COLUMNS = {
     "y": np.float64,
     "z": np.float64,
     "yaw": np.float64,
-    "yaw_deg": np.float64,
-    "pitch_deg": np.float64,
-    "roll_deg": np.float64,
+    "pitch": np.float64,
+    "roll": np.float64,
     "est_x": np.float64,
     "est_y": np.float64,
     "est_z": np.float64,
-    "est_yaw_deg": np.float64,
-    "est_pitch_deg": np.float64,
-    "est_roll_deg": np.float64,
+    "est_yaw": np.float64,
+    "est_pitch": np.float64,
+    "est_roll": np.float64,
 }
 GROUND_COLUMNS = {
     "camera": object,
@@ -257,6 +256,8 @@ MESSAGE_COLUMNS = {
     "sent_at": np.float64,
     "delivered_at": np.float64,
     "dropped_reason": object,
+    "via": object,
+    "tx": np.int64,
 }
 
 

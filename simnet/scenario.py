@@ -73,8 +73,11 @@ class Scenario(Section):
     output: OutputConfig = Field(default_factory=dict, validate_default=True)
 
     def resolved_yaml(self) -> str:
-        """The scenario with every default filled in, as YAML text."""
-        return yaml.safe_dump(self.model_dump(mode="json"), sort_keys=False, allow_unicode=True)
+        """The scenario with every default filled in, as YAML text (libyaml's emitter when
+        available: the same text as PyYAML's, ~10x faster for a 1000-sensor swarm)."""
+        dumper = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+        data = self.model_dump(mode="json")
+        return yaml.dump(data, Dumper=dumper, sort_keys=False, allow_unicode=True)
 
 
 @dataclass(frozen=True)
@@ -169,6 +172,7 @@ def _apply_all(data: dict[str, Any], overrides: list[str], file: Path) -> set[Ke
         old_kind = old.get("kind") if isinstance(old, dict) else None
         created: list[KeyPath] = []
         overridden.add(apply_override(data, item, file, created))
+        created.append(path)  # a mapping given whole (``world={n_walkers: 3}``) may lack a kind
         infer_kind(Scenario, data, created)
         if old_kind is not None:
             switch_kind(Scenario, data, path, old_kind)
@@ -259,6 +263,8 @@ def _located(src: YamlSource, path: KeyPath, message: str, overridden: set[KeyPa
     for o in overridden:
         if path[: len(o)] == o:
             return InputError(message, src.file, None, f"--set {format_key(path)}")
+    if path and (*path, "kind") in overridden:  # a bad kind given with --set x.kind=...
+        return InputError(message, src.file, None, f"--set {format_key((*path, 'kind'))}")
     return src.error(path, message)
 
 

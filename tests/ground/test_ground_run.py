@@ -60,7 +60,7 @@ def test_moving_platforms_track_on_the_ground_and_share_positions(tmp_path: Path
     assert section["threshold_m"] == 1.0 and set(section["cameras"]) <= {"d0", "d1"}
     assert set(section["dropped"]) == {"d0", "d1"}
     plat = pd.read_parquet(folder / "platforms.parquet")
-    assert {"est_x", "est_yaw_deg", "pitch_deg", "roll_deg"} <= set(plat.columns)
+    assert {"est_x", "est_yaw", "pitch", "roll", "est_pitch", "est_roll"} <= set(plat.columns)
     assert (plat["est_x"] != plat["x"]).any()  # drones have the default pose error
     msgs = pd.read_parquet(folder / "messages.parquet")
     gallery = msgs[msgs["kind"] == "gallery"]

@@ -97,10 +97,10 @@ def test_set_with_no_fitting_kind_lists_the_real_kinds(tmp_path: Path, capsys) -
     scenario.write_text(text)
     rc, lines, _ = run_cli(["validate", scenario, "--set", "network.link.loss.kind=nope"], capsys)
     assert rc == 2
-    line = assert_one_line(lines, "q.yaml:")
-    assert line.endswith(
-        "network.link.loss: unknown kind 'nope' (expected one of none, bernoulli, "
-        "gilbert_elliott, gilbert_elliott_time, distance)"
+    assert_one_line(
+        lines,
+        "q.yaml: --set network.link.loss.kind: unknown kind 'nope' (expected one of none, "
+        "bernoulli, gilbert_elliott, gilbert_elliott_time, distance)",
     )
 
 
@@ -134,7 +134,9 @@ def test_a_bad_torchscript_file_is_one_line(tmp_path: Path) -> None:
     assert line.startswith("net.pt: cannot load the TorchScript module (")
 
 
-def test_ctrl_c_during_a_run_is_one_line_exit_130_and_writes_nothing(tmp_path: Path) -> None:
+def test_a_concurrent_run_is_refused_and_ctrl_c_is_one_line_exit_130_writing_nothing(
+    tmp_path: Path, capsys
+) -> None:
     code = "from simnet.cli import main; import sys; sys.exit(main())"
     env = {**os.environ, "PYTHONPATH": str(REPO)}
     out = tmp_path / "run"
@@ -147,9 +149,85 @@ def test_ctrl_c_during_a_run_is_one_line_exit_130_and_writes_nothing(tmp_path: P
     while not lock.exists() and time.monotonic() < deadline and proc.poll() is None:
         time.sleep(0.05)  # the lock appears once the run has claimed its folder
     assert lock.exists()
-    time.sleep(0.5)
+    # a second run into the same target while the first one runs is refused
+    capsys.readouterr()
+    second = run_cli(["run", QUICKSTART, "--out", out, "-q"], capsys)
+    assert second[0] == 2
+    assert_one_line(second[1], f"--out: {out}: another simnet command is writing to it")
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130
     assert err.splitlines() == ["simnet: interrupted; nothing written"]
     assert listing(tmp_path) == set()
+
+
+def test_a_section_given_whole_without_kind_gets_the_one_that_fits() -> None:
+    from simnet.errors import InputError
+    from simnet.scenario import load_scenario
+
+    sc = load_scenario(QUICKSTART, ["world={n_walkers: 3}", "network.link.loss={p: 0.25}"])
+    assert (sc.scenario.world.kind, sc.scenario.world.n_walkers) == ("walkers", 3)
+    assert (sc.scenario.network.link.loss.kind, sc.scenario.network.link.loss.p) == (
+        "bernoulli",
+        0.25,
+    )
+    with pytest.raises(InputError) as info:  # {r: 0.5} alone fits no kind
+        load_scenario(QUICKSTART, ["network.link.loss={r: 0.5}"])
+    assert info.value.one_line() == (
+        "quickstart.yaml: --set network.link.loss: needs a kind: one of none, bernoulli, "
+        "gilbert_elliott, gilbert_elliott_time, distance"
+    )
+
+
+BATTERY = [
+    ["run", "DIR"],
+    ["run", "BIN"],
+    ["run", "LIST"],
+    ["run", "Q", "--seed", "abc"],
+    ["run", "Q", "--seed", "-3"],
+    ["run", "Q", "--set", "nokey"],
+    ["run", "Q", "--set", "sensors[99].id=x"],
+    ["run", "Q", "--set", "sensors[a]=1"],
+    ["run", "Q", "--set", "=1"],
+    ["run", "Q", "--set", "duration.x=1"],
+    ["run", "Q", "--set", "sensors=[]"],
+    ["run", "Q", "--set", "world=5"],
+    ["run", "Q", "--set", "tracker.id=nope"],
+    ["run", "Q", "--set", "network.topology.kind=file"],
+    ["run", "DIR/missing.yaml"],
+    ["validate", "FIFO"],
+    ["sweep", "SWFIFO", "--dry-run"],
+    ["sweep", "Q", "--dry-run"],
+    ["report", "DIR/missing"],
+    ["report", "Q"],
+    ["render", "DIR/missing"],
+    ["plot", "DIR/missing", "--x", "seed"],
+    ["eval", "DIR/missing", "DIR/missing"],
+    ["eval", "DIR", "DIR", "--iou", "2"],
+    ["eval", "DIR", "DIR", "--output", "DIR/x.txt"],
+    ["embedder", "train", "DIR", "--out", "DIR/w.bin"],
+    ["study", "paper", "--out", "Q"],
+]
+
+
+@pytest.mark.parametrize("command", BATTERY, ids=[" ".join(c) for c in BATTERY])
+def test_every_command_ends_bad_input_in_one_line(
+    command: list[str], tmp_path: Path, capsys, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    work = tmp_path / "w"
+    work.mkdir()
+    monkeypatch.chdir(work)
+    (work / "q.yaml").write_text(QUICKSTART.read_text())
+    (work / "bin.yaml").write_bytes(bytes(range(256)))
+    (work / "list.yaml").write_text("- 1\n- 2\n")
+    os.mkfifo(work / "pipe.yaml")
+    (work / "swfifo.yaml").write_text("base: pipe.yaml\n")
+    names = {"Q": "q.yaml", "BIN": "bin.yaml", "LIST": "list.yaml", "FIFO": "pipe.yaml"}
+    names["SWFIFO"] = "swfifo.yaml"
+    args = [names.get(a, a.replace("DIR", str(work))) for a in command]
+    before = listing(tmp_path)
+    rc, lines, elapsed = run_cli(args, capsys)
+    assert rc == 2
+    assert len(lines) == 1 and "Traceback" not in lines[0], lines
+    assert listing(tmp_path) == before
+    assert elapsed < 5.0
