@@ -232,6 +232,22 @@ PLATFORM_COLUMNS = {
     "y": np.float64,
     "z": np.float64,
     "yaw": np.float64,
+    "pitch": np.float64,
+    "roll": np.float64,
+    "est_x": np.float64,
+    "est_y": np.float64,
+    "est_z": np.float64,
+    "est_yaw": np.float64,
+    "est_pitch": np.float64,
+    "est_roll": np.float64,
+}
+GROUND_COLUMNS = {
+    "camera": object,
+    "frame": np.int64,
+    "time": np.float64,
+    "track_id": np.int64,
+    "x": np.float64,
+    "y": np.float64,
 }
 MESSAGE_COLUMNS = {
     "id": np.int64,
@@ -243,11 +259,14 @@ MESSAGE_COLUMNS = {
     "sent_at": np.float64,
     "delivered_at": np.float64,
     "dropped_reason": object,
+    "via": object,
+    "tx": np.int64,
 }
 
 
 STREAMED = ("truth", "detections", "tracks", "world", "platforms")
-"""Logs that stream to Parquet files when :class:`RunLogs` is given a spool folder."""
+"""Logs that stream to Parquet files when :class:`RunLogs` is given a spool folder (and
+``ground`` when the run records ground positions: :attr:`RunLogs.streamed`)."""
 
 
 class RunLogs:
@@ -261,7 +280,7 @@ class RunLogs:
         every log in memory.
     """
 
-    def __init__(self, spool: Path | None = None) -> None:
+    def __init__(self, spool: Path | None = None, ground: bool = False) -> None:
         self.spool = None if spool is None else Path(spool)
         specs = {
             "truth": TRUTH_COLUMNS,
@@ -270,18 +289,24 @@ class RunLogs:
             "world": WORLD_COLUMNS,
             "platforms": PLATFORM_COLUMNS,
         }
+        if ground:
+            specs["ground"] = GROUND_COLUMNS
+        self.streamed: tuple[str, ...] = tuple(specs)
         for name, columns in specs.items():
             sink = None if self.spool is None else TableSink(self.spool / spool_name(name))
             setattr(self, name, ColumnLog(columns, sink))
+        if not ground:  # in memory, never written (ground positions of image trackers)
+            self.ground = ColumnLog(GROUND_COLUMNS)
         self.truth: ColumnLog
         self.detections: ColumnLog
         self.tracks: ColumnLog
         self.world: ColumnLog
         self.platforms: ColumnLog
+        self.ground: ColumnLog
 
     def close(self) -> None:
         """Flush and close every streamed log."""
-        for name in STREAMED:
+        for name in self.streamed:
             getattr(self, name).close()
 
 

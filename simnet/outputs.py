@@ -22,6 +22,7 @@ import pyarrow.parquet as pq
 from simnet.engine import RunResult
 from simnet.logs import TableStore
 from simnet.scenario import LoadedScenario
+from simnet.targets import user_dir_mode
 
 TABLES = ("truth", "detections", "tracks", "messages", "world", "platforms")
 _PACKAGES = ("simnet", "numpy", "scipy", "simpy", "networkx", "pandas", "pyarrow", "pydantic")
@@ -132,6 +133,7 @@ def write_run(
     out_dir = Path(out_dir)
     out_dir.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.tmp-", dir=out_dir.parent))
+    os.chmod(tmp, user_dir_mode())  # mkdtemp makes 0700; a run folder follows the umask
     try:
         _write_contents(result, loaded, tmp, metrics)
         if out_dir.exists():
@@ -161,8 +163,9 @@ def _write_contents(
     if sc.output.mot:
         mot = {"track_id": folder / "mot", "global_id": folder / "mot_global"}
         write_mot_from_store(tables, mot, cameras)
+    names = (*TABLES, "ground") if "ground" in list(tables) else TABLES
     rows = {name: _rows(tables, name) for name in TABLES}
-    for name in TABLES:
+    for name in names:
         if name in files:
             os.replace(files[name], folder / f"{name}.parquet")
             files[name] = folder / f"{name}.parquet"

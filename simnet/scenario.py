@@ -11,23 +11,24 @@ from __future__ import annotations
 import copy
 import difflib
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import yaml
 from pydantic import Field, ValidationError
 
-from simnet.configbase import Section
+from simnet.configbase import SafeName, Section
 from simnet.errors import InputError
 from simnet.fusion.config import FusionConfig
 from simnet.network.config import NetworkConfig
 from simnet.output_config import OutputConfig
+from simnet.platform import PlatformConfig
 from simnet.sensing.config import SensorConfig
 from simnet.sensor_templates import TemplateError, expand_sensors, is_template, template_path
 from simnet.validation_errors import first_error
 from simnet.world.config import WorldConfig
-from simnet.yamlsource import KeyPath, YamlSource, format_key, load_yaml
+from simnet.yamlsource import KeyPath, YamlSource, format_key, load_yaml, parse_value
 
 
 class TrackerConfig(Section):
@@ -35,12 +36,28 @@ class TrackerConfig(Section):
 
     id: str = Field("sort", description="registered tracker id (see `trackers.available_trackers`)")
     params: dict[str, Any] = Field(default_factory=dict, description="tracker parameters")
+    frame: Literal["auto", "image", "ground"] = Field(
+        "auto",
+        description="image: boxes in pixels; ground: positions in metres from the estimated "
+        "pose (docs/ground.md); auto: ground on moving platforms when the tracker has a "
+        "ground variant, image otherwise",
+    )
+
+    def frame_for(self, platform: PlatformConfig) -> str:
+        """The frame a node on ``platform`` tracks in."""
+        if self.frame != "auto":
+            return self.frame
+        from trackers.registry import ground_trackers
+
+        return "ground" if platform.moving and self.id in ground_trackers() else "image"
 
 
 class Scenario(Section):
     """A complete simulation scenario."""
 
-    name: str = Field(min_length=1, description="scenario name (used for the run folder)")
+    name: SafeName = Field(
+        min_length=1, description="scenario name (a safe file name: the run folder)"
+    )
     description: str = Field("", description="free text")
     seed: int = Field(0, ge=0, description="the run's one random seed")
     duration: float = Field(gt=0, description="simulated time, s")
@@ -70,6 +87,8 @@ class LoadedScenario:
     scenario: Scenario
     file: Path
     base_dir: Path
+    source: YamlSource | None = field(default=None, compare=False, repr=False)
+    """The parsed file (key lines), for locating later errors; None when built in memory."""
 
 
 # --- overrides ------------------------------------------------------------------------------
@@ -93,16 +112,27 @@ def parse_key_path(text: str) -> KeyPath:
     return tuple(path)
 
 
-def apply_override(data: dict[str, Any], assignment: str, file: Path) -> KeyPath:
-    """Apply one ``key.path=value`` (value parsed as YAML) to ``data`` in place."""
+def apply_override(
+    data: dict[str, Any],
+    assignment: str,
+    file: Path,
+    created: list[KeyPath] | None = None,
+) -> KeyPath:
+    """Apply one ``key.path=value`` (value parsed as YAML) to ``data`` in place.
+
+    Missing mappings on the way are created; their key paths are appended to ``created``.
+    """
     if "=" not in assignment:
         raise InputError(f"--set {assignment!r}: expected key.path=value", file)
     key, value_text = assignment.split("=", 1)
     try:
         path = parse_key_path(key.strip())
-        value = yaml.safe_load(value_text) if value_text.strip() else ""
-    except (ValueError, yaml.YAMLError) as exc:
+    except ValueError as exc:
         raise InputError(f"--set {assignment!r}: {exc}", file) from None
+    try:
+        value = parse_value(value_text)
+    except InputError as exc:
+        raise InputError(f"--set {key.strip()}: {exc.message}", file) from None
     node: Any = data
     for i, part in enumerate(path[:-1]):
         nxt = path[i + 1]
@@ -113,7 +143,11 @@ def apply_override(data: dict[str, Any], assignment: str, file: Path) -> KeyPath
         else:
             if not isinstance(node, dict):
                 raise InputError(f"--set {key}: {format_key(path[:i])} is not a mapping", file)
-            node = node.setdefault(part, [] if isinstance(nxt, int) else {})
+            if part not in node or node[part] is None:
+                node[part] = [] if isinstance(nxt, int) else {}
+                if created is not None:
+                    created.append(path[: i + 1])
+            node = node[part]
     last = path[-1]
     if isinstance(last, int):
         if not isinstance(node, list) or not -len(node) <= last < len(node):
@@ -122,6 +156,39 @@ def apply_override(data: dict[str, Any], assignment: str, file: Path) -> KeyPath
         raise InputError(f"--set {key}: {format_key(path[:-1])} is not a mapping", file)
     node[last] = value
     return path
+
+
+def _apply_all(data: dict[str, Any], overrides: list[str], file: Path) -> set[KeyPath]:
+    """Apply ``--set`` overrides in order, inferring and switching ``kind`` where needed."""
+    from simnet.kinds import infer_kind, switch_kind
+
+    overridden: set[KeyPath] = set()
+    for item in overrides:
+        try:
+            path = parse_key_path(item.split("=", 1)[0].strip())
+        except ValueError:
+            path = ()
+        old = _value_at(data, path[:-1]) if path[-1:] == ("kind",) else None
+        old_kind = old.get("kind") if isinstance(old, dict) else None
+        created: list[KeyPath] = []
+        overridden.add(apply_override(data, item, file, created))
+        created.append(path)  # a mapping given whole (``world={n_walkers: 3}``) may lack a kind
+        infer_kind(Scenario, data, created)
+        if old_kind is not None:
+            switch_kind(Scenario, data, path, old_kind)
+    return overridden
+
+
+def _value_at(data: Any, path: KeyPath) -> Any:
+    node = data
+    for part in path:
+        if isinstance(node, dict) and part in node:
+            node = node[part]
+        elif isinstance(node, list) and isinstance(part, int) and -len(node) <= part < len(node):
+            node = node[part]
+        else:
+            return None
+    return node
 
 
 # --- loading --------------------------------------------------------------------------------
@@ -152,9 +219,7 @@ def validate_source(src: YamlSource, overrides: list[str]) -> LoadedScenario:
         got = type(src.data).__name__
         raise src.error((), f"a scenario must be a mapping of keys (got {_kind(got)})")
     data = copy.deepcopy(src.data) if overrides else src.data  # validation does not mutate
-    overridden: set[KeyPath] = set()
-    for item in overrides:
-        overridden.add(apply_override(data, item, src.file))
+    overridden = _apply_all(data, overrides, src.file)
     templated = is_template(data.get("sensors"))
     if templated:
         seed = data.get("seed", 0)
@@ -175,7 +240,7 @@ def validate_source(src: YamlSource, overrides: list[str]) -> LoadedScenario:
     if located is not None:
         path, message = located
         raise _located(src, where(path), message, overridden)
-    return LoadedScenario(scenario, src.file, src.file.resolve().parent)
+    return LoadedScenario(scenario, src.file, src.file.resolve().parent, src)
 
 
 def _count_template_errors(exc: ValidationError, data: dict[str, Any], message: str) -> str:
@@ -198,6 +263,8 @@ def _located(src: YamlSource, path: KeyPath, message: str, overridden: set[KeyPa
     for o in overridden:
         if path[: len(o)] == o:
             return InputError(message, src.file, None, f"--set {format_key(path)}")
+    if path and (*path, "kind") in overridden:  # a bad kind given with --set x.kind=...
+        return InputError(message, src.file, None, f"--set {format_key((*path, 'kind'))}")
     return src.error(path, message)
 
 
@@ -217,7 +284,38 @@ def _check_references(scenario: Scenario) -> tuple[KeyPath, str] | None:
         if node not in seen:
             hint = _did_you_mean(node, list(seen))
             return parse_key_path(key), f"unknown node {node!r}{hint}"
-    return _check_tracker(scenario.tracker)
+    frames = {scenario.tracker.frame_for(s.platform) for s in scenario.sensors}
+    if frames == {"ground"}:
+        return _check_ground(scenario)
+    return _check_tracker(scenario.tracker) or _check_ground(scenario)
+
+
+def _check_ground(scenario: Scenario) -> tuple[KeyPath, str] | None:
+    """Ground-frame nodes: the tracker has a ground variant that accepts its params."""
+    from trackers import make_tracker
+    from trackers.registry import ground_trackers, tracker_parameters
+
+    cfg = scenario.tracker
+    frames = [cfg.frame_for(s.platform) for s in scenario.sensors]
+    if "ground" not in frames:
+        return None
+    known = ground_trackers()
+    if cfg.id not in known:
+        return ("tracker", "frame"), (
+            f"tracker {cfg.id!r} has no ground-frame variant (available: {', '.join(known)})"
+        )
+    accepted = tracker_parameters(cfg.id, frame="ground")
+    for key in cfg.params:
+        if key not in accepted:
+            return ("tracker", "params", key), (
+                f"unknown parameter for the ground-frame tracker {cfg.id!r} "
+                f"(accepted: {', '.join(sorted(accepted)) or 'none'})"
+            )
+    try:
+        make_tracker(cfg.id, cfg.params, frame="ground")
+    except (TypeError, ValueError) as exc:
+        return ("tracker", "params"), f"rejected by the ground tracker {cfg.id!r}: {exc}"
+    return None
 
 
 def _check_tracker(cfg: TrackerConfig) -> tuple[KeyPath, str] | None:

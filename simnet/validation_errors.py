@@ -115,9 +115,13 @@ def _message(err: dict[str, Any], path: KeyPath, data: Any, model: type[BaseMode
     if etype == "list_type":
         return f"must be a list (got {_describe(value)})"
     if etype in ("union_tag_invalid", "union_tag_not_found"):
+        from simnet.kinds import kinds_at
+
         ctx = err.get("ctx", {})
-        expected = ctx.get("expected_tags", "")
+        expected = ", ".join(kinds_at(model, path, data)) or ctx.get("expected_tags", "")
         tag = ctx.get("tag", value)
+        if etype == "union_tag_not_found" or isinstance(tag, dict):
+            return f"needs a kind: one of {expected}"
         return f"unknown kind {tag!r} (expected one of {expected})"
     msg = err["msg"]
     if msg.startswith("Value error, "):
@@ -133,7 +137,10 @@ def first_error(exc: ValidationError, data: Any, model: type[BaseModel]) -> tupl
     """The first error of ``exc`` as ``(key path in data, message)``; more errors are counted."""
     errors = exc.errors(include_url=False)
     err = errors[0]
-    path = data_path(tuple(err["loc"]), data)
+    loc = tuple(err["loc"])
+    if err["type"] == "not_a_number":  # raised by a model validator: the key is in ctx
+        loc = (*loc, *err["ctx"]["key"])
+    path = data_path(loc, data)
     message = _message(err, path, data, model)
     if len(errors) > 1:
         message += f" (and {len(errors) - 1} more error{'s' if len(errors) > 2 else ''})"
