@@ -50,6 +50,17 @@ QUICK = {"campus8_s": 10.0, "memory_s": (10.0, 20.0, 40.0), "drones_s": 5.0, "dr
 # --- scenarios ----------------------------------------------------------------------------
 
 
+def _image_sort(params: dict[str, Any]) -> dict[str, Any]:
+    """SORT on image boxes (``frame: image`` where the engine also offers ground tracking,
+    so the workload stays the same across versions)."""
+    from simnet.scenario import TrackerConfig
+
+    out: dict[str, Any] = {"id": "sort", "params": params}
+    if "frame" in TrackerConfig.model_fields:
+        out["frame"] = "image"
+    return out
+
+
 def campus8_scenario(duration: float, seed: int = 11) -> dict[str, Any]:
     """8 cameras at 30 fps, 60 walkers, SORT, galleries every 30 frames, full mesh."""
     sensors = []
@@ -80,7 +91,7 @@ def campus8_scenario(duration: float, seed: int = 11) -> dict[str, Any]:
         "world": {"kind": "walkers", "region": [0, 0, 40, 40], "n_walkers": 60},
         "sensors": sensors,
         "network": {"topology": {"kind": "full"}, "link": {"latency": 0.02}},
-        "tracker": {"id": "sort", "params": {"max_age": 10, "min_hits": 3}},
+        "tracker": _image_sort({"max_age": 10, "min_hits": 3}),
         "fusion": {"policy": "orientation", "period_frames": 30, "precision": "fp16", "bins": 6},
     }
 
@@ -124,7 +135,7 @@ def drones_scenario(n: int, duration: float, seed: int = 13) -> dict[str, Any]:
             },
             "interface": {"mtu_bytes": 1500, "header_bytes": 28, "buffer_bytes": 262144},
         },
-        "tracker": {"id": "sort", "params": {"max_age": 5, "min_hits": 2}},
+        "tracker": _image_sort({"max_age": 5, "min_hits": 2}),
         "fusion": {
             "policy": "orientation",
             "period_frames": 10,
