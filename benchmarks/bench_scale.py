@@ -190,6 +190,31 @@ def _peak_rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # Linux: kB
 
 
+def _instrument(sim: Any) -> dict[str, float]:
+    """Wrap each node's sensing, tracker, fusion, receive and logging calls with timers
+    (seconds accumulated per stage; what is left of the loop is the engine and network)."""
+    spent: dict[str, float] = {}
+
+    def timed(stage: str, fn: Any) -> Any:
+        def wrapper(*args: Any, **kwargs: Any) -> Any:
+            t0 = time.perf_counter()
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                spent[stage] = spent.get(stage, 0.0) + time.perf_counter() - t0
+
+        return wrapper
+
+    for node in sim.nodes:
+        node.sensor.observe = timed("sensing", node.sensor.observe)
+        node.tracker.step = timed("tracker", node.tracker.step)
+        node.agent.observe = timed("fusion", node.agent.observe)
+        node.agent.tick = timed("fusion", node.agent.tick)
+        node.agent.receive = timed("receive", node.agent.receive)
+        node._log = timed("logging", node._log)
+    return spent
+
+
 def _spool_kwargs(out: Path) -> dict[str, Any]:
     """``spool=`` for :class:`Simulation` as ``simnet run`` passes it (if the engine has it)."""
     import inspect
@@ -203,7 +228,9 @@ def _spool_kwargs(out: Path) -> dict[str, Any]:
     return {"spool": spool}
 
 
-def _child(kind: str, duration: float, n: int, out: Path) -> dict[str, Any]:
+def _child(
+    kind: str, duration: float, n: int, out: Path, breakdown: bool = False
+) -> dict[str, Any]:
     """One whole run in this process, as ``simnet run`` does it (:func:`simnet.runner.execute`:
     tables streamed to a spool folder, metrics, run folder), timed stage by stage; peak RSS
     (MB) after the loop and at the end."""
@@ -234,6 +261,7 @@ def _child(kind: str, duration: float, n: int, out: Path) -> dict[str, Any]:
     sim = Simulation(loaded, **_spool_kwargs(out))
     if kind == "drones":
         seed_galleries(sim)
+    spent = _instrument(sim) if breakdown else None
     stages["build"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     result = sim.run()
@@ -263,7 +291,14 @@ def _child(kind: str, duration: float, n: int, out: Path) -> dict[str, Any]:
         "bytes_on_air": net.get("bytes_on_air_total"),
         "load_avg_1min": round(os.getloadavg()[0], 2),
         **extra,
+        **({} if spent is None else {"loop_breakdown_s": _breakdown(spent, stages["loop"])}),
     }
+
+
+def _breakdown(spent: dict[str, float], loop: float) -> dict[str, float]:
+    out = {k: round(v, 3) for k, v in sorted(spent.items())}
+    out["engine_network_other"] = round(loop - sum(spent.values()), 3)
+    return out
 
 
 def _rows(tables: Any) -> dict[str, int]:
@@ -272,13 +307,15 @@ def _rows(tables: Any) -> dict[str, int]:
     return {k: len(v) for k, v in tables.items()}
 
 
-def measure(kind: str, duration: float, n: int = 1000) -> dict[str, Any]:
-    """Run :func:`_child` in a fresh interpreter and return its figures."""
+def measure(kind: str, duration: float, n: int = 1000, breakdown: bool = False) -> dict[str, Any]:
+    """Run :func:`_child` in a fresh interpreter and return its figures (``breakdown``: also
+    time the loop's stages, which adds a little overhead)."""
     with tempfile.TemporaryDirectory(prefix="simnet-scale-") as tmp:
         env = {**os.environ, "PYTHONPATH": str(REPO)}
         env.setdefault("OPENBLAS_NUM_THREADS", "1")
         env.setdefault("OMP_NUM_THREADS", "1")
         cmd = [sys.executable, __file__, "--child", kind, str(duration), str(n), tmp]
+        cmd += ["--breakdown"] if breakdown else []
         proc = subprocess.run(cmd, capture_output=True, text=True, env=env, check=False)
         if proc.returncode != 0:
             raise RuntimeError(f"{kind} child failed:\n{proc.stderr[-4000:]}")
@@ -326,15 +363,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--only", choices=("campus8", "drones"), help="one workload, one run")
     parser.add_argument("--duration", type=float, default=None)
     parser.add_argument("--nodes", type=int, default=1000)
+    parser.add_argument("--breakdown", action="store_true", help="time the loop's stages")
     args = parser.parse_args(argv)
     if args.child:
         kind, duration, n, folder = args.child
-        print(json.dumps(_child(kind, float(duration), int(n), Path(folder))))
+        print(json.dumps(_child(kind, float(duration), int(n), Path(folder), args.breakdown)))
         return 0
     if args.only:
         cfg = QUICK if args.quick else FULL
         d = args.duration or (cfg["campus8_s"] if args.only == "campus8" else cfg["drones_s"])
-        print(json.dumps(measure(args.only, d, args.nodes), indent=2))
+        print(json.dumps(measure(args.only, d, args.nodes, args.breakdown), indent=2))
         return 0
     print(json.dumps(run(args.quick), indent=2))
     return 0
