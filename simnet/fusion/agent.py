@@ -103,6 +103,7 @@ class FusionAgent:
         self.spec = representation(cfg)
         self.labels = GlobalLabels()
         self.stats = FusionStats()
+        self._merge_views: dict[int, tuple[RemoteView, dict[int, int]] | None] | None = None
         self.ground_fn: GroundFn | None = None
         self.positions = PositionParams(
             cfg.position_gate,
@@ -422,6 +423,13 @@ class FusionAgent:
     def associate(self, frame: int, t: float) -> None:
         """Match own active tracks with every sender heard from since the last batch."""
         senders, self.dirty = sorted(self.dirty), set()
+        self._merge_views = {}
+        try:
+            self._associate(frame, t, senders)
+        finally:
+            self._merge_views = None
+
+    def _associate(self, frame: int, t: float, senders: list[int]) -> None:
         rows = self.book.active_rows(frame, self.cfg.max_track_age)
         rows = rows[self.book.n_features(rows) >= self.cfg.min_track_features]
         if len(rows) == 0:
@@ -477,11 +485,23 @@ class FusionAgent:
         bins, counts = self.book.bins(rows)
         if not self.cfg.merge or self.spec.kind not in ("mean", "orientation"):
             return bins, counts
+        # one (view, track -> row) per sender per association step: the caches do not change
+        # while the node associates, so every sender's view is built once, not once per pair
+        known = self._merge_views if self._merge_views is not None else {}
         views: dict[int, tuple[RemoteView, dict[int, int]]] = {}
         for sender in sorted(set(self.remote) | set(self.remote_books)):
-            view = None if sender == exclude else self._view(sender, now)
-            if view is not None and len(view.local_ids):
-                views[sender] = (view, {t: j for j, t in enumerate(view.local_ids.tolist())})
+            if sender == exclude:
+                continue
+            if sender not in known:
+                view = self._view(sender, now)
+                known[sender] = (
+                    None
+                    if view is None or not len(view.local_ids)
+                    else (view, {t: j for j, t in enumerate(view.local_ids.tolist())})
+                )
+            entry = known[sender]
+            if entry is not None:
+                views[sender] = entry
         if not views:
             return bins, counts
         bins, counts = bins.astype(np.float64), counts.astype(np.float64)
