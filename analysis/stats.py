@@ -26,7 +26,9 @@ SUMMARY_COLUMNS = ("mean", "lo", "hi", "n")
 def unit_bounded(name: str) -> bool:
     """Whether the metric called ``name`` lies in [0, 1] (by the words in its name)."""
     low = name.lower()
-    return any(w in low for w in _UNIT_WORDS) and "bytes" not in low
+    if any(w in low for w in ("bytes", "time", "latency", "age", "_s_")) or low.endswith("_s"):
+        return False  # sizes and durations (fusion_agreement_time_mean is in seconds)
+    return any(w in low for w in _UNIT_WORDS)
 
 
 def mean_ci(

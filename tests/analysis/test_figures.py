@@ -142,6 +142,8 @@ def test_unit_metric_intervals_stay_in_zero_one() -> None:
     assert lo_u == pytest.approx(min(mean, 1 / (1 + np.exp(-(z.mean() - half)))), abs=1e-12)
     assert unit_bounded("multicam_idf1") and unit_bounded("IDF1")
     assert not unit_bounded("MOTA") and not unit_bounded("bytes_per_node_s")
+    assert not unit_bounded("fusion_agreement_time_mean")  # seconds
+    assert unit_bounded("network_delivery_ratio") and unit_bounded("multicam_online_idf1")
 
 
 def test_mean_ci_known_values() -> None:
