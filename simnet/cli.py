@@ -141,7 +141,13 @@ def _register_optional() -> None:
                 app.command(name)(obj)
 
 
-_COMMAND_MODULES = ("simnet.cli_eval", "simnet.cli_sweep", "simnet.cli_vision", "simnet.cli_study")
+_COMMAND_MODULES = (
+    "simnet.cli_eval",
+    "simnet.cli_sweep",
+    "simnet.cli_vision",
+    "simnet.cli_study",
+    "simnet.cli_tune",
+)
 _register_optional()
 
 
