@@ -160,11 +160,16 @@ def test_cli_errors_are_one_line_exit_2(tmp_path: Path, capsys: pytest.CaptureFi
         (["--param", "fusion.match_thresh=0.3", "--out", str(tmp_path / "a.yaml")],
          "match_thresh"),
         (["--param", "fusion.match_threshold=0.3", "--out", str(tmp_path)], "--out"),
+        (["--param", "fusion.match_threshold=0.3,abc", "--out", str(tmp_path / "n" / "b.yaml")],
+         "match_threshold"),
+        (["--param", "fusion.match_threshold=0.3", "--metric", "x", "--out",
+          str(tmp_path / "c.yaml"), "--set", "fusion.match_threshold=1"], "overlaps --param"),
     ]  # fmt: skip
     for extra, needle in cases:
         assert main([*base, *extra]) == 2
         err = capsys.readouterr().err.strip()
         assert len(err.splitlines()) == 1 and needle in err, err
+    assert list(tmp_path.iterdir()) == []  # bad input wrote nothing
 
 
 def test_cli_end_to_end_on_a_tiny_scenario(tmp_path: Path) -> None:
