@@ -169,7 +169,8 @@ def plot_cmd(
     figure: Annotated[
         str | None,
         typer.Option(
-            "--figure", help="a named figure: accuracy-vs-bandwidth, dropout-topology, latency"
+            "--figure",
+            help="a named figure: accuracy-vs-bandwidth, dropout-topology, latency, pareto",
         ),
     ] = None,
     where: Annotated[

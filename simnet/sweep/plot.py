@@ -16,6 +16,11 @@ Named figures (:data:`FIGURES`) are drawn by :mod:`analysis.plots` from the resu
     curve per topology (a swept key containing ``topology``, else the variants, or ``--hue``).
 ``latency``
     the same against the swept latency key (containing ``latency``), in ms, log x.
+``pareto``
+    per sharing policy (``fusion.policy``, or ``--hue``) the Pareto frontier of IDF1 against
+    bytes per node per second (log x) with 95 % seed bands, one panel for the online and
+    one for the final multi-camera IDF1 (``--y`` draws one panel), and a line at 95 % of
+    the ``central`` (else ``detections``) policy's best IDF1 (:mod:`analysis.pareto_plot`).
 
 Every figure is written as PNG and PDF (``<out>.png``, ``<out>.pdf``).
 """
@@ -39,7 +44,7 @@ from simnet.errors import InputError
 from simnet.sweep.aggregate import aggregate
 from simnet.sweep.export import load_results
 
-FIGURES = ("accuracy-vs-bandwidth", "dropout-topology", "latency")
+FIGURES = ("accuracy-vs-bandwidth", "dropout-topology", "latency", "pareto")
 DEFAULT_Y = "multicam_idf1"
 
 
@@ -369,10 +374,13 @@ def plot_figure(
                          f"(available: {', '.join(FIGURES)})")  # fmt: skip
     sweep_dir = Path(sweep_dir)
     table, settings = _load(sweep_dir, where or [])
+    y_given = y is not None
     y = y or DEFAULT_Y
     _require_column(table, y, "--y")
     frame, metric = _metric_frame(table, y)
     target = Path(out) if out else sweep_dir / "plots" / figure
+    if figure == "pareto":
+        return _pareto(table, settings, target, y if y_given else None, hue)
     if figure == "accuracy-vs-bandwidth":
         group = _group_column(settings, "policy", hue, figure)
         rest = [s for s in settings if s != group]
@@ -401,3 +409,23 @@ def plot_figure(
         frame, target, factor="latency_s", xlabel="link latency (ms)", group=legend,
         metric=metric, x_scale=1000.0, log_x=True, title=f"{metric} against link latency",
     )  # fmt: skip
+
+
+_PARETO_METRICS = (("multicam_online_idf1", "online IDF1"), ("multicam_idf1", "final IDF1"))
+
+
+def _pareto(
+    table: pd.DataFrame, settings: list[str], target: Path, y: str | None, hue: str | None
+) -> list[Path]:
+    """The ``pareto`` figure: online and final IDF1 panels (those present), or ``--y``."""
+    from analysis.pareto_plot import plot_pareto
+
+    group = _group_column(settings, "policy", hue, "pareto")
+    rest = [s for s in settings if s != group]
+    setting = table.apply(lambda r: _label(r, rest), axis=1) if rest else "all"
+    frame = table.assign(policy=table[group].map(_fmt), setting=setting)
+    if y is not None:
+        metrics = [(y, axis_label(y))]
+    else:
+        metrics = [(m, t) for m, t in _PARETO_METRICS if np.isfinite(table.get(m, [np.nan])).any()]
+    return plot_pareto(frame, target, metrics=metrics)
