@@ -6,6 +6,7 @@ Registered by :mod:`simnet.cli` through :data:`COMMANDS`.
 from __future__ import annotations
 
 import os
+import re
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
@@ -79,7 +80,8 @@ def tune_cmd(
     check(out, TUNED, overwrite=overwrite)
     check(sweep_file, TUNE_SWEEP, default=True)
     check(sweep_dir, SWEEP)
-    name = f"tune_{out.stem}"
+    _refuse_foreign(sweep_file)
+    name = "tune_" + re.sub(r"[^A-Za-z0-9_.-]", "_", out.stem)[:120]
     data = tune.tune_sweep(source, policy, params, seed_list, name, list(set_ or []))
     plan = tune.write_tune_sweep(data, sweep_file)
     executor, progress, err = _executor(workers, address, quiet)
@@ -114,6 +116,20 @@ def _executor(
         err.print(escape(notice), style="yellow")
     progress = SweepProgress() if quiet else RichSweepProgress(err)
     return executor, progress, err
+
+
+def _refuse_foreign(sweep_file: Path) -> None:
+    """Refuse to replace a ``.sweep.yaml`` file that ``simnet tune`` did not write."""
+    from simnet.tune import GENERATED_HEADER
+
+    if sweep_file.is_file():
+        with sweep_file.open(encoding="utf-8", errors="replace") as fh:
+            first = fh.readline()
+        if first != GENERATED_HEADER:
+            raise InputError(
+                f"--out: {sweep_file} exists and was not written by simnet tune; "
+                "it is left untouched (give another --out)"
+            )
 
 
 def _write(out: Path, text: str, overwrite: bool) -> None:

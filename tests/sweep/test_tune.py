@@ -170,6 +170,11 @@ def test_cli_errors_are_one_line_exit_2(tmp_path: Path, capsys: pytest.CaptureFi
         err = capsys.readouterr().err.strip()
         assert len(err.splitlines()) == 1 and needle in err, err
     assert list(tmp_path.iterdir()) == []  # bad input wrote nothing
+    mine = write(tmp_path / "d.sweep.yaml", "name: mine\n")
+    args = [*base, "--param", "fusion.match_threshold=0.3", "--out", str(tmp_path / "d.yaml")]
+    assert main(args) == 2
+    assert "not written by simnet tune" in capsys.readouterr().err
+    assert mine.read_text() == "name: mine\n"
 
 
 def test_cli_end_to_end_on_a_tiny_scenario(tmp_path: Path) -> None:
