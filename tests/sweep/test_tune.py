@@ -132,6 +132,13 @@ def test_sweep_source_keeps_its_axes_and_refuses_a_swept_policy(tmp_path: Path) 
     data = tune_sweep(sweep, "mean", {"fusion.match_threshold": [0.3, 0.4]}, [5], "x")
     assert data["grid"] == {"network.link.loss.p": [0.0, 0.2], "fusion.match_threshold": [0.3, 0.4]}
     assert data["set"] == {"duration": 2, "fusion.policy": "mean"} and data["seeds"] == [5]
+    plan = write_tune_sweep(data, tmp_path / "gen" / "x.sweep.yaml")
+    assert plan.axes == ["network.link.loss.p", "fusion.match_threshold"]
+    assert [(r.params["fusion.match_threshold"], r.seed) for r in plan.runs] == [
+        (0.3, 5),
+        (0.4, 5),
+    ] * 2
+    assert {r.scenario.fusion.policy for r in plan.runs} == {"mean"}
     bad = write(tmp_path / "p.yaml", f"base: {QUICKSTART}\ngrid:\n  fusion.policy: [mean]\n")
     with pytest.raises(InputError, match=r"--policy: 'fusion\.policy' is already swept"):
         tune_sweep(bad, "mean", {"fusion.match_threshold": [0.3]}, [1], "x")
