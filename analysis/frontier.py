@@ -249,3 +249,41 @@ def agreement_time_summary(
         mean, lo, hi = mean_ci(part[column].to_numpy(), unit=False)  # seconds, not a fraction
         records.append((*key, mean, lo, hi, int(part[column].notna().sum())))
     return pd.DataFrame.from_records(records, columns=[*by, *SUMMARY_COLUMNS])
+
+
+def reach_table(
+    table: pd.DataFrame,
+    scores: tuple[str, ...] = ("multicam_online_idf1", "multicam_idf1"),
+    *,
+    policy: str = "fusion.policy",
+    reference: str = "central",
+    fraction: float = 0.95,
+    by: list[str] | None = None,
+    scale: Scale = "log",
+) -> pd.DataFrame:
+    """Bytes to reach ``fraction`` of the reference, summarised over seeds, per score column.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        One row per run (see :func:`bytes_to_fraction_by_seed`).
+    scores : tuple of str
+        Score columns, one block of rows each (those absent from ``table`` are skipped).
+    policy, reference, fraction, by, scale
+        As in :func:`bytes_to_fraction_by_seed`.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``["metric", *by, policy, *REACH_COLUMNS]``.
+    """
+    by = list(by or [])
+    parts = []
+    for score in (s for s in scores if s in table.columns):
+        per = bytes_to_fraction_by_seed(table, policy=policy, reference=reference, score=score,
+                                        fraction=fraction, by=by, scale=scale)  # fmt: skip
+        parts.append(summarise_reach(per, [*by, policy]).assign(metric=score))
+    if not parts:
+        raise KeyError(f"none of the score columns {', '.join(scores)} is in the table")
+    out = pd.concat(parts, ignore_index=True)
+    return out[["metric", *by, policy, *REACH_COLUMNS]]

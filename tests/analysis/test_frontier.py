@@ -13,6 +13,7 @@ from analysis.frontier import (
     bytes_to_fraction,
     bytes_to_fraction_by_seed,
     pareto_frontier,
+    reach_table,
     summarise_reach,
 )
 
@@ -143,3 +144,18 @@ def test_agreement_time_interval_is_not_bounded_to_unit() -> None:
     half = 4.302652729911275 * 2.0 / math.sqrt(3)  # t(0.975, 2) * sd / sqrt(n)
     assert row["mean"] == 4.0 and row["n"] == 3
     assert row["lo"] == pytest.approx(4.0 - half) and row["hi"] == pytest.approx(4.0 + half)
+
+
+def test_reach_table_has_one_block_per_score() -> None:
+    runs = _runs().assign(online=lambda d: d["idf1"] - 0.05)
+    table = reach_table(runs, ("online", "idf1", "absent"))
+    assert list(table.columns[:2]) == ["metric", "fusion.policy"]
+    assert table["metric"].tolist() == ["online"] * 3 + ["idf1"] * 3
+    final = table[table["metric"] == "idf1"].set_index("fusion.policy")
+    assert final.loc["none"].reached == "reached in 1/2 seeds"
+    # online: every IDF1 shifted by -0.05, the targets by -0.95 * 0.05 (a bit less), so
+    # gallery seed 2 (0.52 against 0.5225) is no longer reached
+    online = table[table["metric"] == "online"].set_index("fusion.policy")
+    assert online.loc["gallery"].reached == "reached in 1/2 seeds"
+    with pytest.raises(KeyError, match="none of the score columns"):
+        reach_table(runs, ("absent",))
