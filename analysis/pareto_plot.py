@@ -24,6 +24,7 @@ import pandas as pd
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
 from analysis.frontier import pareto_frontier
 from analysis.plots import DPI, save_figure
@@ -87,6 +88,12 @@ def _panel(
                     xytext=(0, 3), textcoords="offset points", fontsize=7)  # fmt: skip
     if (acc["bytes"] > 0).any():
         ax.set_xscale("log")
+        # plain labels at 10^k (1, 2, 5 × 10^k within two decades): never overlapping
+        positive = acc.loc[acc["bytes"] > 0, "bytes"]
+        wide = positive.max() > 100 * positive.min()
+        ax.xaxis.set_major_locator(LogLocator(subs=(1.0,) if wide else (1.0, 2.0, 5.0)))
+        ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+        ax.xaxis.set_minor_formatter(NullFormatter())
     ax.set_xlabel("bytes per node per second (B/s, log)")
     ax.set_ylabel(title)
     ax.set_title(f"{title}: Pareto frontier per policy", fontsize=9)
