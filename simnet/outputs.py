@@ -163,8 +163,9 @@ def _write_contents(
     if sc.output.mot:
         mot = {"track_id": folder / "mot", "global_id": folder / "mot_global"}
         write_mot_from_store(tables, mot, cameras)
+    names = (*TABLES, "ground") if "ground" in list(tables) else TABLES
     rows = {name: _rows(tables, name) for name in TABLES}
-    for name in TABLES:
+    for name in names:
         if name in files:
             os.replace(files[name], folder / f"{name}.parquet")
             files[name] = folder / f"{name}.parquet"

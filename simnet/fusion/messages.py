@@ -9,6 +9,9 @@ Gallery message (kind 1)::
     per track   local_id u32 | global_id i64 | first_seen f32 | last_seen f32 | box 4×f32
                 | counts L×u16                                         (36 + 2L bytes)
     aliases     n_aliases × (track row u16 | node u16 | track u32)      (8 bytes each)
+    ground      (flag 2, version 2) per track: position 2×f32 m | velocity 2×f16 m/s
+                | covariance xx, xy, yy 3×f16 m² — the track's ground-plane state at
+                ``created_at`` (NaN where a track has none)              (18 bytes each)
     features    dense:  n_tracks × L vectors
                 sparse (flag 1, used by ``full`` galleries): only slots with count > 0,
                         in track order
@@ -24,6 +27,9 @@ Detection message (kind 2, the centralized baseline)::
     aliases, then n feature vectors as above
 
 ``len(msg.encode())`` is the size the network carries and every bandwidth figure uses.
+
+Version 2 added the ground block (flag 2); a version-1 message is a version-2 message
+without it and is still decoded.
 """
 
 from __future__ import annotations
@@ -34,11 +40,16 @@ from dataclasses import dataclass, field
 import numpy as np
 
 MAGIC = b"SN"
-VERSION = 1
+VERSION = 2
+VERSIONS = (1, 2)
 KIND_GALLERY, KIND_DETECTIONS = 1, 2
 PRECISIONS = {"fp32": 0, "fp16": 1, "int8": 2}
 _PRECISION_NAMES = {v: k for k, v in PRECISIONS.items()}
 FLAG_SPARSE = 1
+FLAG_GROUND = 2
+GROUND_DTYPE = np.dtype([("xy", "<f4", (2,)), ("vel", "<f2", (2,)), ("cov", "<f2", (3,))])
+GROUND_RECORD_BYTES = GROUND_DTYPE.itemsize
+FP16_MAX = 65000.0
 
 _GALLERY_HEADER = struct.Struct("<2sBBHIdHHHBBH")
 _DETECTION_HEADER = struct.Struct("<2sBBHIdHHBBH")
@@ -109,6 +120,11 @@ class GalleryMessage:
         ``fp32``, ``fp16`` or ``int8``.
     sparse : bool
         Send only non-empty slots (``full`` galleries, whose slots do not correspond).
+    ground : ndarray, shape (k, 7), float64, or None
+        Per track ``x, y`` (m), ``ẋ, ẏ`` (m/s), covariance ``xx, xy, yy`` (m²) of its
+        ground-plane state at ``created_at``; NaN rows for tracks without one.
+    features : FeatureBlock or None
+        The still-encoded bins of a lazily decoded message (``bins`` is then a placeholder).
     """
 
     sender: int
@@ -124,6 +140,8 @@ class GalleryMessage:
     aliases: np.ndarray = field(default_factory=_empty_aliases)
     precision: str = "fp32"
     sparse: bool = False
+    ground: np.ndarray | None = None
+    features: FeatureBlock | None = None
 
     def __len__(self) -> int:
         return len(self.local_ids)
@@ -131,6 +149,9 @@ class GalleryMessage:
     def encode(self) -> bytes:
         """The message as bytes."""
         k, n_slots, dim = self.bins.shape
+        flags = (FLAG_SPARSE if self.sparse else 0) | (
+            FLAG_GROUND if self.ground is not None else 0
+        )
         head = _GALLERY_HEADER.pack(
             MAGIC,
             VERSION,
@@ -142,7 +163,7 @@ class GalleryMessage:
             n_slots,
             dim,
             PRECISIONS[self.precision],
-            FLAG_SPARSE if self.sparse else 0,
+            flags,
             len(self.aliases),
         )
         rec = np.zeros(k, dtype=_track_dtype(n_slots))
@@ -158,12 +179,19 @@ class GalleryMessage:
             head
             + rec.tobytes()
             + np.asarray(self.aliases, ALIAS_DTYPE).tobytes()
+            + _encode_ground(self.ground, k)
             + encode_vectors(vectors, self.precision)
         )
 
     @classmethod
-    def decode(cls, data: bytes) -> GalleryMessage:
-        """Parse bytes made by :meth:`encode`; raises :class:`MessageFormatError`."""
+    def decode(cls, data: bytes, lazy: bool = False) -> GalleryMessage:
+        """Parse bytes made by :meth:`encode`; raises :class:`MessageFormatError`.
+
+        With ``lazy`` the feature vectors stay encoded: ``features`` holds them as a
+        :class:`FeatureBlock` (decoded on demand, to the same values) and ``bins`` is a
+        read-only all-zero placeholder of the right shape ``(k, L, D)``. Everything else
+        (header, track records, aliases) is parsed and the length is checked as usual.
+        """
         fields = _unpack(_GALLERY_HEADER, data, KIND_GALLERY)
         sender, batch, created, k, n_slots, dim, prec, flags, n_alias = fields
         precision = _precision(prec)
@@ -174,17 +202,21 @@ class GalleryMessage:
         off += k * tdt.itemsize
         aliases = np.frombuffer(data, ALIAS_DTYPE, n_alias, off).copy()
         off += n_alias * ALIAS_DTYPE.itemsize
+        ground = None
+        if flags & FLAG_GROUND:
+            _need(data, off + k * GROUND_RECORD_BYTES)
+            ground = _decode_ground(data, off, k)
+            off += k * GROUND_RECORD_BYTES
         counts = rec["counts"].astype(np.int64)
         sparse = bool(flags & FLAG_SPARSE)
         n_vec = int((counts > 0).sum()) if sparse else k * n_slots
         if len(data) != off + n_vec * vector_bytes(dim, precision):
             raise MessageFormatError(f"gallery message of {len(data)} bytes has a bad length")
-        vectors = decode_vectors(data, off, n_vec, dim, precision)
-        if sparse:
-            bins = np.zeros((k, n_slots, dim), np.float32)
-            bins[counts > 0] = vectors
+        block = FeatureBlock(data, off, k, n_slots, dim, precision, counts if sparse else None)
+        if lazy:
+            bins = np.broadcast_to(np.float32(0), (k, n_slots, dim))
         else:
-            bins = vectors.reshape(k, n_slots, dim)  # also label-only messages (L = D = 0)
+            bins, block = block.decode(), None
         return cls(
             sender,
             batch,
@@ -199,7 +231,47 @@ class GalleryMessage:
             aliases,
             precision,
             sparse,
+            ground,
+            block,
         )
+
+
+@dataclass(frozen=True)
+class FeatureBlock:
+    """The still-encoded feature vectors of a gallery message (see ``decode(lazy=True)``).
+
+    Attributes
+    ----------
+    data : bytes
+        The whole message.
+    offset : int
+        Where the vectors start.
+    n_tracks, n_slots, dim : int
+        ``k``, ``L``, ``D``.
+    precision : str
+    sparse_counts : ndarray, shape (k, L), or None
+        Slot counts of a sparse message (vectors only where > 0); None if dense.
+    """
+
+    data: bytes
+    offset: int
+    n_tracks: int
+    n_slots: int
+    dim: int
+    precision: str
+    sparse_counts: np.ndarray | None
+
+    def decode(self) -> np.ndarray:
+        """The bins ``(k, L, D)`` float32, exactly as an eager decode gives them."""
+        k, n_slots, dim = self.n_tracks, self.n_slots, self.dim
+        if self.sparse_counts is None:
+            vectors = decode_vectors(self.data, self.offset, k * n_slots, dim, self.precision)
+            return vectors.reshape(k, n_slots, dim)  # also label-only messages (L = D = 0)
+        filled = self.sparse_counts > 0
+        vectors = decode_vectors(self.data, self.offset, int(filled.sum()), dim, self.precision)
+        bins = np.zeros((k, n_slots, dim), np.float32)
+        bins[filled] = vectors
+        return bins
 
 
 @dataclass(frozen=True)
@@ -295,14 +367,14 @@ class DetectionMessage:
         )
 
 
-def decode_message(data: bytes) -> GalleryMessage | DetectionMessage:
-    """Decode any message by its kind byte."""
+def decode_message(data: bytes, lazy: bool = False) -> GalleryMessage | DetectionMessage:
+    """Decode any message by its kind byte (``lazy``: gallery features left encoded)."""
     if len(data) < 4 or data[:2] != MAGIC:
         raise MessageFormatError("not a simnet message")
-    if data[2] != VERSION:
+    if data[2] not in VERSIONS:
         raise MessageFormatError(f"unsupported message version {data[2]}")
     if data[3] == KIND_GALLERY:
-        return GalleryMessage.decode(data)
+        return GalleryMessage.decode(data, lazy)
     if data[3] == KIND_DETECTIONS:
         return DetectionMessage.decode(data)
     raise MessageFormatError(f"unknown message kind {data[3]}")
@@ -312,9 +384,32 @@ def _unpack(header: struct.Struct, data: bytes, kind: int) -> tuple:
     if len(data) < header.size:
         raise MessageFormatError(f"message of {len(data)} bytes is shorter than its header")
     magic, version, got_kind, *rest = header.unpack_from(data)
-    if magic != MAGIC or version != VERSION or got_kind != kind:
-        raise MessageFormatError(f"not a version-{VERSION} message of kind {kind}")
+    if magic != MAGIC or version not in VERSIONS or got_kind != kind:
+        raise MessageFormatError(f"not a version {VERSIONS} message of kind {kind}")
+    if version == 1 and kind == KIND_GALLERY and rest[-2] & FLAG_GROUND:
+        raise MessageFormatError("a version-1 gallery message cannot carry a ground block")
     return tuple(rest)
+
+
+def _encode_ground(ground: np.ndarray | None, k: int) -> bytes:
+    """The ground block of ``k`` tracks (empty without one)."""
+    if ground is None:
+        return b""
+    g = np.asarray(ground, np.float64).reshape(k, 7)
+    rec = np.zeros(k, GROUND_DTYPE)
+    rec["xy"] = g[:, 0:2]
+    rec["vel"] = g[:, 2:4]
+    rec["cov"] = np.clip(g[:, 4:7], -FP16_MAX, FP16_MAX)  # a long-coasting track's variance
+    return rec.tobytes()
+
+
+def _decode_ground(data: bytes, off: int, k: int) -> np.ndarray:
+    rec = np.frombuffer(data, GROUND_DTYPE, k, off)
+    out = np.empty((k, 7))
+    out[:, 0:2] = rec["xy"]
+    out[:, 2:4] = rec["vel"]
+    out[:, 4:7] = rec["cov"]
+    return out
 
 
 def _need(data: bytes, n: int) -> None:

@@ -79,7 +79,8 @@ SCENARIO: dict[str, Any] = {
             "loss": {"kind": "bernoulli", "p": 0.1},
         },
     },
-    "tracker": {"id": "sort", "params": {"max_age": 5, "min_hits": 2}},
+    # image frame explicit: the drone would otherwise track on the ground (issue 15's default)
+    "tracker": {"id": "sort", "params": {"max_age": 5, "min_hits": 2}, "frame": "image"},
     "fusion": {
         "policy": "orientation",
         "period_frames": 10,
