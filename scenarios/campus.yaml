@@ -23,7 +23,7 @@ duration: 300
 world:
   kind: walkway            # default map: the campus (8 points, 7 corridors, 6 entries)
   warm_up: 60
-  appearance: {separability: 0.5, orientation_strength: 0.5}
+  appearance: {preset: pets-cnn}   # calibrated to a CNN's features of real crops (simnet.sensing.calibrated)
 
 sensors:
   - id: cam_mast_w

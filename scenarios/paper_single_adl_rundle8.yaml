@@ -31,22 +31,15 @@ world:
   format: mot
   sequence: mot15/ADL-Rundle-8
   # Identity looks calibrated to the TUD-trained CNN's features of the real PETS09-S2L1
-  # crops (= simnet.sensing.calibrated.CALIBRATED_PETS_CNN); reproduce the numbers with
+  # crops (simnet.sensing.calibrated: identity, orientation facets, drift, noise, spectra);
+  # reproduce the fit with
   #     python -m simnet.vision.calibrate --work runs/calibrate
-  appearance:
-    separability: 1.13         # identity spread / population mean
-    orientation_strength: 0.587  # view-dependent facets (mirror-symmetric, 8 over back→front)
-    n_facets: 8
-    mirror_symmetric: true
-    drift: 1.12                # temporally correlated look drift (pose, light, background)
-    drift_time: 4.68           # its correlation time, s
-    identity_dim: 6.29         # participation ratio of the identity spectrum
-    effective_dim: 13.9        # ... and of the drift / noise spectrum (of 128 dims)
+  appearance: {preset: pets-cnn}
 
 sensors:
   - id: cam
     source: {detections: det}
-    appearance: {noise: 0.903, camera_shift: 0.0}  # calibrated with world.appearance
+    appearance: {camera_shift: 0.0}  # one camera: no colour shift (noise: the preset's)
 
 tracker:
   id: pos-ori

@@ -14,6 +14,7 @@ world:
   kind: walkers
   region: [0, 0, 40, 30]  # xmin, ymin, xmax, ymax in metres
   n_walkers: 20
+  appearance: {preset: pets-cnn}   # calibrated to a CNN's features of real crops (simnet.sensing.calibrated)
 
 sensors:
   - id: cam_west

@@ -4,7 +4,8 @@
 # overlap between neighbours, a box belongs to a strip when half of it is inside). People
 # walking across the scene leave one camera and enter the next, with real trajectories, real
 # detector errors (det.txt replay) and the identities of gt.txt behind them; appearance is
-# synthetic (world.appearance, per identity, orientation-dependent). Which sharing policy
+# synthetic (world.appearance: per identity, orientation-dependent, calibrated to a CNN's
+# features of the real PETS09-S2L1 crops). Which sharing policy
 # joins the strips' tracks into one identity per person, at what cost in bytes?
 #
 # The sequence is resolved under the data root ($SIMNET_DATA, default ../shared/data).
@@ -18,7 +19,7 @@ world:
   kind: dataset
   format: mot
   sequence: mot15/TUD-Stadtmitte
-  appearance: {separability: 0.5, orientation_strength: 0.5}
+  appearance: {preset: pets-cnn}   # calibrated to a CNN's features of real crops (simnet.sensing.calibrated)
 
 sensors:
   - id: strip0

@@ -17,7 +17,7 @@ world:
   corridors: [{a: west, b: east, width: 4}]
   entries: [{point: west, rate: 0.06}, {point: east, rate: 0.06}]
   warm_up: 30
-  appearance: {separability: 0.5, orientation_strength: 0.5}   # a hard re-ID setting
+  appearance: {preset: pets-cnn}   # calibrated to a CNN's features of real crops (simnet.sensing.calibrated)
 
 sensors:
   - id: cam_a

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 import yaml
-from pydantic import Field, ValidationError
+from pydantic import Field, ValidationError, model_validator
 
 from simnet.configbase import Section
 from simnet.errors import InputError
@@ -48,6 +48,14 @@ class Scenario(Section):
     tracker: TrackerConfig = Field(default_factory=lambda: TrackerConfig())
     fusion: FusionConfig = Field(default_factory=dict, validate_default=True)
     output: OutputConfig = Field(default_factory=dict, validate_default=True)
+
+    @model_validator(mode="after")
+    def _preset_sensor_keys(self) -> Scenario:
+        """A calibrated ``world.appearance.preset`` sets the sensors' unset appearance keys."""
+        from simnet.sensing.calibrated import apply_sensor_preset
+
+        apply_sensor_preset(self.world.appearance.preset, self.sensors)
+        return self
 
     def resolved_yaml(self) -> str:
         """The scenario with every default filled in, as YAML text."""

@@ -17,6 +17,7 @@ setting in scenarios (``sensors[i].appearance.noise``), the rest belong to
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 CALIBRATED_PETS_CNN: dict[str, Any] = {
@@ -44,3 +45,37 @@ WORLD_KEYS = (
     "mirror_symmetric",
 )
 """The keys that go in a scenario's ``world.appearance`` (the others are per sensor)."""
+
+SENSOR_KEYS = ("noise",)
+"""Keys a preset sets in ``sensors[i].appearance`` (where the scenario does not set them).
+
+``camera_shift`` is not among them: a one-camera fit cannot measure how cameras differ, so
+every sensor keeps its own (multi-camera scenarios choose it; the paper's one-camera
+replays set 0)."""
+
+PRESETS: dict[str, dict[str, Any]] = {"pets-cnn": CALIBRATED_PETS_CNN}
+"""Calibrated sets by the name a scenario gives them (``world.appearance.preset``)."""
+
+
+def apply_sensor_preset(preset: str | None, sensors: Sequence[Any]) -> None:
+    """Set the :data:`SENSOR_KEYS` of each sensor's ``appearance`` to the preset's values.
+
+    Only keys the scenario did not give are set (pydantic's ``model_fields_set``), so a
+    sensor can still override the preset; nothing happens without a preset.
+
+    Parameters
+    ----------
+    preset : str or None
+        A key of :data:`PRESETS`.
+    sensors : sequence of simnet.sensing.config.SensorConfig
+        Changed in place.
+    """
+    if preset is None:
+        return
+    values = PRESETS[preset]
+    for sensor in sensors:
+        section = sensor.appearance
+        for key in SENSOR_KEYS:
+            if key in values and key not in section.model_fields_set:
+                setattr(section, key, values[key])
+                section.model_fields_set.discard(key)

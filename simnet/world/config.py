@@ -51,8 +51,16 @@ class SteeringConfig(Section):
 
 
 class IdentityAppearanceConfig(Section):
-    """What identities look like (shared by every camera); see simnet.sensing.appearance."""
+    """What identities look like (shared by every camera); see simnet.sensing.appearance.
 
+    ``preset`` names a calibrated parameter set (:data:`simnet.sensing.calibrated.PRESETS`):
+    it fills every key of this section that the scenario does not give (and the sensors'
+    ``appearance.noise``); keys given beside it override the preset's.
+    """
+
+    preset: Literal["pets-cnn", "colour-hist"] | None = Field(
+        None, description="calibrated parameter set (null = the values below, hand-set)"
+    )
     n_facets: int = Field(8, ge=1, description="viewing directions with their own embedding")
     orientation_strength: float = Field(
         0.5, ge=0, description="how much the viewing angle changes the look (0 = none)"
@@ -78,6 +86,19 @@ class IdentityAppearanceConfig(Section):
         gt=1,
         description="participation ratio of the identity/facet spectrum; null = effective_dim",
     )
+
+    @model_validator(mode="before")
+    @classmethod
+    def _fill_from_preset(cls, data: object) -> object:
+        """Keys the scenario leaves out come from the named preset."""
+        if not isinstance(data, dict) or data.get("preset") is None:
+            return data
+        from simnet.sensing.calibrated import PRESETS, WORLD_KEYS
+
+        preset = PRESETS.get(str(data["preset"]))
+        if preset is None:
+            return data  # the Literal check reports it
+        return {**{k: preset[k] for k in WORLD_KEYS if k in preset}, **data}
 
 
 class SyntheticWorldConfig(Section):
