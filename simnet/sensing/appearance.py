@@ -38,6 +38,21 @@ what differs between cameras is the viewing angle, the camera shift and the nois
 With ``drift = 0`` and ``effective_dim = identity_dim = None`` (the defaults) the model draws
 exactly the same numbers as before the drift existed.
 
+Two terms make identities as confusable as real people are; both are off by default (then
+nothing changes, bit for bit) and on in the calibrated presets:
+
+- **look-alikes** (``lookalike_clusters`` K > 0, ``lookalike_share`` λ): identities fall
+  into K clusters (a pure function of ``(seed, person_id)``) and an identity vector is
+  ``sqrt(1 - λ)·z_i + sqrt(λ)·c_k`` with ``c_k`` the cluster's centre (same spectrum and
+  expected norm as ``z_i``), and so are its facet offsets (the cluster has its own facets):
+  people in one cluster dress alike from every side, so the nearest other identity is much
+  closer than in an isotropic Gaussian draw of the same spread (``1 - λ`` is the mixture's
+  within-cluster spread);
+- **occlusion mixing** (``occlusion_mix`` κ > 0): an observation whose box is covered by a
+  fraction ``c`` (the camera model's ``1 - visibility``) becomes
+  ``(1 - w)·x + w·y`` before the camera shift and noise, ``w = min(1, κ·c)``, where ``y``
+  is the clean look of the occluding person (when known) or a fresh background look.
+
 The relative viewing angle is the person's heading minus the bearing from the camera to the
 person (rad): 0 means the camera sees the person's back, ``π`` their front.
 """
@@ -53,6 +68,7 @@ _CAMERA_STREAM = 1
 _IDENTITY_STREAM = 2
 _POPULATION_STREAM = 3
 _DRIFT_STREAM = 4
+_CLUSTER_STREAM = 5
 
 
 class AppearanceModel:
@@ -93,6 +109,13 @@ class AppearanceModel:
     identity_dim : float, optional
         Participation ratio of the spectrum of the identity and facet vectors; None takes
         ``effective_dim``.
+    lookalike_clusters : int
+        Number K of look-alike clusters of identities (0 = none).
+    lookalike_share : float
+        Share λ in [0, 1) of an identity vector's variance that its cluster centre gives.
+    occlusion_mix : float
+        κ: an observation covered by a fraction ``c`` mixes in ``min(1, κ c)`` of the
+        occluder's (or background's) look (0 = none).
     """
 
     def __init__(
@@ -111,6 +134,9 @@ class AppearanceModel:
         drift_time: float = 5.0,
         effective_dim: float | None = None,
         identity_dim: float | None = None,
+        lookalike_clusters: int = 0,
+        lookalike_share: float = 0.0,
+        occlusion_mix: float = 0.0,
     ) -> None:
         if dim < 1 or n_facets < 1:
             raise ValueError(f"dim and n_facets must be >= 1, got {dim}, {n_facets}")
@@ -123,6 +149,14 @@ class AppearanceModel:
         ):
             if value < 0:
                 raise ValueError(f"{name} must be >= 0, got {value}")
+        if lookalike_clusters < 0 or not 0.0 <= lookalike_share < 1.0 or occlusion_mix < 0:
+            raise ValueError(
+                "need lookalike_clusters >= 0, 0 <= lookalike_share < 1, occlusion_mix >= 0; "
+                f"got {lookalike_clusters}, {lookalike_share}, {occlusion_mix}"
+            )
+        self.lookalike_clusters = int(lookalike_clusters)
+        self.lookalike_share = float(lookalike_share) if lookalike_clusters else 0.0
+        self.occlusion_mix = float(occlusion_mix)
         self.rng = rng if rng is not None else np.random.default_rng(0)
         self.mirror_symmetric = bool(mirror_symmetric)
         if self.mirror_symmetric and n_facets < 2:
@@ -167,7 +201,26 @@ class AppearanceModel:
         g = np.random.default_rng([self.seed, _IDENTITY_STREAM, person_id])
         u = self._shape(g.standard_normal(self.dim))
         v = self._shape(g.standard_normal((self.n_facets, self.dim)))
+        if self.lookalike_share > 0:
+            cu, cv = self.cluster_centre(self.cluster_of(person_id))
+            a, b = np.sqrt(1.0 - self.lookalike_share), np.sqrt(self.lookalike_share)
+            u, v = a * u + b * cu, a * v + b * cv
         return self._mean + self.separability * u + self.orientation_strength * v
+
+    def cluster_of(self, person_id: int) -> int:
+        """Look-alike cluster (0 … K-1) of identity ``person_id`` (needs K > 0)."""
+        g = np.random.default_rng([self.seed, _CLUSTER_STREAM, 0, int(person_id)])
+        return int(g.integers(self.lookalike_clusters))
+
+    def cluster_centre(self, cluster: int) -> tuple[np.ndarray, np.ndarray]:
+        """Centre of a look-alike cluster: identity ``(D,)`` and facets ``(n_facets, D)``.
+
+        Drawn like an identity's own vectors (identity spectrum, expected squared norm 1).
+        """
+        g = np.random.default_rng([self.seed, _CLUSTER_STREAM, 1, int(cluster)])
+        return self._shape(g.standard_normal(self.dim)), self._shape(
+            g.standard_normal((self.n_facets, self.dim))
+        )
 
     def _row(self, person_id: int) -> int:
         row = self._rows.get(person_id)
@@ -274,6 +327,8 @@ class AppearanceModel:
         view_angle: np.ndarray,
         camera_index: int = 0,
         time: np.ndarray | float | None = None,
+        covered: np.ndarray | None = None,
+        occluder: np.ndarray | None = None,
     ) -> np.ndarray:
         """Observed features.
 
@@ -289,6 +344,11 @@ class AppearanceModel:
         time : ndarray, shape (n,), or float, optional
             Observation time(s), s (simulated time: the same clock for every camera).
             Required when ``drift > 0``, ignored otherwise.
+        covered : ndarray, shape (n,), optional
+            Covered fraction of each box in [0, 1] (``1 - visibility``); used when
+            ``occlusion_mix > 0``, else ignored.
+        occluder : ndarray, shape (n,), int, optional
+            Identity of the person covering each box (< 0 or omitted: background).
 
         Returns
         -------
@@ -316,6 +376,8 @@ class AppearanceModel:
             else:
                 fresh = fresh * self._id_scales
             raw[~real] = self._mean + self.separability * fresh
+        if self.occlusion_mix > 0 and covered is not None and n:
+            self._mix_occluders(raw, ids, angle, covered, occluder)
         raw += self.camera_vector(camera_index)
         if self.noise > 0 and n:
             eps = self.rng.standard_normal((n, self.dim), dtype=np.float32)
@@ -326,3 +388,33 @@ class AppearanceModel:
         norm = np.sqrt(np.einsum("ij,ij->i", raw, raw))[:, None]
         raw /= np.maximum(norm, np.float32(1e-12))
         return raw
+
+    def _mix_occluders(
+        self,
+        raw: np.ndarray,
+        ids: np.ndarray,
+        angle: np.ndarray,
+        covered: np.ndarray,
+        occluder: np.ndarray | None,
+    ) -> None:
+        """Mix the occluder's (or a background) look into covered rows of ``raw``, in place."""
+        c = np.clip(np.asarray(covered, dtype=np.float64).reshape(-1), 0.0, 1.0)
+        if len(c) != len(ids):
+            raise ValueError(f"{len(ids)} person ids but {len(c)} covered fractions")
+        w = np.minimum(1.0, self.occlusion_mix * c)
+        mix = np.flatnonzero(w > 0)
+        if len(mix) == 0:
+            return
+        occ = np.full(len(ids), -1, np.int64)
+        if occluder is not None:
+            occ = np.asarray(occluder, dtype=np.int64).reshape(-1)
+        other = np.empty((len(mix), self.dim), np.float32)
+        known = occ[mix] >= 0
+        if known.any():
+            other[known] = self.clean(occ[mix][known], angle[mix][known])
+        n_bg = int((~known).sum())
+        if n_bg:
+            fresh = self._shape(self.rng.standard_normal((n_bg, self.dim)))
+            other[~known] = self._mean + self.separability * fresh
+        wm = w[mix].astype(np.float32)[:, None]
+        raw[mix] = (1.0 - wm) * raw[mix] + wm * other

@@ -71,6 +71,15 @@ class KeypointConfig(Section):
     min_conf: float = Field(0.05, ge=0, le=1)
     p_missing: float = Field(0.02, ge=0, le=1)
     pixel_noise: float = Field(0.01, ge=0, description="fraction of the box height")
+    flip_front: float = Field(0.0, ge=0, le=1, description="left/right swap, front view")
+    flip_back: float = Field(0.0, ge=0, le=1, description="left/right swap, back view")
+    pose_dropout: float = Field(0.0, ge=0, le=1, description="probability no pose is found")
+    lateral_noise: float = Field(
+        0.0, ge=0, description="extra horizontal keypoint error std, fraction of box height"
+    )
+    hide_covered: bool = Field(
+        False, description="keypoints inside a nearer person's box go missing"
+    )
 
     def params(self) -> KeypointParams:
         """The model parameters as a plain dataclass."""

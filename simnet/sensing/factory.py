@@ -55,6 +55,9 @@ def build_appearance(
         drift_time=identities.drift_time,
         effective_dim=identities.effective_dim,
         identity_dim=identities.identity_dim,
+        lookalike_clusters=identities.lookalike_clusters,
+        lookalike_share=identities.lookalike_share,
+        occlusion_mix=identities.occlusion_mix,
     )
 
 

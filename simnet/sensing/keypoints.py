@@ -15,6 +15,23 @@ Confidences start at ``base_conf``, scale with the visible fraction, fall with
 the torso), jitter, and drop to zero (missing keypoint, coordinates 0) below
 ``min_conf`` or at random with ``p_missing``. Pixel noise has a standard deviation of
 ``pixel_noise`` box heights, growing as the confidence falls.
+
+Pose-estimator errors
+---------------------
+A real pose estimator (BlazePose on pedestrian crops) errs in ways the geometry above does
+not: it confuses the person's left and right (mostly seen from behind: a back view read as
+a front view, which flips the S2T sign), finds no pose at all on some crops, and places
+shoulders and hips with an error that is a sizeable part of the torso width. Three terms,
+all 0 by default (then no random numbers are drawn for them and the output is unchanged):
+
+- ``flip_front`` / ``flip_back``: probability that right and left are swapped (all four
+  keypoints, as one body) in a pure front / back view, interpolated linearly in
+  ``cos(rel)`` between them;
+- ``pose_dropout``: probability that no pose is found (all four confidences 0: S2T
+  undefined);
+- ``lateral_noise``: std of an extra horizontal error of each keypoint, in box heights.
+
+They are fitted to BlazePose on real crops by :mod:`simnet.sensing.keypoints_fit`.
 """
 
 from __future__ import annotations
@@ -55,6 +72,15 @@ class KeypointParams:
         Probability that a keypoint is missing regardless of its confidence.
     pixel_noise : float
         Position noise std as a fraction of the box height, at confidence 1.
+    flip_front, flip_back : float
+        Probability of a left/right swap in a front / back view (pose-estimator error).
+    pose_dropout : float
+        Probability that no pose is found (all keypoints missing).
+    lateral_noise : float
+        Extra horizontal keypoint error std, fraction of the box height.
+    hide_covered : bool
+        Keypoints inside a nearer person's box are missing
+        (:func:`simnet.sensing.occlusion_mix.hide_covered_keypoints`; applied by the sensors).
     """
 
     base_conf: float = 0.9
@@ -64,6 +90,16 @@ class KeypointParams:
     min_conf: float = 0.05
     p_missing: float = 0.02
     pixel_noise: float = 0.01
+    flip_front: float = 0.0
+    flip_back: float = 0.0
+    pose_dropout: float = 0.0
+    lateral_noise: float = 0.0
+    hide_covered: bool = False
+
+    @property
+    def estimator_errors(self) -> bool:
+        """True when any pose-estimator error term is on."""
+        return bool(self.flip_front or self.flip_back or self.pose_dropout or self.lateral_noise)
 
 
 def keypoint_confidence(
@@ -89,6 +125,41 @@ def keypoint_confidence(
     if params.p_missing > 0:
         missing |= rng.random(conf.shape) < params.p_missing
     return np.where(missing, 0.0, conf)
+
+
+_SWAP = np.array([1, 0, 3, 2])  # (Rs, Ls, Rh, Lh) -> (Ls, Rs, Lh, Rh)
+
+
+def flip_probability(rel_heading: np.ndarray, params: KeypointParams) -> np.ndarray:
+    """Left/right swap probability ``(n,)`` at relative headings ``rel_heading`` (rad)."""
+    back = 0.5 * (1.0 + np.cos(np.asarray(rel_heading, dtype=np.float64)))
+    return params.flip_front + (params.flip_back - params.flip_front) * back
+
+
+def estimator_errors(
+    xy: np.ndarray,
+    conf: np.ndarray,
+    rel_heading: np.ndarray,
+    box_h: np.ndarray,
+    rng: np.random.Generator,
+    p: KeypointParams,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Apply the pose-estimator error terms to keypoints ``xy (n, 4, 2)``, ``conf (n, 4)``.
+
+    Draws from ``rng`` only for the terms that are on (module docstring), in the order
+    lateral noise, left/right swap, dropout.
+    """
+    n = len(conf)
+    if p.lateral_noise > 0:
+        xy = xy.copy()
+        xy[:, :, 0] += p.lateral_noise * box_h[:, None] * rng.standard_normal((n, 4))
+    if p.flip_front > 0 or p.flip_back > 0:
+        swap = rng.random(n) < flip_probability(rel_heading, p)
+        xy = np.where(swap[:, None, None], xy[:, _SWAP], xy)
+        conf = np.where(swap[:, None], conf[:, _SWAP], conf)
+    if p.pose_dropout > 0:
+        conf = np.where((rng.random(n) < p.pose_dropout)[:, None], 0.0, conf)
+    return xy, conf
 
 
 def _finish(
@@ -136,7 +207,10 @@ def synth_keypoints(
     x = cx[:, None] + dx
     y = b[:, 1:2] + (1.0 - _ZFRAC)[None, :] * b[:, 3:4]
     conf = keypoint_confidence(rel, visibility, rng, params)
-    return _finish(np.stack([x, y], axis=2), conf, b[:, 3], rng, params)
+    xy = np.stack([x, y], axis=2)
+    if params.estimator_errors:
+        xy, conf = estimator_errors(xy, conf, rel, b[:, 3], rng, params)
+    return _finish(xy, conf, b[:, 3], rng, params)
 
 
 def body_points(
@@ -199,4 +273,8 @@ def projected_keypoints(
     conf = keypoint_confidence(rel_heading, visibility, rng, params)
     bad = ~np.isfinite(uv).all(axis=2)
     conf = np.where(bad, 0.0, conf)
-    return _finish(np.nan_to_num(uv), conf, np.asarray(box_height, np.float64), rng, params)
+    uv, box_h = np.nan_to_num(uv), np.asarray(box_height, np.float64).reshape(-1)
+    if params.estimator_errors:
+        rel = np.asarray(rel_heading, dtype=np.float64).reshape(-1)
+        uv, conf = estimator_errors(uv, conf, rel, box_h, rng, params)
+    return _finish(uv, conf, box_h, rng, params)

@@ -50,6 +50,7 @@ from simnet.sensing.camera import clip_boxes
 from simnet.sensing.config import SensorConfig
 from simnet.sensing.detector import DetectorParams, run_detector
 from simnet.sensing.keypoints import KeypointParams, synth_keypoints
+from simnet.sensing.occlusion_mix import detection_cover, hide_covered_keypoints
 from simnet.world.base import World, WorldState
 from simnet.world.replay import DatasetWorld
 from trackers.types import Detections
@@ -167,10 +168,16 @@ class ReplaySensor(Sensor):
         look = person.copy()
         if self.mode == "det":
             look[~true] = clutter_identity(boxes[~true])
-        feats = self._features(look, rel, rows, t)
+        depth = -(truth_boxes[:, 1] + truth_boxes[:, 3])  # lower in the image = nearer
+        cover: tuple[np.ndarray | None, np.ndarray | None] = (None, None)
+        if self.appearance is not None and self.appearance.occlusion_mix > 0:
+            cover = detection_cover(match, vis, truth_boxes, depth, ids)
+        feats = self._features(look, rel, rows, t, cover)
         kps = None
         if self.keypoints is not None:
             kps = synth_keypoints(boxes, rel, det_vis, self.kp_rng, self.keypoints)
+            if self.keypoints.hide_covered:
+                kps = hide_covered_keypoints(kps, match, truth_boxes, depth)
         return Observation(
             detections=Detections(boxes, scores, feats, kps),
             det_person=person.astype(np.int64),
@@ -194,11 +201,19 @@ class ReplaySensor(Sensor):
         return boxes, scores, match, rows
 
     def _features(
-        self, person: np.ndarray, rel: np.ndarray, rows: np.ndarray | None, t: float
+        self,
+        person: np.ndarray,
+        rel: np.ndarray,
+        rows: np.ndarray | None,
+        t: float,
+        cover: tuple[np.ndarray | None, np.ndarray | None] = (None, None),
     ) -> np.ndarray | None:
         model = None
         if self.appearance is not None:
-            model = self.appearance.features(person, rel, self.camera_index, time=t)
+            covered, occluder = cover
+            model = self.appearance.features(
+                person, rel, self.camera_index, time=t, covered=covered, occluder=occluder
+            )
         if self.features is None or rows is None:
             return model
         pre = self.features[rows]

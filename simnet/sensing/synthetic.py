@@ -13,6 +13,7 @@ from simnet.sensing.camera import Intrinsics, clip_boxes, project_people, rotati
 from simnet.sensing.detector import DetectorParams, run_detector
 from simnet.sensing.keypoints import KeypointParams, projected_keypoints, synth_keypoints
 from simnet.sensing.occlusion import visible_fraction
+from simnet.sensing.occlusion_mix import detection_cover, hide_covered_keypoints
 from simnet.world.base import WorldState
 from trackers.types import Detections
 
@@ -142,10 +143,15 @@ class SyntheticSensor(Sensor):
         rel[true] = view.rel_heading[src[true]]
         feats = None
         if self.appearance is not None:
-            feats = self.appearance.features(person, rel, self.camera_index, time=t)
+            covered, occluder = self._cover(view, src, world)
+            feats = self.appearance.features(
+                person, rel, self.camera_index, time=t, covered=covered, occluder=occluder
+            )
         kps = None
         if self.keypoints is not None:
             kps = self._keypoints(world, view, boxes, src, rel, pose, rot)
+            if self.keypoints.hide_covered:
+                kps = hide_covered_keypoints(kps, src, view.boxes, view.depth)
         rows = view.rows
         return Observation(
             detections=Detections(boxes, scores, feats, kps),
@@ -155,6 +161,15 @@ class SyntheticSensor(Sensor):
             truth_visibility=view.visibility,
             truth_xy=world.xy[rows],
         )
+
+    def _cover(
+        self, view: InView, src: np.ndarray, world: WorldState
+    ) -> tuple[np.ndarray | None, np.ndarray | None]:
+        """Covered fraction and occluder of each detection (None unless mixing is on)."""
+        if self.appearance is None or self.appearance.occlusion_mix <= 0:
+            return None, None
+        ids = world.ids[view.rows]
+        return detection_cover(src, view.visibility, view.boxes, view.depth, ids)
 
     def _keypoints(
         self,

@@ -86,6 +86,15 @@ class IdentityAppearanceConfig(Section):
         gt=1,
         description="participation ratio of the identity/facet spectrum; null = effective_dim",
     )
+    lookalike_clusters: int = Field(
+        0, ge=0, description="look-alike clusters of identities (0 = none)"
+    )
+    lookalike_share: float = Field(
+        0.0, ge=0, lt=1, description="share of an identity's spread its cluster centre gives"
+    )
+    occlusion_mix: float = Field(
+        0.0, ge=0, description="a box covered by c mixes in min(1, this * c) of the occluder's look"
+    )
 
     @model_validator(mode="before")
     @classmethod

@@ -86,9 +86,9 @@ def test_synthetic_worlds_pass_frame_times_to_the_drift(
     seen: list[float] = []
     original = AppearanceModel.features
 
-    def spy(self, person_ids, view_angle, camera_index=0, time=None):
+    def spy(self, person_ids, view_angle, camera_index=0, time=None, **cover):
         seen.append(float(np.max(time)))
-        return original(self, person_ids, view_angle, camera_index, time=time)
+        return original(self, person_ids, view_angle, camera_index, time=time, **cover)
 
     monkeypatch.setattr(AppearanceModel, "features", spy)
     repo = Path(__file__).resolve().parents[2]

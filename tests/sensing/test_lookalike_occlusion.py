@@ -1,0 +1,109 @@
+"""Look-alike identities and occlusion mixing of the appearance model."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+
+from analysis.appearance_lookalike import fit_increasing, nearest_other_ratio
+from simnet.sensing.appearance import AppearanceModel
+from simnet.sensing.occlusion_mix import detection_cover, hide_covered_keypoints, main_occluder
+
+N_IDS = 19  # as PETS09-S2L1
+
+
+def _median_ratio(share: float, seeds: range, clusters: int = 8) -> float:
+    vals = []
+    for s in seeds:
+        m = AppearanceModel(dim=128, identity_dim=6.3, effective_dim=14, seed=s,
+                            lookalike_clusters=clusters, lookalike_share=share)  # fmt: skip
+        means = np.stack([m.facets(i).mean(axis=0) for i in range(N_IDS)])
+        vals.append(np.median(nearest_other_ratio(means)))
+    return float(np.mean(vals))
+
+
+def test_hand_built_nearest_other_ratio() -> None:
+    means = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 3.0]])
+    # pair distances 1, 3, sqrt(10): mean 2.3874; nearest others 1, 1, 3
+    mean_pair = (1 + 3 + np.sqrt(10)) / 3
+    np.testing.assert_allclose(nearest_other_ratio(means), np.array([1, 1, 3]) / mean_pair)
+
+
+def test_no_lookalikes_is_bit_identical_to_the_plain_model() -> None:
+    a = AppearanceModel(seed=4, identity_dim=6.0, effective_dim=12.0)
+    b = AppearanceModel(seed=4, identity_dim=6.0, effective_dim=12.0, lookalike_clusters=0)
+    np.testing.assert_array_equal(a.facets(3), b.facets(3))
+    c = AppearanceModel(seed=4, identity_dim=6.0, effective_dim=12.0, lookalike_clusters=8)
+    np.testing.assert_array_equal(a.facets(3), c.facets(3))  # K without a share: off
+
+
+def test_cluster_members_share_the_centre_and_keep_the_spread() -> None:
+    m = AppearanceModel(dim=256, seed=1, lookalike_clusters=3, lookalike_share=0.8)
+    u = np.stack([m.facets(i).mean(axis=0) for i in range(60)]) - m._mean
+    k = np.array([m.cluster_of(i) for i in range(60)])
+    same = [np.dot(u[i], u[j]) for i in range(60) for j in range(i) if k[i] == k[j]]
+    other = [np.dot(u[i], u[j]) for i in range(60) for j in range(i) if k[i] != k[j]]
+    assert np.mean(same) > 0.5 * np.mean(np.sum(u * u, axis=1))  # ~ λ s² of s² + o²/n
+    assert abs(np.mean(other)) < 0.1
+
+
+def test_lookalike_prior_reproduces_a_target_nearest_neighbour_statistic() -> None:
+    plain = _median_ratio(0.0, range(4))
+    assert plain > 0.33  # the isotropic Gaussian draw: no look-alikes
+    target = 0.15  # the median measured on a CNN's features of PETS09-S2L1
+    # the share on a log scale of the within-cluster spread: λ = 1 - 10^-t
+    t, _, values = fit_increasing(lambda v: _median_ratio(1 - 10**-v, range(4)), target, 0, 2.3)
+    assert values[0] > values[-1]  # more shared cluster look, closer nearest other
+    assert abs(_median_ratio(1 - 10**-t, range(4, 12)) - target) < 0.03  # fresh seeds
+
+
+def _mixed_similarity(covered: float, occluder: int) -> tuple[float, float]:
+    m = AppearanceModel(dim=64, noise=0.3, seed=2, occlusion_mix=1.2, rng=np.random.default_rng(0))
+    n = 400
+    f = m.features(np.full(n, 1), np.zeros(n), covered=np.full(n, covered),
+                   occluder=np.full(n, occluder))  # fmt: skip
+    own, occ = m.facets(1)[0], m.facets(2)[0]
+    own, occ = own / np.linalg.norm(own), occ / np.linalg.norm(occ)
+    return float((f @ own).mean()), float((f @ occ).mean())
+
+
+def test_occlusion_mixing_is_monotone_in_the_covered_fraction() -> None:
+    fractions = [0.0, 0.2, 0.4, 0.6, 0.8]
+    own, occ = zip(*(_mixed_similarity(c, 2) for c in fractions), strict=True)
+    assert all(a > b for a, b in itertools.pairwise(own))  # less and less oneself
+    assert all(a < b for a, b in itertools.pairwise(occ))  # more and more the occluder
+    bg_own, _ = zip(*(_mixed_similarity(c, -1) for c in fractions), strict=True)
+    assert all(a > b for a, b in itertools.pairwise(bg_own))  # background too
+
+
+def test_uncovered_or_off_changes_nothing() -> None:
+    ids, ang = np.arange(5), np.linspace(0, 3, 5)
+    plain = AppearanceModel(seed=3, rng=np.random.default_rng(1)).features(ids, ang)
+    mixing = AppearanceModel(seed=3, rng=np.random.default_rng(1), occlusion_mix=1.0)
+    np.testing.assert_array_equal(mixing.features(ids, ang, covered=np.zeros(5)), plain)
+    off = AppearanceModel(seed=3, rng=np.random.default_rng(1))
+    np.testing.assert_array_equal(off.features(ids, ang, covered=np.full(5, 0.7)), plain)
+
+
+def test_occluder_and_hidden_keypoints_hand_built() -> None:
+    boxes = np.array([[0.0, 0, 10, 40], [5.0, 0, 10, 50], [100.0, 0, 10, 40]])
+    depth = np.array([2.0, 1.0, 3.0])  # box 1 is nearest, covering half of box 0
+    np.testing.assert_array_equal(main_occluder(boxes, depth), [1, -1, -1])
+    covered, occ = detection_cover(np.array([0, -1, 2]), np.array([0.5, 1, 1]), boxes, depth,
+                                   np.array([7, 8, 9]))  # fmt: skip
+    np.testing.assert_allclose(covered, [0.5, 0.0, 0.0])
+    np.testing.assert_array_equal(occ, [8, -1, -1])
+    kps = np.zeros((1, 4, 3))
+    kps[0, :, 0] = [2.0, 8.0, 2.0, 8.0]  # x: right keypoints outside box 1, left ones inside
+    kps[0, :, 1], kps[0, :, 2] = 10.0, 0.9
+    out = hide_covered_keypoints(kps, np.array([0]), boxes, depth)
+    np.testing.assert_array_equal(out[0, :, 2], [0.9, 0.0, 0.9, 0.0])
+    np.testing.assert_array_equal(out[0, 1], [0.0, 0.0, 0.0])
+
+
+@pytest.mark.parametrize("bad", [{"lookalike_share": 1.0}, {"occlusion_mix": -1.0}])
+def test_bad_terms_are_rejected(bad: dict[str, float]) -> None:
+    with pytest.raises(ValueError):
+        AppearanceModel(lookalike_clusters=2, **bad)
