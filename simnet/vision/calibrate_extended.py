@@ -105,8 +105,10 @@ def _share(t: float) -> float:
 
 def base_looks(crops: SequenceCrops, clean_cover: float) -> dict[str, Any]:
     """Moment-matched base parameters on the crops less than ``clean_cover`` covered."""
-    clean = crops.covered < clean_cover
     u = orientation_from_s2t(crops.s2t)
+    clean = (crops.covered < clean_cover) & np.isfinite(u)
+    labels, counts = np.unique(crops.ids[clean], return_counts=True)
+    clean &= np.isin(crops.ids, labels[counts >= 2])  # identities the moments can use
     fit = fit_appearance(crops.features[clean], crops.ids[clean], crops.times[clean], u[clean])
     looks: dict[str, Any] = {"dim": int(crops.features.shape[1])}
     for key, value in fit.model_params().items():
@@ -121,6 +123,8 @@ def fit_extended(
     clean_cover: float = 0.1,
     base: dict[str, Any] | None = None,
     targets: dict[str, float] | None = None,
+    passes: int = 2,
+    n_grid: int = 12,
 ) -> ExtendedFit:
     """Fit every term (module docstring) to real crops.
 
@@ -139,6 +143,10 @@ def fit_extended(
     targets : dict, optional
         ``lookalike`` and ``occlusion_fall`` to match instead of the crops' own (e.g.
         statistics published for an embedder whose features are not at hand).
+    passes : int
+        Rounds of the look-alike and occlusion fits (each shifts the other's statistic).
+    n_grid : int
+        Grid points of each of those one-dimensional fits.
     """
     clean = crops.covered < clean_cover
     looks = dict(base) if base is not None else base_looks(crops, clean_cover)
@@ -153,18 +161,18 @@ def fit_extended(
     if targets is not None:
         real.update(targets)
     looks.update(lookalike_clusters=int(n_clusters), lookalike_share=0.0, occlusion_mix=0.0)
-    for _ in range(2):
+    for _ in range(passes):
         # the share on a log scale of the within-cluster spread, λ = 1 - 10^-t
         def alike(v: float) -> float:
             return _mean_stat(
                 crops, _with(looks, lookalike_share=_share(v)), kp, seeds, "lookalike"
             )
 
-        t, _, _ = fit_increasing(alike, real["lookalike"], 0.0, 2.3, 12)
+        t, _, _ = fit_increasing(alike, real["lookalike"], 0.0, 2.3, n_grid)
         looks["lookalike_share"] = round(_share(t), 4)
         kappa, _, _ = fit_increasing(
             lambda v: _mean_stat(crops, _with(looks, occlusion_mix=v), kp, seeds, "occlusion"),
-            real["occlusion_fall"], 0.0, 2.0, 11,
+            real["occlusion_fall"], 0.0, 2.0, n_grid,
         )  # fmt: skip
         looks["occlusion_mix"] = round(kappa, 3)
     fitted = {
