@@ -77,6 +77,9 @@ class KeypointConfig(Section):
     lateral_noise: float = Field(
         0.0, ge=0, description="extra horizontal keypoint error std, fraction of box height"
     )
+    width_scale: float = Field(
+        1.0, gt=0, description="apparent torso width of the pose estimator / the body model's"
+    )
     hide_covered: bool = Field(
         False, description="keypoints inside a nearer person's box go missing"
     )
@@ -88,11 +91,33 @@ class KeypointConfig(Section):
 
 
 class AppearanceConfig(Section):
-    """Per-camera appearance effects; identities are set by ``world.appearance``."""
+    """Per-camera appearance effects; identities are set by ``world.appearance``.
+
+    ``kind: image`` (dataset worlds with video, recorded detections): every detection's
+    feature is its real crop's, by ``embedder``, and its keypoints BlazePose's (``pose``),
+    computed once per sequence, embedder and weights and cached under ``cache``.
+    """
 
     enabled: bool = True
+    kind: Literal["model", "image"] = Field(
+        "model", description="synthetic features (model) or real crops' features (image)"
+    )
     noise: float = Field(0.2, ge=0, description="per-view noise norm relative to the mean look")
     camera_shift: float = Field(0.1, ge=0, description="colour/illumination shift norm")
+    embedder: Literal["cnn", "colour_hist"] = Field(
+        "colour_hist", description="image: the re-ID embedder of the crops"
+    )
+    weights: str | None = Field(None, description="image, cnn: checkpoint file (required)")
+    pose: bool = Field(True, description="image: keypoints from BlazePose (else the model's)")
+    cache: str | None = Field(
+        None, description="image: feature cache folder (default $SIMNET_CACHE, ~/.cache/simnet)"
+    )
+
+    @model_validator(mode="after")
+    def _weights(self) -> AppearanceConfig:
+        if self.kind == "image" and self.embedder == "cnn" and self.weights is None:
+            raise ValueError("the cnn embedder needs weights")
+        return self
 
 
 class SplitConfig(Section):

@@ -29,7 +29,9 @@ all 0 by default (then no random numbers are drawn for them and the output is un
   ``cos(rel)`` between them;
 - ``pose_dropout``: probability that no pose is found (all four confidences 0: S2T
   undefined);
-- ``lateral_noise``: std of an extra horizontal error of each keypoint, in box heights.
+- ``lateral_noise``: std of an extra horizontal error of each keypoint, in box heights;
+- ``width_scale``: the estimator's apparent torso width relative to the body model's (the
+  horizontal spread of the four keypoints about their mean is scaled by it; 1 = none).
 
 They are fitted to BlazePose on real crops by :mod:`simnet.sensing.keypoints_fit`.
 """
@@ -78,6 +80,8 @@ class KeypointParams:
         Probability that no pose is found (all keypoints missing).
     lateral_noise : float
         Extra horizontal keypoint error std, fraction of the box height.
+    width_scale : float
+        Apparent torso width of the estimator relative to the body model (1 = the model's).
     hide_covered : bool
         Keypoints inside a nearer person's box are missing
         (:func:`simnet.sensing.occlusion_mix.hide_covered_keypoints`; applied by the sensors).
@@ -94,12 +98,14 @@ class KeypointParams:
     flip_back: float = 0.0
     pose_dropout: float = 0.0
     lateral_noise: float = 0.0
+    width_scale: float = 1.0
     hide_covered: bool = False
 
     @property
     def estimator_errors(self) -> bool:
         """True when any pose-estimator error term is on."""
-        return bool(self.flip_front or self.flip_back or self.pose_dropout or self.lateral_noise)
+        terms = (self.flip_front, self.flip_back, self.pose_dropout, self.lateral_noise)
+        return any(terms) or self.width_scale != 1.0
 
 
 def keypoint_confidence(
@@ -147,9 +153,13 @@ def estimator_errors(
     """Apply the pose-estimator error terms to keypoints ``xy (n, 4, 2)``, ``conf (n, 4)``.
 
     Draws from ``rng`` only for the terms that are on (module docstring), in the order
-    lateral noise, left/right swap, dropout.
+    lateral noise, left/right swap, dropout (the width scale draws nothing).
     """
     n = len(conf)
+    if p.width_scale != 1.0:
+        xy = xy.copy()
+        mid = xy[:, :, 0].mean(axis=1, keepdims=True)
+        xy[:, :, 0] = mid + p.width_scale * (xy[:, :, 0] - mid)
     if p.lateral_noise > 0:
         xy = xy.copy()
         xy[:, :, 0] += p.lateral_noise * box_h[:, None] * rng.standard_normal((n, 4))

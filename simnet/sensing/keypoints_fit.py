@@ -10,13 +10,15 @@ perspective) are drawn on the *same* boxes and headings, and the error terms of
 - the **sign agreement** of S2T with the facing direction, separately on clear front views
   (``cos(rel) < -clear``) and clear back views (``cos(rel) > clear``), by the left/right
   swap probabilities ``flip_front`` / ``flip_back``;
-- the **S2T distribution per true heading** (bins of ``cos(rel)``), by ``lateral_noise``:
-  the sum over bins of the Kolmogorov–Smirnov distance between synthetic and real S2T.
+- the **S2T distribution per true heading** (bins of ``cos(rel)``), by ``lateral_noise``
+  and ``width_scale``: the sum over bins of the Kolmogorov–Smirnov distance between
+  synthetic and real S2T.
 
-For each ``lateral_noise`` on a grid, the swap and dropout probabilities follow in closed
-form from the rates the noise alone gives (a swap turns an agreeing sign into a disagreeing
-one and back: ``d = e + p (1 - 2e)``); the grid point with the smallest KS sum wins. All
-draws use one seed (common random numbers across the grid), so a fit is deterministic.
+For each ``(width_scale, lateral_noise)`` on a grid, the swap and dropout probabilities
+follow in closed form from the rates the noise alone gives (a swap turns an agreeing sign
+into a disagreeing one and back: ``d = e + p (1 - 2e)``); the grid point with the smallest
+KS sum wins. All draws use one seed (common random numbers across the grid), so a fit is
+deterministic.
 """
 
 from __future__ import annotations
@@ -28,7 +30,8 @@ import numpy as np
 from simnet.sensing.keypoints import KeypointParams, synth_keypoints
 from trackers.orientation import s2t_ratio
 
-DEFAULT_NOISE_GRID = tuple(float(v) for v in np.round(np.linspace(0.0, 0.2, 21), 4))
+DEFAULT_NOISE_GRID = tuple(float(v) for v in np.round(np.linspace(0.0, 0.2, 11), 4))
+DEFAULT_SCALE_GRID = (0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.2)
 
 
 @dataclass(frozen=True)
@@ -114,8 +117,8 @@ class PoseFit:
         Of the real S2T and of a synthetic draw with ``params`` on the same crops.
     ks : ndarray, shape (n_bins,)
         Per-heading-bin KS distance of the fitted draw.
-    grid_ks : ndarray, shape (n_grid,)
-        KS sum at each ``lateral_noise`` of the grid.
+    grid_ks : ndarray, shape (n_scales, n_noise)
+        KS sum at each ``(width_scale, lateral_noise)`` of the grid.
     """
 
     params: KeypointParams
@@ -159,9 +162,10 @@ def fit_pose_errors(
     clear: float = 0.5,
     n_bins: int = 4,
     noise_grid: tuple[float, ...] = DEFAULT_NOISE_GRID,
+    scale_grid: tuple[float, ...] = DEFAULT_SCALE_GRID,
     seed: int = 0,
 ) -> PoseFit:
-    """Fit ``flip_front``, ``flip_back``, ``pose_dropout`` and ``lateral_noise``.
+    """Fit ``flip_front``, ``flip_back``, ``pose_dropout``, ``lateral_noise``, ``width_scale``.
 
     Parameters
     ----------
@@ -181,6 +185,8 @@ def fit_pose_errors(
         ``cos(rel)`` bins of the distribution comparison.
     noise_grid : tuple of float
         ``lateral_noise`` values tried (box heights).
+    scale_grid : tuple of float
+        ``width_scale`` values tried.
     seed : int
         Seed of the synthetic draws.
 
@@ -199,16 +205,17 @@ def fit_pose_errors(
     base = KeypointParams() if base is None else base
     off = replace(base, flip_front=0.0, flip_back=0.0, pose_dropout=0.0)
     best: tuple[float, KeypointParams] | None = None
-    grid_ks = np.empty(len(noise_grid))
-    for g, sigma in enumerate(noise_grid):
-        plain = replace(off, lateral_noise=float(sigma))
-        stats = pose_statistics(_draw(b, rel, vis, plain, seed), rel, clear)
-        ff, fb = _swap_rates(real, stats, cos, clear)
-        drop = float(np.clip((stats.defined - real.defined) / max(stats.defined, 1e-9), 0, 1))
-        trial = replace(plain, flip_front=ff, flip_back=fb, pose_dropout=drop)
-        grid_ks[g] = heading_ks(_draw(b, rel, vis, trial, seed), r, rel, n_bins).sum()
-        if best is None or grid_ks[g] < best[0]:
-            best = (float(grid_ks[g]), trial)
+    grid_ks = np.empty((len(scale_grid), len(noise_grid)))
+    for i, scale in enumerate(scale_grid):
+        for g, sigma in enumerate(noise_grid):
+            plain = replace(off, lateral_noise=float(sigma), width_scale=float(scale))
+            stats = pose_statistics(_draw(b, rel, vis, plain, seed), rel, clear)
+            ff, fb = _swap_rates(real, stats, cos, clear)
+            drop = float(np.clip((stats.defined - real.defined) / max(stats.defined, 1e-9), 0, 1))
+            trial = replace(plain, flip_front=ff, flip_back=fb, pose_dropout=drop)
+            grid_ks[i, g] = heading_ks(_draw(b, rel, vis, trial, seed), r, rel, n_bins).sum()
+            if best is None or grid_ks[i, g] < best[0]:
+                best = (float(grid_ks[i, g]), trial)
     assert best is not None
     params = best[1]
     synth = _draw(b, rel, vis, params, seed)

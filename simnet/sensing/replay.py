@@ -103,6 +103,9 @@ class ReplaySensor(Sensor):
         Detection-to-truth matching threshold.
     features : ndarray, shape (n_det_rows, D), optional
         Precomputed features by detection-file row (NaN rows: use the model).
+    real_keypoints : ndarray, shape (n_det_rows, 4, 3), optional
+        Keypoints by detection-file row in this camera's image coordinates (a real pose
+        estimator's); used instead of synthetic ones for recorded detections.
     """
 
     def __init__(
@@ -119,6 +122,7 @@ class ReplaySensor(Sensor):
         min_score: float | None = None,
         iou_threshold: float = 0.5,
         features: np.ndarray | None = None,
+        real_keypoints: np.ndarray | None = None,
     ) -> None:
         if mode == "det" and seq.det is None:
             raise InputError(f"camera {seq.name!r} has no detections; use detections: gt")
@@ -137,6 +141,7 @@ class ReplaySensor(Sensor):
         self.min_score = min_score
         self.iou_threshold = float(iou_threshold)
         self.features = features
+        self.real_keypoints = real_keypoints
 
     @property
     def image_size(self) -> tuple[int, int]:
@@ -174,7 +179,9 @@ class ReplaySensor(Sensor):
             cover = detection_cover(match, vis, truth_boxes, depth, ids)
         feats = self._features(look, rel, rows, t, cover)
         kps = None
-        if self.keypoints is not None:
+        if self.real_keypoints is not None and rows is not None:
+            kps = self.real_keypoints[rows]
+        elif self.keypoints is not None:
             kps = synth_keypoints(boxes, rel, det_vis, self.kp_rng, self.keypoints)
             if self.keypoints.hide_covered:
                 kps = hide_covered_keypoints(kps, match, truth_boxes, depth)
@@ -259,8 +266,10 @@ def build_replay_sensor(
     the scenario's folder ``base_dir``.
     """
     seq, view = source_sequence(cfg, index, world)
-    feats = None
-    if cfg.source.features is not None:
+    feats, real_kps = None, None
+    if cfg.appearance.enabled and cfg.appearance.kind == "image":
+        feats, real_kps = image_features(cfg, index, seq, view, Path(base_dir))
+    elif cfg.source.features is not None:
         key = f"sensors[{index}].source.features"
         if seq.det is None:
             raise InputError("features need recorded detections", key=key)
@@ -280,7 +289,55 @@ def build_replay_sensor(
         min_score=cfg.source.min_score,
         iou_threshold=cfg.source.iou_threshold,
         features=feats,
+        real_keypoints=real_kps,
     )
+
+
+def image_features(
+    cfg: SensorConfig, index: int, seq: Sequence, view: Sequence, base_dir: Path
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """Real crops' features and keypoints by det.txt row (``appearance: {kind: image}``).
+
+    Keypoints are shifted into the virtual camera's image coordinates.
+    """
+    from simnet.vision.replay_features import build_image_embedder, image_appearance
+    from simnet.vision.sequence_cache import default_cache
+
+    key = f"sensors[{index}].appearance"
+    app = cfg.appearance
+    if cfg.source.detections != "det" or seq.det is None or view.det is None:
+        raise InputError("kind: image needs recorded detections (source.detections: det)", key=key)
+    if cfg.source.features is not None:
+        raise InputError("give source.features or appearance kind image, not both", key=key)
+    embedder = build_image_embedder(app.embedder, app.weights, base_dir, f"{key}.embedder")
+    rows: np.ndarray | None = np.unique(view.det.source_row)
+    if rows is not None and len(rows) == len(seq.det):
+        rows = None  # the whole sequence: the cache of every row
+    cache = default_cache() if app.cache is None else Path(app.cache).expanduser()
+    if not cache.is_absolute():
+        cache = base_dir / cache
+    try:
+        feats, kps = image_appearance(Path(seq.path), rows, embedder, app.pose, cache)
+    except FileNotFoundError as exc:
+        raise InputError(f"no video or images for {seq.name!r}: {exc}", key=key) from None
+    if kps is not None:
+        x0, y0 = _region_origin(cfg, seq)
+        found = kps[:, :, 2] > 0
+        kps[:, :, 0] = np.where(found, kps[:, :, 0] - x0, 0.0)
+        kps[:, :, 1] = np.where(found, kps[:, :, 1] - y0, 0.0)
+    return feats, kps
+
+
+def _region_origin(cfg: SensorConfig, seq: Sequence) -> tuple[float, float]:
+    """Top-left corner (px) of the virtual camera's region in the recorded image."""
+    src = cfg.source
+    if src.split is not None:
+        sp = src.split
+        region = split_regions(seq.width, seq.height, sp.count, sp.overlap, sp.axis)[sp.index]
+        return float(region[0]), float(region[1])
+    if src.region is not None:
+        return float(src.region[0]), float(src.region[1])
+    return 0.0, 0.0
 
 
 def replay_sequence(

@@ -50,15 +50,25 @@ def _inputs(seq_dir: Path, source: str) -> dict[str, Any]:
     }
 
 
-def pose_path(seq_dir: Path, source: str, pose: PoseEstimator, cache: Path) -> Path:
+def _subset(rows: np.ndarray | None) -> dict[str, Any]:
+    if rows is None:
+        return {}
+    return {"rows": cache_key({"r": np.unique(rows).tolist()})}
+
+
+def pose_path(
+    seq_dir: Path, source: str, pose: PoseEstimator, cache: Path, rows: np.ndarray | None = None
+) -> Path:
     """Where the keypoints of ``source`` boxes of ``seq_dir`` are cached."""
-    key = cache_key({**_inputs(seq_dir, source), "pose": pose.config()})
+    key = cache_key({**_inputs(seq_dir, source), **_subset(rows), "pose": pose.config()})
     return Path(cache) / seq_dir.name / f"{source}-pose-{key[:16]}.npy"
 
 
-def feature_path(seq_dir: Path, source: str, embedder: Embedder, cache: Path) -> Path:
+def feature_path(
+    seq_dir: Path, source: str, embedder: Embedder, cache: Path, rows: np.ndarray | None = None
+) -> Path:
     """Where the features of ``source`` boxes of ``seq_dir`` by ``embedder`` are cached."""
-    key = cache_key({**_inputs(seq_dir, source), "embedder": embedder.config()})
+    key = cache_key({**_inputs(seq_dir, source), **_subset(rows), "embedder": embedder.config()})
     return Path(cache) / seq_dir.name / f"{source}-{embedder.kind}-{key[:16]}.npy"
 
 
@@ -101,6 +111,7 @@ def sequence_keypoints(
     pose: PoseEstimator,
     cache: str | Path,
     progress: ProgressFn | None = None,
+    rows: np.ndarray | None = None,
 ) -> np.ndarray:
     """BlazePose keypoints ``(n_rows, 4, 3)`` of every row of the box file (cached).
 
@@ -115,15 +126,25 @@ def sequence_keypoints(
         Cache folder.
     progress : callable, optional
         Called after each frame of a computation (not on a cache hit).
+    rows : ndarray, optional
+        Compute only these 0-based data rows (the others stay 0: no pose); a subset has its
+        own cache file.
     """
     seq_dir = Path(seq_dir)
-    path = pose_path(seq_dir, source, pose, Path(cache))
+    path = pose_path(seq_dir, source, pose, Path(cache), rows)
     if path.is_file():
         return np.load(path)
-    rows = sequence_boxes(seq_dir, source)
-    out = _per_frame(seq_dir, rows, pose.keypoints, np.zeros((len(rows), 4, 3)), progress)
+    boxes = sequence_boxes(seq_dir, source)
+    out = np.zeros((len(boxes), 4, 3))
+    _per_frame(seq_dir, _pick(boxes, rows), pose.keypoints, out, progress)
     _save(path, out)
     return out
+
+
+def _pick(boxes: BoxRows, rows: np.ndarray | None) -> BoxRows:
+    if rows is None:
+        return boxes
+    return boxes.select(np.isin(boxes.row, np.asarray(rows, dtype=np.int64)))
 
 
 def sequence_features(
@@ -132,18 +153,53 @@ def sequence_features(
     embedder: Embedder,
     cache: str | Path,
     progress: ProgressFn | None = None,
+    rows: np.ndarray | None = None,
 ) -> np.ndarray:
     """Embedder features ``(n_rows, D)`` float32 of every row of the box file (cached).
 
     Parameters are those of :func:`sequence_keypoints`, with the ``embedder`` instead of the
-    pose estimator.
+    pose estimator; rows outside a ``rows`` subset are NaN.
     """
     seq_dir = Path(seq_dir)
-    path = feature_path(seq_dir, source, embedder, Path(cache))
+    path = feature_path(seq_dir, source, embedder, Path(cache), rows)
     if path.is_file():
         return np.load(path)
-    rows = sequence_boxes(seq_dir, source)
-    out = np.zeros((len(rows), embedder.dim), np.float32)
-    _per_frame(seq_dir, rows, embedder.embed_boxes, out, progress)
+    boxes = sequence_boxes(seq_dir, source)
+    fill = 0.0 if rows is None else np.nan
+    out = np.full((len(boxes), embedder.dim), fill, np.float32)
+    _per_frame(seq_dir, _pick(boxes, rows), embedder.embed_boxes, out, progress)
     _save(path, out)
     return out
+
+
+def default_cache() -> Path:
+    """The feature cache folder: ``$SIMNET_CACHE``, else ``~/.cache/simnet``."""
+    env = os.environ.get("SIMNET_CACHE")
+    return Path(env).expanduser() if env else Path.home() / ".cache" / "simnet"
+
+
+class ProgressBar:
+    """A ``rich`` progress bar on stderr as a :data:`ProgressFn` (silent when not a terminal).
+
+    Use as a context manager: ``with ProgressBar("PETS09-S2L1 det: pose") as bar:``.
+    """
+
+    def __init__(self, description: str) -> None:
+        from rich.console import Console
+        from rich.progress import Progress
+
+        self._progress = Progress(console=Console(stderr=True), transient=True)
+        self._description = description
+        self._task: Any = None
+
+    def __enter__(self) -> ProgressBar:
+        self._progress.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._progress.stop()
+
+    def __call__(self, done: int, total: int) -> None:
+        if self._task is None:
+            self._task = self._progress.add_task(self._description, total=total)
+        self._progress.update(self._task, completed=done)

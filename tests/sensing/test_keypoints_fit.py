@@ -58,7 +58,9 @@ def test_error_terms_off_draw_nothing_extra() -> None:
 
 def test_fit_reproduces_a_target_sign_agreement_within_two_points() -> None:
     boxes, rel = _crops(4000, 3)
-    target = KeypointParams(flip_front=0.05, flip_back=0.3, pose_dropout=0.1, lateral_noise=0.05)
+    target = KeypointParams(
+        flip_front=0.05, flip_back=0.3, pose_dropout=0.1, lateral_noise=0.05, width_scale=0.7
+    )
     real = s2t_ratio(
         synth_keypoints(boxes, rel, np.ones(len(rel)), np.random.default_rng(9), target)
     )
@@ -69,7 +71,7 @@ def test_fit_reproduces_a_target_sign_agreement_within_two_points() -> None:
     assert abs(fit.synthetic.agreement_back - truth.agreement_back) < 0.03
     assert abs(fit.synthetic.agreement_front - truth.agreement_front) < 0.03
     assert abs(fit.synthetic.defined - truth.defined) < 0.02
-    assert abs(fit.params.lateral_noise - 0.05) <= 0.02
+    assert abs(fit.params.lateral_noise - 0.05) <= 0.02 and fit.params.width_scale == 0.7
     assert abs(fit.params.flip_back - 0.3) < 0.05 and abs(fit.params.pose_dropout - 0.1) < 0.03
     # the S2T distribution per heading matches too (KS distance per cos bin)
     assert fit.ks.max() < 0.08
