@@ -1,4 +1,4 @@
-"""Calibrated parameter sets of the synthetic appearance model.
+"""Calibrated parameter sets of the synthetic appearance and keypoint models (the presets).
 
 :data:`CALIBRATED_PETS_CNN` is fitted (:func:`analysis.appearance_fit.fit_appearance`, moment
 matching; nothing tuned by hand, nothing tuned to a rank-1) to the features that the
@@ -34,6 +34,53 @@ CALIBRATED_PETS_CNN: dict[str, Any] = {
 }
 """``AppearanceModel`` keyword parameters fitted to the TUD-trained CNN on PETS09-S2L1."""
 
+POSE_BLAZEPOSE_PETS: dict[str, Any] = {
+    "flip_front": 0.05,
+    "flip_back": 0.272,
+    "pose_dropout": 0.033,
+    "lateral_noise": 0.02,
+    "width_scale": 0.7,
+    "hide_covered": True,
+}
+"""Pose-estimator errors of the keypoint model fitted to BlazePose on the uncovered real
+PETS09-S2L1 crops (:func:`simnet.sensing.keypoints_fit.fit_pose_errors`: S2T defined on
+92.6 %, sign agreement with the motion-derived facing 82.0 % real, 82.2 % synthetic; front
+views 91.5 / 92.8 %, back views 74.3 / 74.1 %), plus hidden keypoints of covered parts."""
+
+CALIBRATED_PETS_COLOUR_HIST: dict[str, Any] = {
+    "separability": 0.41,
+    "orientation_strength": 0.158,
+    "drift": 0.4,
+    "drift_time": 5.41,
+    "noise": 0.229,
+    "effective_dim": 24.1,
+    "identity_dim": 7.76,
+    "n_facets": 8,
+    "mirror_symmetric": True,
+    "camera_shift": 0.0,
+    "lookalike_clusters": 8,
+    "lookalike_share": 0.995,
+    "occlusion_mix": 1.04,
+}
+"""Every term of ``AppearanceModel`` fitted to the colour-histogram embedder (6 stripes, HSV
+16/8/8, 64x128 crops: 192 dimensions) on the real PETS09-S2L1 crops
+(:mod:`simnet.vision.calibrate_extended`): the moment-matched base on the uncovered crops,
+the look-alike share to the median nearest-other-identity ratio (0.468 real, 0.477
+synthetic; the share sits at the top of its range) and the occlusion mix to the fall of
+mean-gallery rank-1 from uncovered to more than half covered queries (68.8 points real and
+synthetic)."""
+
+LOOKALIKE_KEYS = ("lookalike_clusters", "lookalike_share", "occlusion_mix")
+
+PRESET_PETS_CNN: dict[str, Any] = {
+    **CALIBRATED_PETS_CNN,
+    "lookalike_clusters": 8,
+    "lookalike_share": 0.0,
+    "occlusion_mix": 0.0,
+}
+"""The ``pets-cnn`` preset: :data:`CALIBRATED_PETS_CNN` with the look-alike and occlusion
+terms fitted to the same CNN's features."""
+
 WORLD_KEYS = (
     "separability",
     "orientation_strength",
@@ -46,6 +93,9 @@ WORLD_KEYS = (
 )
 """The keys that go in a scenario's ``world.appearance`` (the others are per sensor)."""
 
+PRESET_WORLD_KEYS = WORLD_KEYS + LOOKALIKE_KEYS
+"""The ``world.appearance`` keys a preset sets."""
+
 SENSOR_KEYS = ("noise",)
 """Keys a preset sets in ``sensors[i].appearance`` (where the scenario does not set them).
 
@@ -53,12 +103,20 @@ SENSOR_KEYS = ("noise",)
 every sensor keeps its own (multi-camera scenarios choose it; the paper's one-camera
 replays set 0)."""
 
-PRESETS: dict[str, dict[str, Any]] = {"pets-cnn": CALIBRATED_PETS_CNN}
-"""Calibrated sets by the name a scenario gives them (``world.appearance.preset``)."""
+KEYPOINT_KEYS = tuple(POSE_BLAZEPOSE_PETS)
+"""Keys a preset sets in ``sensors[i].keypoints`` (where the scenario does not set them)."""
+
+PRESETS: dict[str, dict[str, Any]] = {
+    "pets-cnn": {**PRESET_PETS_CNN, **POSE_BLAZEPOSE_PETS},
+    "colour-hist": {**CALIBRATED_PETS_COLOUR_HIST, **POSE_BLAZEPOSE_PETS},
+}
+"""Calibrated sets by the name a scenario gives them (``world.appearance.preset``):
+appearance terms, the per-sensor noise and the keypoint model's pose-estimator errors."""
 
 
 def apply_sensor_preset(preset: str | None, sensors: Sequence[Any]) -> None:
-    """Set the :data:`SENSOR_KEYS` of each sensor's ``appearance`` to the preset's values.
+    """Set each sensor's :data:`SENSOR_KEYS` (``appearance``) and :data:`KEYPOINT_KEYS`
+    (``keypoints``) to the preset's values.
 
     Only keys the scenario did not give are set (pydantic's ``model_fields_set``), so a
     sensor can still override the preset; nothing happens without a preset.
@@ -74,8 +132,8 @@ def apply_sensor_preset(preset: str | None, sensors: Sequence[Any]) -> None:
         return
     values = PRESETS[preset]
     for sensor in sensors:
-        section = sensor.appearance
-        for key in SENSOR_KEYS:
-            if key in values and key not in section.model_fields_set:
-                setattr(section, key, values[key])
-                section.model_fields_set.discard(key)
+        for section, keys in ((sensor.appearance, SENSOR_KEYS), (sensor.keypoints, KEYPOINT_KEYS)):
+            for key in keys:
+                if key in values and key not in section.model_fields_set:
+                    setattr(section, key, values[key])
+                    section.model_fields_set.discard(key)

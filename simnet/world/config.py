@@ -55,7 +55,8 @@ class IdentityAppearanceConfig(Section):
 
     ``preset`` names a calibrated parameter set (:data:`simnet.sensing.calibrated.PRESETS`):
     it fills every key of this section that the scenario does not give (and the sensors'
-    ``appearance.noise``); keys given beside it override the preset's.
+    ``appearance.noise`` and the pose-estimator errors of their ``keypoints``); keys given
+    beside it override the preset's.
     """
 
     preset: Literal["pets-cnn", "colour-hist"] | None = Field(
@@ -102,12 +103,12 @@ class IdentityAppearanceConfig(Section):
         """Keys the scenario leaves out come from the named preset."""
         if not isinstance(data, dict) or data.get("preset") is None:
             return data
-        from simnet.sensing.calibrated import PRESETS, WORLD_KEYS
+        from simnet.sensing.calibrated import PRESET_WORLD_KEYS, PRESETS
 
         preset = PRESETS.get(str(data["preset"]))
         if preset is None:
             return data  # the Literal check reports it
-        return {**{k: preset[k] for k in WORLD_KEYS if k in preset}, **data}
+        return {**{k: preset[k] for k in PRESET_WORLD_KEYS}, **data}
 
 
 class SyntheticWorldConfig(Section):

@@ -16,6 +16,9 @@ FILES = sorted(SCENARIOS.glob("*.yaml"))
 SWEEPS = sorted((SCENARIOS / "sweeps").glob("*.yaml"))
 DATASET = {"paper_single_pets09", "paper_single_adl_rundle8", "paper_single_venice2"}
 DATASET |= {"virtual_tud_stadtmitte", "virtual_pets09"}
+IMAGE = {"image_pets09", "image_tud_campus", "image_tud_stadtmitte"}
+"""Replays with real appearance: shortened runs skip BlazePose (minutes per sequence on CI)."""
+DATASET |= IMAGE
 SHORT = {"campus": 6.0, "walkway3": 10.0, "drone_swarm": 3.0}
 """Simulated seconds of the shortened runs (default 2 s)."""
 
@@ -48,7 +51,11 @@ def test_scenario_runs_shortened(
     if _uses_data(file):
         request.getfixturevalue("data_root")
     duration = SHORT.get(file.stem, 2.0)
-    loaded = load_scenario(file, [f"duration={duration}"])
+    sets = [f"duration={duration}"]
+    if file.stem in IMAGE:
+        pytest.importorskip("cv2")  # the vision extra (installed in CI)
+        sets += ["sensors[0].appearance.pose=false", f"sensors[0].appearance.cache={tmp_path}"]
+    loaded = load_scenario(file, sets)
     result, metrics, folder = execute(loaded, tmp_path / "run")
     n = len(loaded.scenario.sensors)
     ids = {s.id for s in loaded.scenario.sensors}
