@@ -76,10 +76,14 @@ PRESET_PETS_CNN: dict[str, Any] = {
     **CALIBRATED_PETS_CNN,
     "lookalike_clusters": 8,
     "lookalike_share": 0.0,
-    "occlusion_mix": 0.0,
+    "occlusion_mix": 0.61,
 }
-"""The ``pets-cnn`` preset: :data:`CALIBRATED_PETS_CNN` with the look-alike and occlusion
-terms fitted to the same CNN's features."""
+"""The ``pets-cnn`` preset: :data:`CALIBRATED_PETS_CNN` with occlusion mixing and the
+BlazePose pose errors. The occlusion mix is fitted (on the real PETS09-S2L1 crops' boxes,
+covered fractions and occluders) to the CNN's measured fall of mean-gallery rank-1, from
+68.8 % over all queries to 41 % on queries more than half covered (the CNN's features
+themselves were not at hand for this fit). The look-alike share is 0: it has not been fitted
+to the CNN's features yet (the colour-hist preset has it)."""
 
 WORLD_KEYS = (
     "separability",
