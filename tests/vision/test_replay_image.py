@@ -102,3 +102,20 @@ def test_image_replay_keypoints_come_from_blazepose(
         np.testing.assert_array_equal(got, kps[sensor.seq.det.source_row[d]])
         seen += len(got)
     assert seen > 5 and (kps[rows, :, 2] > 0).any()  # BlazePose found shoulders and hips
+
+
+def test_cache_file_names_follow_every_input(data_root: Path, tmp_path: Path, cv2_mod) -> None:
+    from simnet.vision.embedders.color_hist import ColorHistEmbedder
+    from simnet.vision.pose import PoseEstimator
+    from simnet.vision.sequence_cache import feature_path, pose_path
+
+    folder = data_root / "mot15" / "TUD-Campus"
+    a = ColorHistEmbedder(input_size=(64, 128))
+    path = feature_path(folder, "det", a, tmp_path)
+    assert path == feature_path(folder, "det", ColorHistEmbedder(input_size=(64, 128)), tmp_path)
+    assert path != feature_path(folder, "det", ColorHistEmbedder(stripes=4), tmp_path)
+    assert path != feature_path(folder, "gt", a, tmp_path)
+    assert path != feature_path(folder, "det", a, tmp_path, rows=np.arange(10))
+    assert pose_path(folder, "det", PoseEstimator(), tmp_path) != pose_path(
+        folder, "det", PoseEstimator(margin=0.3), tmp_path
+    )
