@@ -7,6 +7,7 @@ Message deliveries are network callbacks, not processes.
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
@@ -18,17 +19,22 @@ import pandas as pd
 import pyarrow.parquet as pq
 import simpy
 
-from simnet.logs import MESSAGE_COLUMNS, STREAMED, RunLogs, TableSink, TableStore, spool_name
+from simnet.ground_view import ViewSource
+from simnet.logs import MESSAGE_COLUMNS, RunLogs, TableSink, TableStore, spool_name
 from simnet.network.base import Network
 from simnet.network.factory import build_network
 from simnet.node import SensorNode
-from simnet.platform import Platform
+from simnet.platform import Platform, PlatformConfig
 from simnet.rng import RngFactory
 from simnet.scenario import LoadedScenario, Scenario
+from simnet.sensing.base import Sensor
 from simnet.sensing.factory import build_sensor
+from simnet.sensing.synthetic import SyntheticSensor
 from simnet.world.base import World, WorldState
 from simnet.world.factory import build_world
 from trackers import make_tracker
+from trackers.ground_camera import ViewAware
+from trackers.ground_sort import GroundTracker
 
 ProgressFn = Callable[[float], None]
 
@@ -43,6 +49,7 @@ class RunResult:
     node_stats: dict[str, dict[str, int]]
     wall_time: float
     sim_events: int
+    ground_dropped: dict[str, dict[str, int]] | None = None
 
 
 class _WorldCache:
@@ -79,13 +86,12 @@ class Simulation:
         self.env = simpy.Environment()
         self.rngs = RngFactory(sc.seed)
         self.spool = None if spool is None else Path(spool)
-        self.logs = RunLogs(self.spool)
+        self.ground_outputs = ground_outputs(sc)
+        self.logs = RunLogs(self.spool, ground=self.ground_outputs)
         base = loaded.base_dir
         self.world = build_world(sc.world, self.rngs, base)
         self.world_cache = _WorldCache(self.world)
-        self.platforms = {
-            s.id: Platform(s.platform, self.rngs(f"platform/{s.id}"), base) for s in sc.sensors
-        }
+        self.platforms = {s.id: self._platform(s.id, s.platform, base) for s in sc.sensors}
         ids = [s.id for s in sc.sensors]
         self.network: Network = build_network(
             self.env,
@@ -97,11 +103,17 @@ class Simulation:
         )
         self.nodes: list[SensorNode] = []
         keep = sc.network.failures.keep_state_on_recovery
+        self.frames = {s.id: sc.tracker.frame_for(s.platform) for s in sc.sensors}
         for i, s in enumerate(sc.sensors):
             sensor = build_sensor(s, i, sc.world, self.world, self.rngs, base)
+            frame = self.frames[s.id]
             tracker = make_tracker(
-                sc.tracker.id, sc.tracker.params, rng=self.rngs(f"tracker/{s.id}")
+                sc.tracker.id, sc.tracker.params, rng=self.rngs(f"tracker/{s.id}"), frame=frame
             )
+            needs = isinstance(tracker, ViewAware) and tracker.needs_view
+            views = None
+            if needs or (self.ground_outputs and isinstance(sensor, SyntheticSensor)):
+                views = self._views(s.id, sensor)
             node = SensorNode(
                 i,
                 sensor,
@@ -112,11 +124,27 @@ class Simulation:
                 self.logs,
                 rng=self.rngs(f"fusion/{s.id}"),
                 keep_state_on_recovery=keep,
+                views=views,
             )
             self.network.attach(s.id, node.on_delivery)
             self.nodes.append(node)
         self._by_id = {n.id: n for n in self.nodes}
         self.network.on_node_state(self._node_state)
+
+    def _platform(self, sid: str, cfg: PlatformConfig, base: Any) -> Platform:
+        """One platform; its pose-error stream is drawn only when it has a pose error."""
+        err = cfg.resolved_pose_error()
+        err_rng = None if not err.has_noise() else self.rngs(f"pose_error/{sid}")
+        return Platform(cfg, self.rngs(f"platform/{sid}"), base, err_rng)
+
+    def _views(self, sid: str, sensor: Sensor) -> ViewSource:
+        """The estimated camera views of a synthetic camera (intrinsics known)."""
+        if not isinstance(sensor, SyntheticSensor):
+            raise ValueError(
+                f"sensor {sid!r}: ground-plane tracking needs a synthetic camera "
+                "(dataset replays have no calibration here)"
+            )
+        return ViewSource(self.platforms[sid], sensor.intr, 1.0 / sensor.fps)
 
     def _node_state(self, node: str, up: bool) -> None:
         self._by_id[node].set_up(up)
@@ -158,8 +186,24 @@ class Simulation:
             heading=state.heading,
         )
         for sid, plat in self.platforms.items():
-            p = plat.pose(t)
-            self.logs.platforms.append(1, time=t, sensor=sid, x=p.x, y=p.y, z=p.z, yaw=p.yaw)
+            p, e = plat.pose(t), plat.estimated_pose(t)
+            self.logs.platforms.append(  # angles in degrees, like the scenario's pose
+                1,
+                time=t,
+                sensor=sid,
+                x=p.x,
+                y=p.y,
+                z=p.z,
+                yaw=math.degrees(p.yaw),
+                pitch=math.degrees(p.pitch),
+                roll=math.degrees(p.roll),
+                est_x=e.x,
+                est_y=e.y,
+                est_z=e.z,
+                est_yaw=math.degrees(e.yaw),
+                est_pitch=math.degrees(e.pitch),
+                est_roll=math.degrees(e.roll),
+            )
 
     # --- run ------------------------------------------------------------------------------
 
@@ -196,7 +240,8 @@ class Simulation:
     def _messages(self) -> pd.DataFrame:
         """The ``messages`` table in the documented column order, sorted by send time."""
         table = self.network.records_frame()
-        table = table[list(MESSAGE_COLUMNS)].astype(
+        extra = [c for c in ("attempts",) if c in table.columns]  # shared medium only
+        table = table[[*MESSAGE_COLUMNS, *extra]].astype(
             {c: t for c, t in MESSAGE_COLUMNS.items() if t is not object}
         )
         return table.sort_values(["sent_at", "id", "dst"], kind="stable").reset_index(drop=True)
@@ -219,7 +264,7 @@ class Simulation:
     def _tables(self) -> Mapping[str, pd.DataFrame]:
         logs = self.logs
         if self.spool is None:
-            return {
+            tables = {
                 "truth": logs.truth.to_frame(),
                 "detections": logs.detections.to_frame(),
                 "tracks": self._final_ids(logs.tracks.to_frame()),
@@ -227,16 +272,26 @@ class Simulation:
                 "world": logs.world.to_frame(),
                 "platforms": logs.platforms.to_frame(),
             }
+            if self.ground_outputs:
+                tables["ground"] = logs.ground.to_frame()
+            return tables
         logs.close()
-        files = {n: self.spool / spool_name(n) for n in STREAMED if n != "tracks"}
+        files = {n: self.spool / spool_name(n) for n in logs.streamed if n != "tracks"}
         files["tracks"] = self._spooled_tracks()
-        order = ("truth", "detections", "tracks", "messages", "world", "platforms")
+        order = ("truth", "detections", "tracks", "messages", "world", "platforms", "ground")
         return TableStore(
             {"messages": self._messages()}, {n: files[n] for n in order if n in files}
         )
 
     def _result(self, wall: float) -> RunResult:
         tables = self._tables()
+        dropped = None
+        if self.ground_outputs:
+            dropped = {
+                n.id: dict(n.tracker.dropped)
+                for n in self.nodes
+                if isinstance(n.tracker, GroundTracker)
+            }
         stats = {n.id: {**vars(n.stats), **vars(n.agent.stats)} for n in self.nodes}
         return RunResult(
             self.scenario,
@@ -245,7 +300,17 @@ class Simulation:
             stats,
             wall,
             sim_events=sum(s["frames"] for s in stats.values()),
+            ground_dropped=dropped,
         )
+
+
+def ground_outputs(sc: Scenario) -> bool:
+    """Whether a run records ground positions (``ground`` table and metrics): when a
+    platform moves or a node tracks on the ground, so runs of fixed cameras keep their
+    outputs."""
+    return any(
+        s.platform.moving or sc.tracker.frame_for(s.platform) == "ground" for s in sc.sensors
+    )
 
 
 def run_scenario(loaded: LoadedScenario, progress: ProgressFn | None = None) -> RunResult:
