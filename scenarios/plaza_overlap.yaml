@@ -24,6 +24,7 @@ world:
   kind: walkers
   region: [0, 0, 40, 40]
   n_walkers: 40
+  appearance: {preset: pets-cnn}   # calibrated to a CNN's features of real crops (simnet.sensing.calibrated)
 
 sensors:
   - id: drone_sw

@@ -15,6 +15,7 @@ SHIPPED = (
     "walkway3",
     "campus",
     "drone_swarm",
+    "plaza_overlap",
     "virtual_pets09",
     "virtual_tud_stadtmitte",
     "paper_single_pets09",
