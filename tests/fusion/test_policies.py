@@ -1,45 +1,41 @@
-"""Sharing policies on the three-camera walkway (non-overlapping views).
+"""Sharing policies on the three-camera walkway (non-overlapping views), calibrated looks.
 
-Expected ordering of multi-camera IDF1: none < mean < orientation ≲ detections, with
-orientation galleries costing at most 5 % of the centralized detections' bytes. The
-``≲`` has a stated tolerance: ``detections`` carries strictly more information, but its
-association decisions fall at different times, so on one seed it can land a little
-below ``orientation``; we allow 0.03 IDF1.
+What the study finds with the calibrated ``pets-cnn`` appearance (docs/results.md, seeds
+1–5): every sharing policy gives far more multi-camera identity than no sharing, while the
+ordering among ``mean``, ``orientation`` and ``detections`` is not stable (at the scenario's
+shipped match threshold ``mean`` leads). The tests below assert only the first, as a
+statement over five seeds with 95 % intervals, plus two properties that hold on any seed:
+orientation galleries cost a small fraction of the centralized detections' bytes, and the
+policy does not change single-camera tracking.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
+from analysis.stats import mean_ci
 from simnet.runner import execute
 from simnet.scenario import load_scenario
 
 REPO = Path(__file__).resolve().parents[2]
 WALKWAY = REPO / "scenarios" / "walkway3.yaml"
 POLICIES = ("none", "mean", "orientation", "detections")
-TOLERANCE = 0.03
+TEST_SEEDS = (1, 2, 3, 4, 5)
+
+
+def _run(tmp: Path, policy: str, seed: int | None = None) -> dict:
+    sets = [f"fusion.policy={policy}"] + ([f"seed={seed}"] if seed is not None else [])
+    _, metrics, _ = execute(load_scenario(WALKWAY, sets), tmp / f"{policy}-{seed}")
+    return metrics
 
 
 @pytest.fixture(scope="module")
 def results(tmp_path_factory: pytest.TempPathFactory) -> dict[str, dict]:
-    out = {}
-    for policy in POLICIES:
-        loaded = load_scenario(WALKWAY, [f"fusion.policy={policy}"])
-        _, metrics, _ = execute(loaded, tmp_path_factory.mktemp(policy) / "run")
-        out[policy] = metrics
-    return out
-
-
-def _idf1(results: dict[str, dict], policy: str) -> float:
-    return results[policy]["multicam"]["IDF1"]
-
-
-def test_policy_ordering(results: dict[str, dict]) -> None:
-    none, mean, ori, det = (_idf1(results, p) for p in POLICIES)
-    assert none < mean < ori
-    assert ori <= det + TOLERANCE
+    tmp = tmp_path_factory.mktemp("policies")
+    return {policy: _run(tmp, policy) for policy in POLICIES}
 
 
 def test_orientation_bytes_are_a_small_fraction_of_detections(results: dict[str, dict]) -> None:
@@ -52,3 +48,16 @@ def test_orientation_bytes_are_a_small_fraction_of_detections(results: dict[str,
 def test_single_camera_tracking_does_not_depend_on_the_policy(results: dict[str, dict]) -> None:
     per_cam = {p: {c: m["MOTA"] for c, m in results[p]["cameras"].items()} for p in POLICIES}
     assert all(v == per_cam["none"] for v in per_cam.values())
+
+
+@pytest.mark.slow
+def test_sharing_beats_no_sharing_over_five_seeds(tmp_path: Path) -> None:
+    """Final and online multi-camera IDF1: each sharing policy's 95 % interval over the five
+    test seeds lies above the interval of ``none``."""
+    runs = {p: [_run(tmp_path, p, s) for s in TEST_SEEDS] for p in POLICIES}
+    for key in ("multicam", "multicam_online"):
+        ci = {
+            p: mean_ci(np.array([m[key]["IDF1"] for m in runs[p]]), unit=True) for p in POLICIES
+        }
+        for policy in ("mean", "orientation", "detections"):
+            assert ci[policy][1] > ci["none"][2], (key, policy, ci)
