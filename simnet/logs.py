@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 import pyarrow as pa
+import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
 CHUNK_ROWS = 1 << 16
@@ -48,7 +49,7 @@ class ColumnLog:
         }
         self._values: dict[str, list[Any]] = {c: [] for c in self._codes}
         self._chunks: list[dict[str, np.ndarray]] = []
-        self._buf = self._new_chunk()
+        self._buf: dict[str, np.ndarray] | None = None  # allocated at the first row
         self._fill = 0
         self._rows = 0
 
@@ -88,6 +89,8 @@ class ColumnLog:
             cols[name] = arr
         done = 0
         while done < n:
+            if self._buf is None:
+                self._buf = self._new_chunk()
             take = min(n - done, self.chunk_rows - self._fill)
             a, b = self._fill, self._fill + take
             for name, v in cols.items():
@@ -100,14 +103,14 @@ class ColumnLog:
 
     def _flush(self) -> None:
         """Hand the current chunk to the sink (or keep it) and start a new one."""
-        if self._fill == 0:
+        if self._fill == 0 or self._buf is None:
             return
         chunk = {c: a[: self._fill] for c, a in self._buf.items()}
         if self.sink is not None:
             self.sink.write(self._decoded(chunk))
         else:
             self._chunks.append({c: a.copy() for c, a in chunk.items()})
-        self._buf = self._new_chunk() if self._fill == self.chunk_rows else self._buf
+        self._buf = None if self._fill == self.chunk_rows else self._buf
         self._fill = 0
 
     def _decoded(self, chunk: dict[str, np.ndarray]) -> pd.DataFrame:
@@ -141,7 +144,7 @@ class ColumnLog:
         if self.sink is not None:
             raise RuntimeError("a streamed log is read back from its file, not from memory")
         parts = [*self._chunks]
-        if self._fill:
+        if self._fill and self._buf is not None:
             parts.append({c: a[: self._fill] for c, a in self._buf.items()})
         if not parts:
             return self._empty()
@@ -231,6 +234,20 @@ PLATFORM_COLUMNS = {
     "yaw": np.float64,
     "pitch": np.float64,
     "roll": np.float64,
+    "est_x": np.float64,
+    "est_y": np.float64,
+    "est_z": np.float64,
+    "est_yaw": np.float64,
+    "est_pitch": np.float64,
+    "est_roll": np.float64,
+}
+GROUND_COLUMNS = {
+    "camera": object,
+    "frame": np.int64,
+    "time": np.float64,
+    "track_id": np.int64,
+    "x": np.float64,
+    "y": np.float64,
 }
 MESSAGE_COLUMNS = {
     "id": np.int64,
@@ -248,7 +265,8 @@ MESSAGE_COLUMNS = {
 
 
 STREAMED = ("truth", "detections", "tracks", "world", "platforms")
-"""Logs that stream to Parquet files when :class:`RunLogs` is given a spool folder."""
+"""Logs that stream to Parquet files when :class:`RunLogs` is given a spool folder (and
+``ground`` when the run records ground positions: :attr:`RunLogs.streamed`)."""
 
 
 class RunLogs:
@@ -262,7 +280,7 @@ class RunLogs:
         every log in memory.
     """
 
-    def __init__(self, spool: Path | None = None) -> None:
+    def __init__(self, spool: Path | None = None, ground: bool = False) -> None:
         self.spool = None if spool is None else Path(spool)
         specs = {
             "truth": TRUTH_COLUMNS,
@@ -271,18 +289,24 @@ class RunLogs:
             "world": WORLD_COLUMNS,
             "platforms": PLATFORM_COLUMNS,
         }
+        if ground:
+            specs["ground"] = GROUND_COLUMNS
+        self.streamed: tuple[str, ...] = tuple(specs)
         for name, columns in specs.items():
             sink = None if self.spool is None else TableSink(self.spool / spool_name(name))
             setattr(self, name, ColumnLog(columns, sink))
+        if not ground:  # in memory, never written (ground positions of image trackers)
+            self.ground = ColumnLog(GROUND_COLUMNS)
         self.truth: ColumnLog
         self.detections: ColumnLog
         self.tracks: ColumnLog
         self.world: ColumnLog
         self.platforms: ColumnLog
+        self.ground: ColumnLog
 
     def close(self) -> None:
         """Flush and close every streamed log."""
-        for name in STREAMED:
+        for name in self.streamed:
             getattr(self, name).close()
 
 
@@ -303,6 +327,22 @@ def messages_frame(records: list[Any]) -> pd.DataFrame:
         cols = {c: [getattr(r, c) for r in records] for c in MESSAGE_COLUMNS}
         log.append(len(records), **cols)
     return log.to_frame()
+
+
+def _camera_rows(path: Path, columns: list[str] | None, camera: str) -> pd.DataFrame:
+    """One camera's rows of a Parquet table, in table order, reading one batch at a time
+    (memory: the result and one batch, not the whole table)."""
+    source = pq.ParquetFile(path)
+    names = source.schema_arrow.names if columns is None else list(columns)
+    read = names if "camera" in names else [*names, "camera"]
+    parts = []
+    for batch in source.iter_batches(batch_size=CHUNK_ROWS, columns=read):
+        mask = pc.equal(batch.column("camera"), camera)
+        if pc.any(mask).as_py():
+            parts.append(batch.filter(mask).select(names))
+    if not parts:
+        return source.schema_arrow.empty_table().select(names).to_pandas()
+    return pa.Table.from_batches(parts).to_pandas()
 
 
 class TableStore(Mapping[str, pd.DataFrame]):
@@ -336,8 +376,9 @@ class TableStore(Mapping[str, pd.DataFrame]):
             if camera is not None:
                 df = df[df["camera"] == camera]
             return df if columns is None else df[columns]
-        filters = None if camera is None else [("camera", "==", camera)]
-        return pd.read_parquet(self.files[name], columns=columns, filters=filters)
+        if camera is None:
+            return pd.read_parquet(self.files[name], columns=columns)
+        return _camera_rows(self.files[name], columns, camera)
 
     def rows(self, name: str) -> int:
         """Number of rows of a table (file tables from their metadata)."""

@@ -8,6 +8,10 @@ Sections:
   the DukeMTMC evaluation), plus ``multicam_online`` with the labels as held frame by frame;
 - ``fusion``: identity-agreement time and consistent cross-camera pairs
   (:mod:`analysis.agreement`);
+- ``ground``: only for runs with moving platforms or ground-frame trackers: CLEAR MOT,
+  identity and position RMSE on the ground plane with a 1 m distance threshold, per camera
+  and multi-camera (:mod:`analysis.ground_metrics`), and the detections each node dropped
+  because their ground position could not be measured;
 - ``network``: the network model's summary: communication figures
   (:mod:`analysis.communication`) and the model's own counters.
 """
@@ -101,6 +105,28 @@ def run_metrics(result: RunResult) -> dict[str, Any]:
     if cov_all is None or not len(cov_all):
         cov_all = pd.DataFrame({c: [] for c in COVERED_COLUMNS})
     metrics["fusion"] = agreement_from_covered(cov_all)
+    if "ground" in list(result.tables):  # iterating a TableStore reads nothing
+        metrics["ground"] = _ground_section(result)
     metrics["network"] = dict(result.network_summary)
     metrics["policy"] = sc.fusion.policy
     return clean_json(metrics)
+
+
+def _columns(tables: Any, name: str, columns: list[str]) -> pd.DataFrame:
+    """Selected columns of a run table, from memory or from its Parquet file."""
+    if hasattr(tables, "read"):
+        return tables.read(name, columns)
+    return tables[name][columns]
+
+
+def _ground_section(result: RunResult) -> dict[str, Any]:
+    """The ``ground`` section: ground-plane metrics and the per-node drop counters."""
+    from analysis.ground_metrics import ground_metrics
+
+    t = result.tables
+    truth = _columns(t, "truth", ["camera", "frame", "person_id", "x", "y"])
+    ground = _columns(t, "ground", ["camera", "frame", "track_id", "x", "y"])
+    tracks = _columns(t, "tracks", ["camera", "frame", "track_id", "final_global_id"])
+    out = ground_metrics(truth, ground, tracks)
+    out["dropped"] = result.ground_dropped
+    return out

@@ -13,16 +13,17 @@ import difflib
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import yaml
-from pydantic import Field, ValidationError
+from pydantic import Field, ValidationError, model_validator
 
 from simnet.configbase import SafeName, Section
 from simnet.errors import InputError
 from simnet.fusion.config import FusionConfig
 from simnet.network.config import NetworkConfig
 from simnet.output_config import OutputConfig
+from simnet.platform import PlatformConfig
 from simnet.sensing.config import SensorConfig
 from simnet.sensor_templates import TemplateError, expand_sensors, is_template, template_path
 from simnet.validation_errors import first_error
@@ -35,6 +36,20 @@ class TrackerConfig(Section):
 
     id: str = Field("sort", description="registered tracker id (see `trackers.available_trackers`)")
     params: dict[str, Any] = Field(default_factory=dict, description="tracker parameters")
+    frame: Literal["auto", "image", "ground"] = Field(
+        "auto",
+        description="image: boxes in pixels; ground: positions in metres from the estimated "
+        "pose (docs/ground.md); auto: ground on moving platforms when the tracker has a "
+        "ground variant, image otherwise",
+    )
+
+    def frame_for(self, platform: PlatformConfig) -> str:
+        """The frame a node on ``platform`` tracks in."""
+        if self.frame != "auto":
+            return self.frame
+        from trackers.registry import ground_trackers
+
+        return "ground" if platform.moving and self.id in ground_trackers() else "image"
 
 
 class Scenario(Section):
@@ -57,9 +72,20 @@ class Scenario(Section):
     fusion: FusionConfig = Field(default_factory=dict, validate_default=True)
     output: OutputConfig = Field(default_factory=dict, validate_default=True)
 
+    @model_validator(mode="after")
+    def _preset_sensor_keys(self) -> Scenario:
+        """A calibrated ``world.appearance.preset`` sets the sensors' unset appearance keys."""
+        from simnet.sensing.calibrated import apply_sensor_preset
+
+        apply_sensor_preset(self.world.appearance.preset, self.sensors)
+        return self
+
     def resolved_yaml(self) -> str:
-        """The scenario with every default filled in, as YAML text."""
-        return yaml.safe_dump(self.model_dump(mode="json"), sort_keys=False, allow_unicode=True)
+        """The scenario with every default filled in, as YAML text (libyaml's emitter when
+        available: the same text as PyYAML's, ~10x faster for a 1000-sensor swarm)."""
+        dumper = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+        data = self.model_dump(mode="json")
+        return yaml.dump(data, Dumper=dumper, sort_keys=False, allow_unicode=True)
 
 
 @dataclass(frozen=True)
@@ -154,6 +180,7 @@ def _apply_all(data: dict[str, Any], overrides: list[str], file: Path) -> set[Ke
         old_kind = old.get("kind") if isinstance(old, dict) else None
         created: list[KeyPath] = []
         overridden.add(apply_override(data, item, file, created))
+        created.append(path)  # a mapping given whole (``world={n_walkers: 3}``) may lack a kind
         infer_kind(Scenario, data, created)
         if old_kind is not None:
             switch_kind(Scenario, data, path, old_kind)
@@ -244,6 +271,8 @@ def _located(src: YamlSource, path: KeyPath, message: str, overridden: set[KeyPa
     for o in overridden:
         if path[: len(o)] == o:
             return InputError(message, src.file, None, f"--set {format_key(path)}")
+    if path and (*path, "kind") in overridden:  # a bad kind given with --set x.kind=...
+        return InputError(message, src.file, None, f"--set {format_key((*path, 'kind'))}")
     return src.error(path, message)
 
 
@@ -263,7 +292,38 @@ def _check_references(scenario: Scenario) -> tuple[KeyPath, str] | None:
         if node not in seen:
             hint = _did_you_mean(node, list(seen))
             return parse_key_path(key), f"unknown node {node!r}{hint}"
-    return _check_tracker(scenario.tracker)
+    frames = {scenario.tracker.frame_for(s.platform) for s in scenario.sensors}
+    if frames == {"ground"}:
+        return _check_ground(scenario)
+    return _check_tracker(scenario.tracker) or _check_ground(scenario)
+
+
+def _check_ground(scenario: Scenario) -> tuple[KeyPath, str] | None:
+    """Ground-frame nodes: the tracker has a ground variant that accepts its params."""
+    from trackers import make_tracker
+    from trackers.registry import ground_trackers, tracker_parameters
+
+    cfg = scenario.tracker
+    frames = [cfg.frame_for(s.platform) for s in scenario.sensors]
+    if "ground" not in frames:
+        return None
+    known = ground_trackers()
+    if cfg.id not in known:
+        return ("tracker", "frame"), (
+            f"tracker {cfg.id!r} has no ground-frame variant (available: {', '.join(known)})"
+        )
+    accepted = tracker_parameters(cfg.id, frame="ground")
+    for key in cfg.params:
+        if key not in accepted:
+            return ("tracker", "params", key), (
+                f"unknown parameter for the ground-frame tracker {cfg.id!r} "
+                f"(accepted: {', '.join(sorted(accepted)) or 'none'})"
+            )
+    try:
+        make_tracker(cfg.id, cfg.params, frame="ground")
+    except (TypeError, ValueError) as exc:
+        return ("tracker", "params"), f"rejected by the ground tracker {cfg.id!r}: {exc}"
+    return None
 
 
 def _check_tracker(cfg: TrackerConfig) -> tuple[KeyPath, str] | None:

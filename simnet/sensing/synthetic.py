@@ -13,6 +13,7 @@ from simnet.sensing.camera import Intrinsics, clip_boxes, project_people, rotati
 from simnet.sensing.detector import DetectorParams, run_detector
 from simnet.sensing.keypoints import KeypointParams, projected_keypoints, synth_keypoints
 from simnet.sensing.occlusion import visible_fraction
+from simnet.sensing.occlusion_mix import detection_cover, hide_covered_keypoints
 from simnet.world.base import WorldState
 from trackers.types import Detections
 
@@ -128,6 +129,7 @@ class SyntheticSensor(Sensor):
         self.grid = int(grid)
         self.min_visibility = float(min_visibility)
         self._empty: Observation | None = None
+        self._silent_when_empty = detector.clutter_rate <= 0 and detector.p_frame_drop <= 0
 
     @property
     def image_size(self) -> tuple[int, int]:
@@ -139,6 +141,8 @@ class SyntheticSensor(Sensor):
         view = people_in_view(
             world, pose, self.intr, self.min_height, self.grid, rot, self.min_visibility
         )
+        if len(view.rows) == 0 and self._silent_when_empty:
+            return self._nothing()  # no clutter, no frame drops: the detector draws nothing
         out = run_detector(view.boxes, view.visibility, self.detector, self.image_size, self.rng)
         if len(view.rows) == 0 and len(out.scores) == 0:
             return self._nothing()  # the general path would draw no random numbers either
@@ -151,10 +155,15 @@ class SyntheticSensor(Sensor):
         rel[true] = view.rel_heading[src[true]]
         feats = None
         if self.appearance is not None:
-            feats = self.appearance.features(person, rel, self.camera_index, time=t)
+            covered, occluder = self._cover(view, src, world)
+            feats = self.appearance.features(
+                person, rel, self.camera_index, time=t, covered=covered, occluder=occluder
+            )
         kps = None
         if self.keypoints is not None:
             kps = self._keypoints(world, view, boxes, src, rel, pose, rot)
+            if self.keypoints.hide_covered:
+                kps = hide_covered_keypoints(kps, src, view.boxes, view.depth)
         rows = view.rows
         return Observation(
             detections=Detections(boxes, scores, feats, kps),
@@ -164,6 +173,15 @@ class SyntheticSensor(Sensor):
             truth_visibility=view.visibility,
             truth_xy=world.xy[rows],
         )
+
+    def _cover(
+        self, view: InView, src: np.ndarray, world: WorldState
+    ) -> tuple[np.ndarray | None, np.ndarray | None]:
+        """Covered fraction and occluder of each detection (None unless mixing is on)."""
+        if self.appearance is None or self.appearance.occlusion_mix <= 0:
+            return None, None
+        ids = world.ids[view.rows]
+        return detection_cover(src, view.visibility, view.boxes, view.depth, ids)
 
     def _nothing(self) -> Observation:
         """The observation of a frame with no one in view and no detection (shared arrays)."""

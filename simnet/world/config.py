@@ -51,8 +51,17 @@ class SteeringConfig(Section):
 
 
 class IdentityAppearanceConfig(Section):
-    """What identities look like (shared by every camera); see simnet.sensing.appearance."""
+    """What identities look like (shared by every camera); see simnet.sensing.appearance.
 
+    ``preset`` names a calibrated parameter set (:data:`simnet.sensing.calibrated.PRESETS`):
+    it fills every key of this section that the scenario does not give (and the sensors'
+    ``appearance.noise`` and the pose-estimator errors of their ``keypoints``); keys given
+    beside it override the preset's.
+    """
+
+    preset: Literal["pets-cnn", "colour-hist"] | None = Field(
+        None, description="calibrated parameter set (null = the values below, hand-set)"
+    )
     n_facets: int = Field(8, ge=1, description="viewing directions with their own embedding")
     orientation_strength: float = Field(
         0.5, ge=0, description="how much the viewing angle changes the look (0 = none)"
@@ -78,6 +87,28 @@ class IdentityAppearanceConfig(Section):
         gt=1,
         description="participation ratio of the identity/facet spectrum; null = effective_dim",
     )
+    lookalike_clusters: int = Field(
+        0, ge=0, description="look-alike clusters of identities (0 = none)"
+    )
+    lookalike_share: float = Field(
+        0.0, ge=0, lt=1, description="share of an identity's spread its cluster centre gives"
+    )
+    occlusion_mix: float = Field(
+        0.0, ge=0, description="a box covered by c mixes in min(1, this * c) of the occluder's look"
+    )
+
+    @model_validator(mode="before")
+    @classmethod
+    def _fill_from_preset(cls, data: object) -> object:
+        """Keys the scenario leaves out come from the named preset."""
+        if not isinstance(data, dict) or data.get("preset") is None:
+            return data
+        from simnet.sensing.calibrated import PRESET_WORLD_KEYS, PRESETS
+
+        preset = PRESETS.get(str(data["preset"]))
+        if preset is None:
+            return data  # the Literal check reports it
+        return {**{k: preset[k] for k in PRESET_WORLD_KEYS}, **data}
 
 
 class SyntheticWorldConfig(Section):
