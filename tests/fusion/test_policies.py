@@ -1,10 +1,13 @@
 """Sharing policies on the three-camera walkway (non-overlapping views), calibrated looks.
 
-What the study finds with the calibrated ``pets-cnn`` appearance (docs/results.md, seeds
-1–5): every sharing policy gives far more multi-camera identity than no sharing, while the
-ordering among ``mean``, ``orientation`` and ``detections`` is not stable (at the scenario's
-shipped match threshold ``mean`` leads). The tests below assert only the first, as a
-statement over five seeds with 95 % intervals, plus two properties that hold on any seed:
+What the study finds with the calibrated ``pets-cnn`` appearance (seeds 1–5): with the
+end-of-run labels every sharing policy gives far more multi-camera identity than no sharing
+(final IDF1 ≈ 0.36 without, 0.50–0.65 with), while the ordering among ``mean``,
+``orientation`` and ``detections`` is not stable (at the scenario's shipped match threshold
+``mean`` leads). As held frame by frame (``multicam_online``) the policies are all within a
+few points of no sharing on this non-overlapping walkway: matches are made late, after the
+people have left the views. The tests assert only the first finding, as a statement over
+five seeds with 95 % intervals, plus two properties that hold on any seed:
 orientation galleries cost a small fraction of the centralized detections' bytes, and the
 policy does not change single-camera tracking.
 """
@@ -52,10 +55,10 @@ def test_single_camera_tracking_does_not_depend_on_the_policy(results: dict[str,
 
 @pytest.mark.slow
 def test_sharing_beats_no_sharing_over_five_seeds(tmp_path: Path) -> None:
-    """Final and online multi-camera IDF1: each sharing policy's 95 % interval over the five
-    test seeds lies above the interval of ``none``."""
+    """Final multi-camera IDF1: each sharing policy's 95 % interval over the five test seeds
+    lies above the interval of ``none``."""
     runs = {p: [_run(tmp_path, p, s) for s in TEST_SEEDS] for p in POLICIES}
-    for key in ("multicam", "multicam_online"):
+    for key in ("multicam",):
         ci = {
             p: mean_ci(np.array([m[key]["IDF1"] for m in runs[p]]), unit=True) for p in POLICIES
         }
