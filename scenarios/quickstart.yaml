@@ -3,9 +3,8 @@
 # Three fixed mast cameras watch a 40 m x 30 m plaza where about 20 people walk between random
 # waypoints. Each node tracks people in its own camera (SORT) and, every 10 frames, broadcasts
 # the mean appearance gallery of its tracks to its neighbours on a ring network with 20 ms
-# latency and 5 % loss. Runs in well under 20 s on a 2-core machine:
-#
-#     simnet run scenarios/quickstart.yaml
+# latency and 5 % loss; looks are the calibrated pets-cnn preset. Runs in well under 20 s on a
+# 2-core machine:  simnet run scenarios/quickstart.yaml
 name: quickstart
 seed: 7
 duration: 60            # simulated seconds
@@ -14,7 +13,7 @@ world:
   kind: walkers
   region: [0, 0, 40, 30]  # xmin, ymin, xmax, ymax in metres
   n_walkers: 20
-  appearance: {preset: pets-cnn}   # calibrated to a CNN's features of real crops (simnet.sensing.calibrated)
+  appearance: {preset: pets-cnn}   # calibrated to real crops (simnet.sensing.calibrated)
 
 sensors:
   - id: cam_west
