@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 import pyarrow as pa
+import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
 CHUNK_ROWS = 1 << 16
@@ -48,7 +49,7 @@ class ColumnLog:
         }
         self._values: dict[str, list[Any]] = {c: [] for c in self._codes}
         self._chunks: list[dict[str, np.ndarray]] = []
-        self._buf = self._new_chunk()
+        self._buf: dict[str, np.ndarray] | None = None  # allocated at the first row
         self._fill = 0
         self._rows = 0
 
@@ -88,6 +89,8 @@ class ColumnLog:
             cols[name] = arr
         done = 0
         while done < n:
+            if self._buf is None:
+                self._buf = self._new_chunk()
             take = min(n - done, self.chunk_rows - self._fill)
             a, b = self._fill, self._fill + take
             for name, v in cols.items():
@@ -100,14 +103,14 @@ class ColumnLog:
 
     def _flush(self) -> None:
         """Hand the current chunk to the sink (or keep it) and start a new one."""
-        if self._fill == 0:
+        if self._fill == 0 or self._buf is None:
             return
         chunk = {c: a[: self._fill] for c, a in self._buf.items()}
         if self.sink is not None:
             self.sink.write(self._decoded(chunk))
         else:
             self._chunks.append({c: a.copy() for c, a in chunk.items()})
-        self._buf = self._new_chunk() if self._fill == self.chunk_rows else self._buf
+        self._buf = None if self._fill == self.chunk_rows else self._buf
         self._fill = 0
 
     def _decoded(self, chunk: dict[str, np.ndarray]) -> pd.DataFrame:
@@ -141,7 +144,7 @@ class ColumnLog:
         if self.sink is not None:
             raise RuntimeError("a streamed log is read back from its file, not from memory")
         parts = [*self._chunks]
-        if self._fill:
+        if self._fill and self._buf is not None:
             parts.append({c: a[: self._fill] for c, a in self._buf.items()})
         if not parts:
             return self._empty()
@@ -326,6 +329,22 @@ def messages_frame(records: list[Any]) -> pd.DataFrame:
     return log.to_frame()
 
 
+def _camera_rows(path: Path, columns: list[str] | None, camera: str) -> pd.DataFrame:
+    """One camera's rows of a Parquet table, in table order, reading one batch at a time
+    (memory: the result and one batch, not the whole table)."""
+    source = pq.ParquetFile(path)
+    names = source.schema_arrow.names if columns is None else list(columns)
+    read = names if "camera" in names else [*names, "camera"]
+    parts = []
+    for batch in source.iter_batches(batch_size=CHUNK_ROWS, columns=read):
+        mask = pc.equal(batch.column("camera"), camera)
+        if pc.any(mask).as_py():
+            parts.append(batch.filter(mask).select(names))
+    if not parts:
+        return source.schema_arrow.empty_table().select(names).to_pandas()
+    return pa.Table.from_batches(parts).to_pandas()
+
+
 class TableStore(Mapping[str, pd.DataFrame]):
     """A run's tables: some in memory, the streamed ones read from their Parquet files.
 
@@ -357,8 +376,9 @@ class TableStore(Mapping[str, pd.DataFrame]):
             if camera is not None:
                 df = df[df["camera"] == camera]
             return df if columns is None else df[columns]
-        filters = None if camera is None else [("camera", "==", camera)]
-        return pd.read_parquet(self.files[name], columns=columns, filters=filters)
+        if camera is None:
+            return pd.read_parquet(self.files[name], columns=columns)
+        return _camera_rows(self.files[name], columns, camera)
 
     def rows(self, name: str) -> int:
         """Number of rows of a table (file tables from their metadata)."""
