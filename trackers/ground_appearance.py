@@ -48,8 +48,8 @@ class GroundAppearanceTracker(GroundSortTracker):
 
     def __init__(
         self,
-        max_cosine: float = 0.3,
-        app_weight: float = 20.0,
+        max_cosine: float = 0.6,
+        app_weight: float = 10.0,
         ema: float = 0.9,
         max_speed: float = 2.5,
         max_coast: float = 60.0,
