@@ -194,6 +194,8 @@ class SortTracker(ViewAware, Tracker):
     def step(self, detections: Detections, dt: float = 1.0) -> TrackFrame:
         """Process one frame of detections; ``dt`` is ignored (SORT counts frames)."""
         self.frame_count += 1
+        if len(detections) == 0 and len(self._x) == 0:
+            return TrackFrame.empty()  # nothing to predict, match or birth (empty views)
         rows = np.arange(len(detections))
         if self.min_score is not None:
             rows = rows[detections.scores >= self.min_score]
