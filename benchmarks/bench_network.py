@@ -1,4 +1,4 @@
-"""Network benchmarks (DESIGN.md §3): a large mobile network on the real engine, and the
+"""Network benchmarks: a large mobile network on the real engine, and the
 cost per delivery.
 
 (a) ``mobile``: the scale benchmark's swarm (:func:`benchmarks.bench_scale.drones_scenario`)

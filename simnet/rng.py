@@ -1,4 +1,4 @@
-"""Per-component random streams (DESIGN.md §6).
+"""Per-component random streams.
 
 Each component draws from its own generator seeded by ``(seed, stable_hash(name))``,
 so adding a component never shifts the streams of the others.

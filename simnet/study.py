@@ -1,6 +1,6 @@
 """``simnet study paper``: the reference paper's experiments, regenerated into one report.
 
-Three studies, each a table in the paper's layout (DESIGN.md §1) and a figure:
+Three studies, each a table in the paper's layout and a figure:
 
 - **re-ID** (paper Fig. 3): rank-1 by gallery representation (full, mean, random 2-bin,
   orientation L-bin with k-means edges) on PETS09-S2L1, ADL-Rundle-8 and Venice-2, with

@@ -15,7 +15,7 @@ class Tracker(ABC):
     Parameters
     ----------
     rng : numpy.random.Generator, optional
-        The tracker's own random stream (DESIGN.md §6). Deterministic trackers ignore it.
+        The tracker's own random stream. Deterministic trackers ignore it.
     **params
         Tracker-specific parameters, declared by each subclass's ``__init__``.
     """

@@ -1,6 +1,6 @@
 """Appearance galleries: how a track's re-ID features are summarized, and their distances.
 
-Kinds (DESIGN.md §1):
+Kinds:
 
 ``full``
     every feature, kept in a ring buffer of ``budget`` slots per track (O(F·D)).

@@ -4,7 +4,7 @@ Every function accepts stacked states: ``x`` of shape ``(..., n)`` and covarianc
 shape ``(..., n, n)``, so all tracks of all particles predict and update in one call. Model
 matrices may be shared ``(n, n)`` or batched ``(..., n, n)``.
 
-The constant-velocity (CV) pedestrian model of DESIGN.md §1 lives here too: state
+The constant-velocity (CV) pedestrian model of the paper lives here too: state
 ``[x, ẋ, y, ẏ, w, h]`` (box centre in pixels, its velocity in px/s, box width and height in
 pixels), transition ``x_t = x_{t-1} + δt·ẋ`` with sizes carried over, and measurement matrix
 ``C`` picking ``(x, y, w, h)``.

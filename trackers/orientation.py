@@ -1,4 +1,4 @@
-"""The shoulder-to-torso (S2T) ratio, the paper's orientation descriptor (DESIGN.md §1).
+"""The shoulder-to-torso (S2T) ratio, the paper's orientation descriptor.
 
 From four keypoints (right/left shoulder, right/left hip) with confidences ``c``, in image
 coordinates (x right, y down)::

@@ -1,4 +1,4 @@
-"""The paper's Rao-Blackwellized particle filter (RBPF) tracker (DESIGN.md §1).
+"""The paper's Rao-Blackwellized particle filter (RBPF) tracker.
 
 Each of ``n_particles`` particles is one data-association history; given it, every track is
 a constant-velocity Kalman filter (:class:`trackers.rbpf_model.MotionModel`) with a gallery

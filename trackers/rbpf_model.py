@@ -1,4 +1,4 @@
-"""The RBPF's motion model and association scores (DESIGN.md §1), over stacked hypotheses.
+"""The RBPF's motion model and association scores, over stacked hypotheses.
 
 :class:`MotionModel` is the constant-velocity Kalman model with noise proportional to each
 box's height ``h`` (one setting serves near and far people). :class:`AssociationModel`

@@ -27,7 +27,7 @@ POLICIES: tuple[str, ...] = (
 
 
 class FusionConfig(Section):
-    """Decentralized fusion (DESIGN.md §1 cross-sensor step, §5 identity).
+    """Decentralized fusion.
 
     Every ``period_frames`` frames a node broadcasts the galleries of its current tracks
     (``policy``), and associates its own tracks with the galleries it has received since,

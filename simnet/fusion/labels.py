@@ -1,4 +1,4 @@
-"""Global identity labels: a union-find over ``(node, track)`` keys (DESIGN.md §5).
+"""Global identity labels: a union-find over ``(node, track)`` keys.
 
 The representative of a united set is its smallest key, so every node that has seen
 the same evidence agrees on the label, in any order of arrival.

@@ -8,7 +8,7 @@ The right axis is the heading rotated by -90°. In a box (weak perspective) the 
 shows as ``cos(rel)`` of its length along image ``x``, where ``rel`` is the person's heading
 relative to the camera (heading minus bearing from camera to person): ``rel = 0`` is a back
 view (right shoulder on the image right, S2T > 0), ``rel = π`` a front view (S2T < 0),
-``±π/2`` side views (S2T near 0). See DESIGN.md §1 for the S2T ratio.
+``±π/2`` side views (S2T near 0). The S2T ratio is defined in docs/trackers.md.
 
 Confidences start at ``base_conf``, scale with the visible fraction, fall with
 ``|sin(rel)|`` (side views), more on the side turned away from the camera (self-occlusion by

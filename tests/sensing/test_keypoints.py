@@ -1,4 +1,4 @@
-"""Keypoints: S2T sign and magnitude by heading relative to the camera (DESIGN.md §1)."""
+"""Keypoints: S2T sign and magnitude by heading relative to the camera."""
 
 from __future__ import annotations
 
