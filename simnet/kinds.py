@@ -83,7 +83,8 @@ def kinds_at(root: type[BaseModel], path: KeyPath, data: Any) -> list[str]:
     return kinds if len(kinds) > 1 else []
 
 
-def _get(data: Any, path: KeyPath) -> Any:
+def value_at(data: Any, path: KeyPath) -> Any:
+    """The value at ``path`` in plain YAML data, or None where the path does not exist."""
     node = data
     for part in path:
         if isinstance(node, dict) and part in node:
@@ -112,7 +113,7 @@ def infer_kind(root: type[BaseModel], data: dict[str, Any], created: list[KeyPat
     place. A mapping that fits several kinds (or none) is left for validation to report.
     """
     for path in created:
-        node = _get(data, path)
+        node = value_at(data, path)
         if not isinstance(node, dict) or "kind" in node:
             continue
         models = [m for m in _models(_annotation_at(root, path, data)) if _kind_of(m)]
@@ -130,7 +131,7 @@ def switch_kind(root: type[BaseModel], data: dict[str, Any], path: KeyPath, old:
     typo is still reported.
     """
     parent_path = path[:-1]
-    node = _get(data, parent_path)
+    node = value_at(data, parent_path)
     if not isinstance(node, dict) or old == node.get("kind"):
         return
     models = _models(_annotation_at(root, parent_path, data))

@@ -168,7 +168,7 @@ def apply_override(
 
 def _apply_all(data: dict[str, Any], overrides: list[str], file: Path) -> set[KeyPath]:
     """Apply ``--set`` overrides in order, inferring and switching ``kind`` where needed."""
-    from simnet.kinds import infer_kind, switch_kind
+    from simnet.kinds import infer_kind, switch_kind, value_at
 
     overridden: set[KeyPath] = set()
     for item in overrides:
@@ -176,7 +176,7 @@ def _apply_all(data: dict[str, Any], overrides: list[str], file: Path) -> set[Ke
             path = parse_key_path(item.split("=", 1)[0].strip())
         except ValueError:
             path = ()
-        old = _value_at(data, path[:-1]) if path[-1:] == ("kind",) else None
+        old = value_at(data, path[:-1]) if path[-1:] == ("kind",) else None
         old_kind = old.get("kind") if isinstance(old, dict) else None
         created: list[KeyPath] = []
         overridden.add(apply_override(data, item, file, created))
@@ -185,18 +185,6 @@ def _apply_all(data: dict[str, Any], overrides: list[str], file: Path) -> set[Ke
         if old_kind is not None:
             switch_kind(Scenario, data, path, old_kind)
     return overridden
-
-
-def _value_at(data: Any, path: KeyPath) -> Any:
-    node = data
-    for part in path:
-        if isinstance(node, dict) and part in node:
-            node = node[part]
-        elif isinstance(node, list) and isinstance(part, int) and -len(node) <= part < len(node):
-            node = node[part]
-        else:
-            return None
-    return node
 
 
 # --- loading --------------------------------------------------------------------------------
