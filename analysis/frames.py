@@ -10,6 +10,7 @@ tracker row; :meth:`AlignedSequence.block` rebuilds a frame's full ``(n_gt, n_re
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from itertools import pairwise
 
@@ -286,6 +287,25 @@ def align_sequence(
     """
     gt = _check_rows(gt, "ground truth")
     res = _check_rows(res, "tracker output")
+    return align_rows(gt, res, _overlapping_pairs, allow_duplicate_res_ids)
+
+
+PairFunction = Callable[
+    [np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    tuple[np.ndarray, np.ndarray, np.ndarray],
+]
+"""``(gt, res, gt_start, res_start, gt_frame_idx) -> (pair_gt, pair_res, similarity)``:
+every same-frame pair with a positive similarity, ordered by gt row then res row."""
+
+
+def align_rows(
+    gt: np.ndarray, res: np.ndarray, pairs: PairFunction, allow_duplicate_res_ids: bool = False
+) -> AlignedSequence:
+    """Align rows ``frame, id, …`` per frame and score same-frame pairs with ``pairs``.
+
+    The shared core of :func:`align_sequence` (IoU of boxes) and of the ground-plane
+    alignment (a distance similarity); the similarity lands in ``pair_iou``.
+    """
     gt = gt[np.argsort(gt[:, 0], kind="stable")]
     res = res[np.argsort(res[:, 0], kind="stable")]
     gt_frames = gt[:, 0].astype(np.int64)
@@ -300,7 +320,7 @@ def align_sequence(
     res_start = np.searchsorted(res_frames, frames, side="left")
     res_start = np.append(res_start, len(res)).astype(np.int64)
     gt_frame_idx = np.searchsorted(frames, gt_frames)
-    pair_gt, pair_res, pair_iou = _overlapping_pairs(gt, res, gt_start, res_start, gt_frame_idx)
+    pair_gt, pair_res, pair_iou = pairs(gt, res, gt_start, res_start, gt_frame_idx)
     pair_counts = np.bincount(gt_frame_idx[pair_gt], minlength=len(frames))
     pair_start = np.concatenate([[0], np.cumsum(pair_counts)]).astype(np.int64)
     return AlignedSequence(

@@ -22,7 +22,7 @@ import numpy as np
 import pandas as pd
 
 from analysis.clear import ClearCounts, clear_counts_and_coverage, clear_matches
-from analysis.frames import AlignedSequence, _relabel
+from analysis.frames import AlignedSequence, align_rows
 from analysis.identity import CoOccurrence, co_occurrence, identity_counts
 
 #: Similarity above which a pair counts as matched: every pair within the distance threshold.
@@ -50,36 +50,16 @@ def align_ground(
     """
     gt = np.asarray(gt, np.float64).reshape(-1, 4)
     res = np.asarray(res, np.float64).reshape(-1, 4)
-    gt = gt[np.argsort(gt[:, 0], kind="stable")]
-    res = res[np.argsort(res[:, 0], kind="stable")]
-    gf, rf = gt[:, 0].astype(np.int64), res[:, 0].astype(np.int64)
-    gt_id, gt_labels = _relabel(gt[:, 1].astype(np.int64), gf, "ground truth")
-    res_id, res_labels = _relabel(
-        res[:, 1].astype(np.int64), rf, "tracker output", allow_duplicate_res_ids
-    )
-    frames = np.union1d(gf, rf)
-    gt_start = np.append(np.searchsorted(gf, frames), len(gt)).astype(np.int64)
-    res_start = np.append(np.searchsorted(rf, frames), len(res)).astype(np.int64)
-    gt_frame = np.searchsorted(frames, gf)
-    pg, pr = _same_frame_pairs(gt_frame, np.diff(res_start), res_start[:-1])
-    d = np.hypot(gt[pg, 2] - res[pr, 2], gt[pg, 3] - res[pr, 3])
-    sim = 1.0 - d / threshold
-    keep = sim > 0
-    pg, pr, sim = pg[keep], pr[keep], sim[keep]
-    counts = np.bincount(gt_frame[pg], minlength=len(frames))
-    return AlignedSequence(
-        gt_id=gt_id,
-        res_id=res_id,
-        gt_labels=gt_labels,
-        res_labels=res_labels,
-        frames=frames,
-        gt_start=gt_start,
-        res_start=res_start,
-        pair_gt=pg.astype(np.int64),
-        pair_res=pr.astype(np.int64),
-        pair_iou=sim,
-        pair_start=np.concatenate([[0], np.cumsum(counts)]).astype(np.int64),
-    )
+
+    def pairs(
+        g: np.ndarray, r: np.ndarray, _gs: np.ndarray, res_start: np.ndarray, gt_frame: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        pg, pr = _same_frame_pairs(gt_frame, np.diff(res_start), res_start[:-1])
+        sim = 1.0 - np.hypot(g[pg, 2] - r[pr, 2], g[pg, 3] - r[pr, 3]) / threshold
+        keep = sim > 0
+        return pg[keep], pr[keep], sim[keep]
+
+    return align_rows(gt, res, pairs, allow_duplicate_res_ids)
 
 
 def _same_frame_pairs(

@@ -35,6 +35,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from simnet.errors import InputError
+from simnet.yamlsource import file_type
 
 
 @dataclass(frozen=True)
@@ -94,21 +95,6 @@ def user_dir_mode() -> int:
     return 0o777 & ~mask
 
 
-def _describe(mode: int) -> str:
-    for test, name in (
-        (stat.S_ISREG, "a file"),
-        (stat.S_ISDIR, "a folder"),
-        (stat.S_ISLNK, "a symbolic link"),
-        (stat.S_ISFIFO, "a FIFO"),
-        (stat.S_ISCHR, "a character device"),
-        (stat.S_ISBLK, "a block device"),
-        (stat.S_ISSOCK, "a socket"),
-    ):
-        if test(mode):
-            return name
-    return "a special file"
-
-
 def _refuse(path: Path, why: str, key: str) -> InputError:
     shown = str(path) if str(path) else "''"
     return InputError(f"{shown}: {why}", key=key)
@@ -134,11 +120,11 @@ def _check_place(path: Path, key: str) -> None:
     if os.path.lexists(absolute.parent):
         anchor = absolute.parent
         if not anchor.is_dir():
-            raise _refuse(path, f"is under {_describe(anchor.lstat().st_mode)} ({anchor})", key)
+            raise _refuse(path, f"is under {file_type(anchor.lstat().st_mode)} ({anchor})", key)
     else:
         anchor = _nearest_existing(absolute)
         if not anchor.is_dir():
-            raise _refuse(path, f"is under {_describe(anchor.lstat().st_mode)} ({anchor})", key)
+            raise _refuse(path, f"is under {file_type(anchor.lstat().st_mode)} ({anchor})", key)
     if not os.access(anchor, os.W_OK | os.X_OK):
         raise _refuse(path, f"cannot write in {anchor} (permission denied)", key)
     _probe(anchor, path, key)
@@ -205,9 +191,9 @@ def check(
     if stat.S_ISLNK(mode):
         raise _refuse(path, "is a symbolic link; give the real path or a new name", key)
     if kind.folder and not stat.S_ISDIR(mode):
-        raise _refuse(path, f"exists and is {_describe(mode)}, not a {kind.noun}", key)
+        raise _refuse(path, f"exists and is {file_type(mode)}, not a {kind.noun}", key)
     if not kind.folder and not stat.S_ISREG(mode):
-        raise _refuse(path, f"exists and is {_describe(mode)}, not a {kind.noun}", key)
+        raise _refuse(path, f"exists and is {file_type(mode)}, not a {kind.noun}", key)
     if kind.folder and not any(path.iterdir()):
         return Target(path, kind, "absent")
     if not _is_kind(path, kind):

@@ -423,8 +423,11 @@ def decode_utf8(raw: bytes, path: str | Path) -> str:
 
 
 def file_type(mode: int) -> str:
-    """``a FIFO``, ``a character device``, … for messages."""
+    """``a file``, ``a FIFO``, ``a character device``, … for messages."""
     for test, name in (
+        (stat.S_ISREG, "a file"),
+        (stat.S_ISDIR, "a folder"),
+        (stat.S_ISLNK, "a symbolic link"),
         (stat.S_ISFIFO, "a FIFO"),
         (stat.S_ISCHR, "a character device"),
         (stat.S_ISBLK, "a block device"),
