@@ -35,7 +35,7 @@ from typing import Literal
 import numpy as np
 import pandas as pd
 
-from analysis.stats import SUMMARY_COLUMNS, mean_ci
+from analysis.stats import mean_ci, seed_summary
 
 Scale = Literal["log", "linear"]
 
@@ -236,19 +236,9 @@ def agreement_time_summary(
     -------
     pandas.DataFrame
         Columns ``by + ["mean", "lo", "hi", "n"]`` (``n`` counts runs in which some pair
-        agreed). The interval is the plain t-interval: agreement times are seconds, not
-        fractions (``analysis.stats.seed_summary`` would bound them to [0, 1] because of
-        the word "agreement" in the column name).
+        agreed); the plain t-interval (seconds are not bounded to [0, 1]).
     """
-    missing = [c for c in [*by, column] if c not in table.columns]
-    if missing:
-        raise KeyError(f"missing column(s): {', '.join(missing)}")
-    records = []
-    for key, part in table.groupby(by, sort=True, dropna=False):
-        key = key if isinstance(key, tuple) else (key,)
-        mean, lo, hi = mean_ci(part[column].to_numpy(), unit=False)  # seconds, not a fraction
-        records.append((*key, mean, lo, hi, int(part[column].notna().sum())))
-    return pd.DataFrame.from_records(records, columns=[*by, *SUMMARY_COLUMNS])
+    return seed_summary(table, by, column)
 
 
 def reach_table(

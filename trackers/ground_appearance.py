@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from trackers.ground_sort import GroundSortTracker, gated_assignment
+from trackers.ground_sort import CHI2_99_2DOF, GroundSortTracker, gated_assignment
 from trackers.types import Detections
 
 
@@ -56,7 +56,7 @@ class GroundAppearanceTracker(GroundSortTracker):
         max_age: int = 4,
         min_hits: int = 3,
         min_score: float | None = None,
-        gate: float = 9.2103,
+        gate: float = CHI2_99_2DOF,
         accel: float = 0.5,
         init_speed: float = 1.5,
         meas_floor: float = 0.1,
