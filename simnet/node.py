@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -17,7 +17,7 @@ from simnet.world.base import WorldState
 from trackers.base import Tracker
 from trackers.ground_camera import CameraView, ViewAware
 from trackers.ground_sort import GroundTracker
-from trackers.types import TrackFrame
+from trackers.types import GallerySnapshot, TrackFrame
 
 
 @dataclass
@@ -84,6 +84,12 @@ class SensorNode:
             raise ValueError(f"sensor {self.id!r}: the tracker needs the camera's pose")
         if isinstance(tracker, GroundTracker):
             self.agent.ground_fn = self._ground_states
+        self.agent.use_tracker_galleries(tracker.gallery_spec(), self._tracker_gallery)
+
+    def _tracker_gallery(self) -> GallerySnapshot:
+        """The tracker's own galleries, with the node's track ids."""
+        snap = self.tracker.gallery()
+        return replace(snap, track_ids=snap.track_ids + self.id_offset)
 
     def _ground_states(self) -> tuple[np.ndarray, np.ndarray]:
         """The tracker's live ground states as wire rows (absolute pose error included)."""

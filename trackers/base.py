@@ -6,6 +6,7 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
+from trackers.gallery import GallerySpec
 from trackers.types import Detections, GallerySnapshot, TrackFrame
 
 
@@ -43,3 +44,8 @@ class Tracker(ABC):
         """Galleries of the current confirmed tracks; trackers without appearance
         return an empty snapshot."""
         return GallerySnapshot.empty()
+
+    def gallery_spec(self) -> GallerySpec | None:
+        """How :meth:`gallery` bins features, or None when the tracker keeps no gallery
+        a node could share (fusion then builds galleries from the tracker's output)."""
+        return None

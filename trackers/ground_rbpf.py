@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from trackers.gallery import GallerySpec
 from trackers.ground_sort import GroundTracker
 from trackers.rbpf import RBPFTracker
 from trackers.types import Detections, GallerySnapshot, TrackFrame
@@ -136,6 +137,10 @@ class GroundRBPFTracker(GroundTracker):
     def gallery(self) -> GallerySnapshot:
         """The filter's galleries (their boxes are pseudo-boxes)."""
         return self.inner.gallery()
+
+    def gallery_spec(self) -> GallerySpec:
+        """The inner filter's gallery representation."""
+        return self.inner.gallery_spec()
 
 
 def _signature() -> inspect.Signature:

@@ -401,7 +401,12 @@ class RBPFTracker(Tracker):
         return TrackFrame(ids, boxes, det)
 
     def gallery(self) -> GallerySnapshot:
-        """Galleries of the most likely particle's confirmed tracks that have an output id."""
+        """Galleries of the most likely particle's confirmed tracks that have an output id.
+
+        The most likely particle is the one that reports (step 5): these are the galleries
+        built along its own association history, with its overall running means
+        (``mean``, ``n_mean``).
+        """
         pool = self._state.pool
         _, prow = self._shown(self._best, None)
         mapping = self._ids.mapping()
@@ -415,7 +420,13 @@ class RBPFTracker(Tracker):
             last_boxes=cxcywh_to_ltwh(pool.x[prow][:, CV_MEASURED]),
             last_frames=self.frame - pool.since[prow],
             kind=self.spec.kind,
+            mean=pool.gal[prow, -1].astype(np.float32),
+            n_mean=pool.gal_n[prow, -1].copy(),
         )
+
+    def gallery_spec(self) -> GallerySpec:
+        """The representation of :meth:`gallery` (the tracker's own gallery kind and bins)."""
+        return self.spec
 
 
 def _distinct(key: np.ndarray, size: int) -> tuple[np.ndarray, np.ndarray]:

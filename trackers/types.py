@@ -130,6 +130,11 @@ class GallerySnapshot:
         Frame at which each track was last updated by a detection.
     kind : str
         Gallery kind (``full``, ``mean``, ``random``, ``orientation``).
+    mean : ndarray, shape (k, D), float32, optional
+        Running mean of all of each track's features (undefined-S2T ones included), when
+        the tracker keeps it.
+    n_mean : ndarray, shape (k,), int64, optional
+        Features averaged into ``mean``.
     """
 
     track_ids: np.ndarray
@@ -138,6 +143,8 @@ class GallerySnapshot:
     last_boxes: np.ndarray
     last_frames: np.ndarray
     kind: str = "mean"
+    mean: np.ndarray | None = None
+    n_mean: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.track_ids)

@@ -45,13 +45,16 @@ from simnet.network.base import Delivery, Network
 from trackers.association import match, time_gate, weighted_bin_distance
 from trackers.gallery import GallerySpec, cross_distance
 from trackers.orientation import s2t_ratio
-from trackers.types import Detections, TrackFrame
+from trackers.types import Detections, GallerySnapshot, TrackFrame
 
 MAX_ALIASES = 8  # label evidence sent per track
 
 #: Own ground states on demand: track ids ``(k,)`` and wire rows ``(k, 7)``
 #: (:func:`simnet.fusion.positions.pack_states`) at the current time.
 GroundFn = Callable[[], tuple[np.ndarray, np.ndarray]]
+#: The tracker's own galleries on demand (:meth:`trackers.base.Tracker.gallery`), with the
+#: node's track ids.
+GalleryFn = Callable[[], GallerySnapshot]
 
 
 def representation(cfg: FusionConfig) -> GallerySpec:
@@ -60,6 +63,23 @@ def representation(cfg: FusionConfig) -> GallerySpec:
     kind = "mean" if kind == "positions" else kind  # kept for lifetimes, never sent
     edges = tuple(cfg.edges) if cfg.edges is not None else None
     return GallerySpec(kind, cfg.bins, edges, tuple(cfg.s2t_range), cfg.full_budget)
+
+
+def tracker_gallery_fits(tracker: GallerySpec | None, shared: GallerySpec) -> bool:
+    """Whether a tracker's own galleries give the representation a policy shares.
+
+    ``mean`` comes from any tracker gallery (each keeps the overall running mean); other
+    kinds need the same kind and slots, and ``orientation`` the same S2T edges.
+    """
+    if tracker is None:
+        return False
+    if shared.kind == "mean":
+        return True
+    if tracker.kind != shared.kind or tracker.slots != shared.slots:
+        return False
+    if shared.kind == "orientation":
+        return bool(np.array_equal(tracker.bin_edges(), shared.bin_edges()))
+    return True
 
 
 @dataclass
@@ -105,6 +125,7 @@ class FusionAgent:
         self.stats = FusionStats()
         self._merge_views: dict[int, tuple[RemoteView, dict[int, int]] | None] | None = None
         self.ground_fn: GroundFn | None = None
+        self.gallery_fn: GalleryFn | None = None
         self.positions = PositionParams(
             cfg.position_gate,
             cfg.position_weight,
@@ -134,15 +155,54 @@ class FusionAgent:
 
     # --- own tracks -----------------------------------------------------------------------
 
+    def use_tracker_galleries(self, spec: GallerySpec | None, fn: GalleryFn) -> bool:
+        """Take own galleries from the tracker (``gallery_source: tracker``) when its
+        representation ``spec`` gives the policy's; returns whether it does.
+
+        Then the galleries sent and associated are the tracker's own (for the RBPF, those
+        of its most likely particle), refreshed every frame; the book keeps lifetimes and
+        boxes, and a track the tracker has dropped keeps the gallery it last had there.
+        Otherwise the book accumulates the features of the tracker's reported matches.
+        """
+        uses = (
+            self.cfg.gallery_source == "tracker"
+            and self.cfg.policy not in ("none", "positions")
+            and tracker_gallery_fits(spec, self.spec)
+        )
+        self.gallery_fn = fn if uses else None
+        return uses
+
+    def _take_tracker_galleries(self) -> None:
+        """Copy the tracker's current galleries into the book."""
+        assert self.gallery_fn is not None
+        snap = self.gallery_fn()
+        if len(snap) == 0 or snap.bins.shape[-1] == 0:
+            return
+        if snap.mean is None or snap.n_mean is None:  # a tracker that keeps no overall mean
+            n_mean = snap.counts.sum(axis=1)
+            total = (snap.bins * snap.counts[..., None]).sum(axis=1)
+            mean = total / np.maximum(n_mean, 1)[:, None]
+        else:
+            mean, n_mean = snap.mean, snap.n_mean
+        if self.spec.kind == "mean" and snap.kind != "mean":
+            bins, counts = mean[:, None, :], n_mean[:, None]
+        else:
+            bins, counts = snap.bins, snap.counts
+        self.book.set_galleries(snap.track_ids, bins, counts, mean, n_mean)
+
     def observe(self, frame: int, t: float, out: TrackFrame, dets: Detections) -> None:
-        """Fold this frame's matched detections into the book; send detections if centralized."""
+        """Fold this frame's matched detections into the book (or take the tracker's
+        galleries); send detections if centralized."""
         if dets.features is None or len(dets) == 0:
             return
         s2t = _s2t(dets)
         matched = out.det_index >= 0
         di = out.det_index[matched]
         ids = out.track_ids[matched]
-        self.book.add(frame, t, ids, out.boxes[matched], dets.features[di], s2t[di])
+        own = self.gallery_fn is not None
+        self.book.add(frame, t, ids, out.boxes[matched], dets.features[di], s2t[di], fold=not own)
+        if own:
+            self._take_tracker_galleries()
         for tid in ids.tolist():
             self.labels.note_lifetime((self.index, tid), t, t)
         if self.cfg.policy == "detections":
@@ -158,6 +218,8 @@ class FusionAgent:
         """Once per batch: associate with what has arrived, then share own galleries."""
         if self.cfg.policy == "none":
             return
+        if self.gallery_fn is not None:
+            self._take_tracker_galleries()
         self._refresh_ground(t)
         self.associate(frame, t)
         self.batch += 1

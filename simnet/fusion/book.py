@@ -68,6 +68,7 @@ class TrackBook:
         boxes: np.ndarray,
         features: np.ndarray,
         s2t: np.ndarray,
+        fold: bool = True,
     ) -> None:
         """Fold one frame's features into their tracks' galleries.
 
@@ -83,6 +84,9 @@ class TrackBook:
         features : ndarray, shape (n, D), float32
         s2t : ndarray, shape (n,)
             S2T ratio of each detection (NaN where undefined).
+        fold : bool
+            False: note lifetimes and boxes only; the galleries come from the tracker
+            (:meth:`set_galleries`).
         """
         if len(track_ids) == 0:
             return
@@ -96,10 +100,42 @@ class TrackBook:
                 self.first_seen[row] = t
             rows[i] = row
         assert self.arrays is not None
-        gallery_add(self.arrays, (rows,), features, self.spec.assign(s2t, self.rng), self.spec)
+        if fold:
+            slots = self.spec.assign(s2t, self.rng)
+            gallery_add(self.arrays, (rows,), features, slots, self.spec)
         self.last_seen[rows] = t
         self.last_frame[rows] = frame
         self.boxes[rows] = boxes
+
+    def set_galleries(
+        self,
+        track_ids: np.ndarray,
+        bins: np.ndarray,
+        counts: np.ndarray,
+        mean: np.ndarray,
+        n_mean: np.ndarray,
+    ) -> None:
+        """Replace the galleries of known tracks by the tracker's own (unknown ids are
+        skipped: a track enters the book when the tracker first reports it).
+
+        Parameters
+        ----------
+        track_ids : ndarray, shape (k,), int64
+        bins : ndarray, shape (k, L, D)
+        counts : ndarray, shape (k, L), int64
+        mean : ndarray, shape (k, D)
+            Overall running mean of each track's features.
+        n_mean : ndarray, shape (k,), int64
+            Features averaged into ``mean``.
+        """
+        if self.arrays is None or len(track_ids) == 0:
+            return
+        pick = [(i, self.rows[t]) for i, t in enumerate(track_ids.tolist()) if t in self.rows]
+        if not pick:
+            return
+        src, dst = (np.array(v, np.int64) for v in zip(*pick, strict=True))
+        b, c, m, n = self.arrays
+        b[dst], c[dst], m[dst], n[dst] = bins[src], counts[src], mean[src], n_mean[src]
 
     def active_rows(self, frame: int, max_age: int) -> np.ndarray:
         """Rows of tracks updated within ``max_age`` frames of ``frame``, oldest id first."""

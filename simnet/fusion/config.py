@@ -127,6 +127,13 @@ class FusionConfig(Section):
     max_walk_speed: float = Field(
         2.5, gt=0, description="fastest plausible walking speed of the transit check, m/s"
     )
+    gallery_source: Literal["tracker", "book"] = Field(
+        "tracker",
+        description="tracker = the galleries a node sends and associates are its tracker's "
+        "own (the RBPF's most likely particle), when the tracker keeps the policy's "
+        "representation; book = always accumulate them from the tracker's reported "
+        "matches (the fallback for trackers that keep no such gallery, e.g. sort)",
+    )
     merge: bool = Field(
         True,
         description="associate with own galleries merged with already matched remote ones "
