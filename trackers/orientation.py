@@ -11,6 +11,9 @@ coordinates (x right, y down)::
 is on the image right), large and negative when they face it, and near zero in profile.
 It is undefined (NaN here) when all four confidences are zero or the torso length
 ``p_h <= 0``; such detections fall into no orientation bin.
+
+Bin edges shared by every sensor are either uniform over a range (:func:`uniform_edges`) or
+the k-means edges of :data:`KMEANS_EDGES` (:func:`binning_edges`).
 """
 
 from __future__ import annotations
@@ -18,6 +21,25 @@ from __future__ import annotations
 import numpy as np
 
 RS, LS, RH, LH = 0, 1, 2, 3
+
+BINNINGS: tuple[str, ...] = ("uniform", "kmeans")
+"""How shared S2T bin edges are chosen: ``uniform`` over a range, or ``kmeans``."""
+
+KMEANS_EDGES: dict[int, tuple[float, ...]] = {
+    1: (-1.2079, 0.6389),
+    2: (-1.2079, 0.0317, 0.6389),
+    3: (-1.2079, -0.2986, 0.1685, 0.6389),
+    4: (-1.2079, -0.3821, -0.1140, 0.2262, 0.6389),
+    5: (-1.2079, -0.4485, -0.2495, -0.0339, 0.2654, 0.6389),
+    6: (-1.2079, -0.7360, -0.4198, -0.2259, -0.0249, 0.2679, 0.6389),
+    7: (-1.2079, -0.7388, -0.4395, -0.2643, -0.0919, 0.1208, 0.3578, 0.6389),
+    8: (-1.2079, -0.7388, -0.4399, -0.2686, -0.1042, 0.0846, 0.3000, 0.4574, 0.6389),
+}
+"""Shared k-means S2T edges for ``L = 1…8`` bins, fitted as the paper's re-ID study bins a
+gallery (1-d k-means over S2T ratios, edges at the midpoints between sorted centroids,
+outer bins open-ended) on a reference sample that no table evaluates: the BlazePose ratios
+of the 1,134 ground-truth boxes of TUD-Campus and TUD-Stadtmitte with a defined ratio
+(``scripts/fit_orientation_edges.py``, k-means++ seeded by 0)."""
 
 
 def s2t_ratio(keypoints: np.ndarray) -> np.ndarray:
@@ -87,3 +109,21 @@ def orientation_bin(ratios: np.ndarray, edges: np.ndarray) -> np.ndarray:
     r = np.asarray(ratios, dtype=np.float64)
     bins = np.searchsorted(edges[1:-1], r, side="right").astype(np.int64)
     return np.where(np.isnan(r), -1, bins)
+
+
+def binning_edges(binning: str, n_bins: int, low: float = -1.0, high: float = 1.0) -> np.ndarray:
+    """Shared S2T edges ``(n_bins + 1,)``: uniform over ``[low, high]``, or the k-means
+    edges of :data:`KMEANS_EDGES` (which ignore ``low`` and ``high``).
+
+    Raises
+    ------
+    ValueError
+        An unknown ``binning``, or ``kmeans`` with a number of bins outside the table.
+    """
+    if binning == "uniform":
+        return uniform_edges(n_bins, low, high)
+    if binning != "kmeans":
+        raise ValueError(f"orientation binning must be one of {BINNINGS}, got {binning!r}")
+    if n_bins not in KMEANS_EDGES:
+        raise ValueError(f"k-means edges exist for 1 to {max(KMEANS_EDGES)} bins, got {n_bins}")
+    return np.array(KMEANS_EDGES[n_bins])

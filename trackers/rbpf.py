@@ -5,11 +5,12 @@ a constant-velocity Kalman filter (:class:`trackers.rbpf_model.MotionModel`) wit
 (:mod:`trackers.gallery`). Per frame, for all particles at once:
 
 1. every track is predicted by ``dt`` seconds;
-2. detection ``j`` scores track ``t`` by the product of a spatial softmin (the tempered
-   Gaussian likelihood, or the paper's ``exp(-β d_M)``, gated at ``gate``) and the
-   appearance softmin ``exp(-γ d_A) / Σ`` over candidate tracks (``d_A`` the distance to
-   the track's closest gallery bin); a birth option scores like a track at Mahalanobis
-   distance ``birth_distance`` (:class:`trackers.rbpf_model.AssociationModel`);
+2. detection ``j`` scores track ``t`` by the product of a spatial softmin (the paper's
+   ``exp(-β d_M) / Σ exp(-β d_M)`` by default, or the tempered Gaussian
+   ``exp(-β (d_M² + log|S|) / 2) / Σ``, gated at ``gate``) and the appearance softmin
+   ``exp(-γ d_A) / Σ`` over candidate tracks (``d_A`` the distance to the track's closest
+   gallery bin); a birth option scores like a track at Mahalanobis distance
+   ``birth_distance`` (:class:`trackers.rbpf_model.AssociationModel`);
 3. each particle draws an association, detection by detection in decreasing score order,
    from those scores normalized over the tracks still free plus birth
    (:func:`trackers.proposal.sample_options`), and its importance weight is multiplied
@@ -40,7 +41,7 @@ from trackers.base import Tracker
 from trackers.gallery import GALLERY_KINDS, GallerySpec
 from trackers.geometry import cxcywh_to_ltwh, ltwh_to_cxcywh
 from trackers.kalman import CV_MEASURED, cv_update
-from trackers.orientation import s2t_ratio
+from trackers.orientation import binning_edges, s2t_ratio
 from trackers.output_ids import StableIds
 from trackers.particles import ParticleTracks
 from trackers.proposal import (
@@ -54,6 +55,8 @@ from trackers.rbpf_model import AssociationModel, MotionModel, PairScores
 from trackers.registry import register_preset, register_tracker
 from trackers.types import Detections, GallerySnapshot, TrackFrame
 
+SPATIAL_SCORES: tuple[str, ...] = ("paper", "gaussian")
+"""Forms of the spatial score (``spatial_score``)."""
 _PRUNE_EVERY = 16  # frames between clean-ups of the label → output id map
 _COMPACT_ROWS = 48  # pool rows (or twice the last live count) beyond which rows no
 # hypothesis refers to are dropped
@@ -80,14 +83,18 @@ class RBPFTracker(Tracker):
         Shared S2T bin edges (overrides ``n_bins`` and ``s2t_range``).
     s2t_range : tuple of float
         Range of the uniform default S2T edges.
+    orientation_bins : str
+        Default edges when ``edges`` is not given: ``"uniform"`` (``n_bins`` bins over
+        ``s2t_range``) or ``"kmeans"`` (the shared k-means edges of
+        :data:`trackers.orientation.KMEANS_EDGES`, 1 to 8 bins).
     budget : int
         Features kept per track by a ``full`` gallery.
-    spatial : str
-        ``"gaussian"`` (default): the tempered Gaussian likelihood
-        ``exp(-β (d_M² + log|S|) / 2)``, which also penalizes a track's own uncertainty so
-        long-coasting tracks do not pull in their neighbours' detections (it cut identity
-        switches by about 60 % on the MOT15 tuning sequences at one particle);
-        ``"mahalanobis"``: the paper's ``exp(-β d_M)``.
+    spatial_score : str
+        ``"paper"`` (default): the paper's softmin over the Mahalanobis distance,
+        ``exp(-β d_M)`` normalized over the detection's free candidate tracks and the birth;
+        ``"gaussian"``: the tempered Gaussian softmin ``exp(-β (d_M² + log|S|) / 2)``, which
+        also penalizes a track's own uncertainty so long-coasting tracks pull in fewer of
+        their neighbours' detections.
     beta : float
         Spatial sharpness β.
     gamma : float
@@ -128,8 +135,9 @@ class RBPFTracker(Tracker):
         n_bins: int = 6,
         edges: tuple[float, ...] | None = None,
         s2t_range: tuple[float, float] = (-1.0, 1.0),
+        orientation_bins: str = "uniform",
         budget: int = 100,
-        spatial: str = "gaussian",
+        spatial_score: str = "paper",
         beta: float = 1.0,
         gamma: float = 60.0,
         gate: float = 6.0,
@@ -150,10 +158,12 @@ class RBPFTracker(Tracker):
         rng: np.random.Generator | None = None,
     ) -> None:
         super().__init__(rng)
-        _check_params(n_particles, use_position, use_appearance, gallery, spatial, p_detect)
+        _check_params(n_particles, use_position, use_appearance, gallery, spatial_score, p_detect)
         if min_hits < 1 or max_age < 0 or report_coasting < 0:
             raise ValueError("need min_hits >= 1, max_age >= 0 and report_coasting >= 0")
         self.n_particles = int(n_particles)
+        if edges is None and orientation_bins != "uniform":
+            edges = tuple(binning_edges(orientation_bins, n_bins).tolist())
         self.spec = GallerySpec(
             kind=gallery,
             n_bins=n_bins,
@@ -165,7 +175,7 @@ class RBPFTracker(Tracker):
         self.assoc = AssociationModel(
             bool(use_position),
             bool(use_appearance),
-            spatial,
+            spatial_score,
             float(beta),
             float(gamma),
             float(gate),
@@ -451,7 +461,7 @@ def _check_params(
     use_position: bool,
     use_appearance: bool,
     gallery: str,
-    spatial: str,
+    spatial_score: str,
     p_detect: float,
 ) -> None:
     if n_particles < 1:
@@ -460,8 +470,8 @@ def _check_params(
         raise ValueError("at least one of use_position and use_appearance must be true")
     if gallery not in GALLERY_KINDS:
         raise ValueError(f"gallery must be one of {GALLERY_KINDS}, got {gallery!r}")
-    if spatial not in ("gaussian", "mahalanobis"):
-        raise ValueError(f"spatial must be 'gaussian' or 'mahalanobis', got {spatial!r}")
+    if spatial_score not in SPATIAL_SCORES:
+        raise ValueError(f"spatial_score must be one of {SPATIAL_SCORES}, got {spatial_score!r}")
     if not 0.0 < p_detect < 1.0:
         raise ValueError(f"p_detect must be in (0, 1), got {p_detect}")
 

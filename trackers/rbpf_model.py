@@ -133,7 +133,7 @@ class AssociationModel:
 
     use_position: bool = True
     use_appearance: bool = True
-    spatial: str = "gaussian"
+    spatial_score: str = "paper"
     beta: float = 1.0
     gamma: float = 60.0
     gate: float = 6.0
@@ -201,10 +201,10 @@ class AssociationModel:
                 log_var_b[:, 0:1] + log_var_b[:, 1:2] + log_var_b[:, 2:3] + log_var_b[:, 3:4]
             )
             per_row = np.empty((2, *d2.shape))  # proposal logit, target log-factor
-            if self.spatial == "gaussian":
+            if self.spatial_score == "gaussian":
                 np.multiply(-0.5 * self.beta, d2_ld, out=per_row[0])
                 birth_logit = (-0.5 * self.beta) * d2_ld_b
-            else:
+            else:  # the paper's softmin over the Mahalanobis distance
                 np.multiply(-self.beta, np.sqrt(d2), out=per_row[0])
                 birth_logit = np.full((n_det, 1), -self.beta * self.birth_distance)
             np.subtract(np.log(self.p_detect), 0.5 * (d2_ld + 4 * _LOG_2PI), out=per_row[1])

@@ -44,7 +44,7 @@ from simnet.fusion.positions import PositionParams, position_cost
 from simnet.network.base import Delivery, Network
 from trackers.association import match, time_gate, weighted_bin_distance
 from trackers.gallery import GallerySpec, cross_distance
-from trackers.orientation import s2t_ratio
+from trackers.orientation import binning_edges, s2t_ratio
 from trackers.types import Detections, GallerySnapshot, TrackFrame
 
 MAX_ALIASES = 8  # label evidence sent per track
@@ -62,6 +62,8 @@ def representation(cfg: FusionConfig) -> GallerySpec:
     kind = "orientation" if cfg.policy in ("detections", "none") else cfg.policy
     kind = "mean" if kind == "positions" else kind  # kept for lifetimes, never sent
     edges = tuple(cfg.edges) if cfg.edges is not None else None
+    if edges is None and cfg.bin_edges == "kmeans":
+        edges = tuple(binning_edges("kmeans", cfg.bins).tolist())
     return GallerySpec(kind, cfg.bins, edges, tuple(cfg.s2t_range), cfg.full_budget)
 
 

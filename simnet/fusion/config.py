@@ -13,6 +13,7 @@ from simnet.fusion.dissemination import (
     DisseminationConfig,
     dissemination_from,
 )
+from trackers.orientation import KMEANS_EDGES
 
 Policy = Literal["none", "detections", "full", "mean", "random", "orientation", "positions"]
 POLICIES: tuple[str, ...] = (
@@ -50,6 +51,12 @@ class FusionConfig(Section):
     )
     s2t_range: tuple[float, float] = Field(
         (-1.0, 1.0), description="range of the L uniform S2T bins of orientation galleries"
+    )
+    bin_edges: Literal["uniform", "kmeans"] = Field(
+        "uniform",
+        description="S2T edges of orientation galleries when edges is not given: uniform "
+        "(L bins over s2t_range) | kmeans (the shared k-means edges of "
+        "trackers.orientation.KMEANS_EDGES, L <= 8)",
     )
     full_budget: int = Field(
         200, ge=1, le=65535, description="features kept per track by a full gallery"
@@ -164,4 +171,6 @@ class FusionConfig(Section):
         lo, hi = self.s2t_range
         if not lo < hi:
             raise ValueError("s2t_range must be (low, high) with low < high")
+        if self.bin_edges == "kmeans" and self.edges is None and self.bins not in KMEANS_EDGES:
+            raise ValueError(f"bin_edges kmeans needs bins <= {max(KMEANS_EDGES)}, got {self.bins}")
         return self

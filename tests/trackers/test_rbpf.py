@@ -21,8 +21,12 @@ def test_five_walkers_idf1() -> None:
 
 
 def test_one_particle_without_appearance_is_a_single_hypothesis_tracker() -> None:
+    """With one particle nothing corrects the proposal's draws, so this uses the sharper
+    Gaussian spatial score; the paper's softer ``exp(-β d_M)`` needs the particles (below)."""
     gt, frames = walkers_sequence(5, 120, np.random.default_rng(2))
-    tracker = RBPFTracker(n_particles=1, use_appearance=False, rng=np.random.default_rng(3))
+    tracker = RBPFTracker(
+        n_particles=1, use_appearance=False, spatial_score="gaussian", rng=np.random.default_rng(3)
+    )
     res = []
     for f, dets in enumerate(frames, start=1):
         out = tracker.step(dets, 0.1)
@@ -32,6 +36,19 @@ def test_one_particle_without_appearance_is_a_single_hypothesis_tracker() -> Non
     assert m["IDF1"] >= 0.95 and m["IDSW"] == 0
     # Reports start after min_hits = 3 consecutive hits; boxes close to the truth.
     assert m["MOTP"] > 0.9
+
+
+def test_paper_spatial_score_with_particles_tracks_the_same_walkers() -> None:
+    gt, frames = walkers_sequence(5, 120, np.random.default_rng(2))
+    for seed in (3, 5):  # seed 5 fragments tracks at one particle with this score
+        tracker = RBPFTracker(
+            n_particles=20,
+            use_appearance=False,
+            spatial_score="paper",
+            rng=np.random.default_rng(seed),
+        )
+        m = evaluate_sequence(gt, run_tracker(tracker, frames))
+        assert m["IDF1"] >= 0.95 and m["IDSW"] == 0
 
 
 def test_tentative_then_confirmed_then_dies_after_max_age() -> None:

@@ -14,6 +14,7 @@ from __future__ import annotations
 import itertools
 
 import numpy as np
+import pytest
 
 from trackers import Detections
 from trackers.geometry import ltwh_to_cxcywh
@@ -23,13 +24,15 @@ from trackers.rbpf import RBPFTracker
 N_DRAWS = 40_000
 
 
-def _setup() -> tuple[RBPFTracker, object, int]:
+def _setup(form: str) -> tuple[RBPFTracker, object, int]:
     tracker = RBPFTracker(
         n_particles=1,
         use_appearance=False,
+        spatial_score=form,
         p_detect=0.8,
         gate=12.0,
         beta=0.3,
+        birth_distance=4.5,
         meas_pos=0.3,
         birth_prior=2.0,
         rng=np.random.default_rng(4),
@@ -90,8 +93,9 @@ def _enumerate(
     return out
 
 
-def test_weights_and_posterior_match_enumeration() -> None:
-    tracker, scores, n_alive = _setup()
+@pytest.mark.parametrize("form", ["paper", "gaussian"])
+def test_weights_and_posterior_match_enumeration(form: str) -> None:
+    tracker, scores, n_alive = _setup(form)
     assert n_alive == 2 and scores.options.logit.shape[1] == 3
     table = _enumerate(scores, n_alive, float(tracker._log_miss))
     assert len(table) >= 10  # the middle detection competes for both tracks
@@ -122,5 +126,6 @@ def test_weights_and_posterior_match_enumeration() -> None:
     # an ambiguous case where the weights matter: the proposal is far from the posterior,
     # whose mode puts the two near detections (draw positions 0, 1) on their tracks and
     # makes the middle one a birth (option 2 = birth: slots are [0, 1, -1])
-    assert np.abs(q - post).max() > 0.2 and post.max() < 0.5
+    # (the target is the same for both spatial forms; only the proposal differs)
+    assert np.abs(q - post).max() > {"paper": 0.15, "gaussian": 0.2}[form] and post.max() < 0.5
     assert keys[int(post.argmax())] == (0, 1, 2)
