@@ -136,8 +136,8 @@ class AssociationModel:
     spatial_score: str = "paper"
     beta: float = 1.0
     gamma: float = 60.0
-    gate: float = 6.0
-    birth_distance: float = 4.5
+    gate: float = 8.0
+    birth_distance: float = 4.0
     birth_appearance: float = 0.7
     p_detect: float = 0.5
     birth_prior: float = 20.0
