@@ -253,4 +253,10 @@ class AppearanceTracker(Tracker):
             last_boxes=cxcywh_to_ltwh(self._x[keep][:, [0, 2, 4, 5]]),
             last_frames=self._last[keep].copy(),
             kind="full",
+            mean=self._gal[2][keep].copy(),
+            n_mean=self._gal[3][keep].copy(),
         )
+
+    def gallery_spec(self) -> GallerySpec:
+        """The representation of :meth:`gallery`: a ``full`` ring buffer of ``budget``."""
+        return self.spec

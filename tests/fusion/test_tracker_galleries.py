@@ -76,14 +76,16 @@ def _expected(person: int, frames: range) -> tuple[np.ndarray, np.ndarray]:
     return bins / np.maximum(counts, 1)[:, None], counts
 
 
-def _run(policy: str, source: str = "tracker"):
-    tracker = make_tracker("pos-ori", {"n_particles": 5}, rng=np.random.default_rng(3))
+def _run(policy: str, source: str = "tracker", name: str = "pos-ori", **fusion):
+    params = {"n_particles": 5} if name == "pos-ori" else {}
+    tracker = make_tracker(name, params, rng=np.random.default_rng(3))
     cfg = FusionConfig(
         policy=policy,
         precision="fp32",
         min_track_features=1,
         updated_only=False,
         gallery_source=source,
+        **fusion,
     )
     net = _Capture()
     agent = FusionAgent(0, "cam0", cfg, net, np.random.default_rng(0))  # type: ignore[arg-type]
@@ -147,6 +149,20 @@ def test_mean_policy_sends_the_trackers_overall_mean() -> None:
         f = np.stack([_features(k)[person] for k in range(N_FRAMES)])
         assert msg.counts[row, 0] == N_FRAMES
         np.testing.assert_allclose(msg.bins[row, 0], f.mean(axis=0), atol=1e-6)
+
+
+def test_appearance_tracker_sends_its_own_ring_buffer() -> None:
+    """DeepSORT's ``full`` gallery (budget 100) is sent as it keeps it when the policy's
+    budget is the same: all eight features, in ring order."""
+    tracker, msg, uses = _run("full", name="appearance", full_budget=100)
+    assert uses
+    for person, row in enumerate(_person_rows(tracker, msg)):
+        kept = msg.counts[row] > 0
+        assert kept.sum() == N_FRAMES and kept[:N_FRAMES].all()
+        want = np.stack([_features(k)[person] for k in range(N_FRAMES)])
+        np.testing.assert_array_equal(msg.bins[row, :N_FRAMES], want)
+    _, msg_book, uses = _run("full", source="book", name="appearance", full_budget=100)
+    assert not uses and (msg_book.counts > 0).sum(axis=1).tolist() == [N_FRAMES - 2] * 2
 
 
 def test_which_tracker_galleries_fit_a_policy() -> None:
