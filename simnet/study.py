@@ -8,7 +8,11 @@ Three studies, each a table in the paper's layout and a figure:
   (:func:`simnet.sensing.replay.replay_sequence` in ``gt`` mode, 80/20 gallery/query split,
   :func:`analysis.reid.reid_study`);
 - **single camera** (Table I): the four RBPF presets on the three sequences from the public
-  detections (scenarios ``paper_single_*.yaml``): IDF1 IDP IDR FP FN IDs MOTA MOTP;
+  detections (scenarios ``paper_single_*.yaml``), with each of the two spatial scores
+  (``spatial_score: paper`` and ``gaussian``): IDF1 IDP IDR FP FN IDs MOTA MOTP; and on
+  PETS09-S2L1 with real appearance (features and keypoints from the video's crops,
+  ``image_pets09.yaml``) beside the same scenario's synthetic looks (the colour-hist preset,
+  calibrated to those features);
 - **multi camera** (Table II): every sharing policy on ``walkway3.yaml`` and ``campus.yaml``:
   multi-camera IDF1 IDP IDR and bytes on air per node per second.
 
@@ -56,6 +60,19 @@ PRESETS = {
 }
 """Tracker preset → the paper's column name in Table I."""
 
+APPEARANCE_ONLY = ("reid-mean", "reid-ori")
+"""Presets without position: their runs do not depend on the spatial score."""
+SPATIAL_SCORES = ("paper", "gaussian")
+"""The RBPF's two spatial scores, both reported in Table I (``paper``: the presets' default)."""
+REAL_FILES = {"PETS09-S2L1": "image_pets09.yaml"}
+"""Sequences of Table I also run with real appearance (their video's crops)."""
+APPEARANCES = {
+    "synthetic pets-cnn": [],
+    "real colour-hist": [],
+    "synthetic colour-hist": ["sensors[0].appearance.kind=model"],
+}
+"""Appearance label → overrides: the ``paper_single_*`` scenarios' calibrated synthetic looks,
+and ``image_pets09.yaml``'s real crops or its synthetic looks (the colour-hist preset)."""
 TABLE1 = ("IDF1", "IDP", "IDR", "FP", "FN", "IDSW", "MOTA", "MOTP")
 MULTICAM_FILES = ("walkway3.yaml", "campus.yaml")
 REID_APPEARANCE: dict[str, Any] = dict(CALIBRATED_PETS_CNN)
@@ -193,21 +210,46 @@ def _run(file: Path, overrides: list[str], out: Path) -> dict:
     return metrics
 
 
+def table1_runs() -> list[tuple[str, str, str]]:
+    """``(sequence, appearance, scenario file)`` of every Table I block, in report order."""
+    runs = [(seq, "synthetic pets-cnn", name) for seq, name in SINGLE_FILES.items()]
+    for seq, name in REAL_FILES.items():
+        runs += [(seq, "real colour-hist", name), (seq, "synthetic colour-hist", name)]
+    return runs
+
+
 def single_camera_table(out: Path, opts: StudyOptions) -> pd.DataFrame:
-    """Table I: one row per (sequence, preset, seed) with the paper's eight columns."""
-    rows = []
-    for seq, name in SINGLE_FILES.items():
-        for preset, column in PRESETS.items():
-            for seed in opts.seeds:
-                opts.log(f"single camera: {seq} {preset} seed {seed}")
-                sets = [f"tracker.id={preset}", f"seed={seed}"]
-                if opts.quick:
-                    sets.append("duration=3")
-                metrics = _run(SCENARIOS / name, sets, out / f"{seq}-{preset}-s{seed}")
-                cam = metrics["cameras"]["cam"]
-                row = {"sequence": seq, "tracker": column, "seed": seed}
-                rows.append(row | {k: cam[k] for k in TABLE1})
+    """Table I: one row per (sequence, appearance, spatial score, preset, seed) with the
+    paper's eight columns."""
+    rows: list[dict[str, Any]] = []
+    for seq, looks, name in table1_runs():
+        for spatial in SPATIAL_SCORES:
+            for preset, column in PRESETS.items():
+                for seed in opts.seeds:
+                    key = {"sequence": seq, "appearance": looks, "tracker": column, "seed": seed}
+                    if spatial != SPATIAL_SCORES[0] and preset in APPEARANCE_ONLY:
+                        # no spatial score without position: the same run as the first form
+                        same = next(r for r in rows if key.items() <= r.items())
+                        rows.append(same | {"spatial": spatial})
+                        continue
+                    opts.log(f"single camera: {seq} {looks} {spatial} {preset} seed {seed}")
+                    cam = _single_run(name, looks, spatial, preset, seed, out, opts.quick)
+                    rows.append(key | {"spatial": spatial} | {k: cam[k] for k in TABLE1})
     return pd.DataFrame(rows)
+
+
+def _single_run(
+    name: str, looks: str, spatial: str, preset: str, seed: int, out: Path, quick: bool
+) -> dict[str, Any]:
+    """The camera metrics of one Table I run."""
+    sets = [f"tracker.id={preset}", f"seed={seed}", *APPEARANCES[looks]]
+    sets.append(f"tracker.params.spatial_score={spatial}")
+    if quick:
+        sets.append("duration=3")
+        if name in REAL_FILES.values():  # features of the first frames only
+            sets.append("sensors[0].source.frames=[1, 21]")
+    run_dir = out / f"{Path(name).stem}-{looks.replace(' ', '-')}-{spatial}-{preset}-s{seed}"
+    return _run(SCENARIOS / name, sets, run_dir)["cameras"]["cam"]
 
 
 # --- multi camera ---------------------------------------------------------------------------
@@ -266,8 +308,11 @@ def _idf1_spread(df: pd.DataFrame, by: list[str]) -> pd.Series:
 
 
 def _table1_layout(df: pd.DataFrame) -> pd.DataFrame:
-    """The paper's layout: rows = sequence, columns = tracker, cells IDF1/IDP/…/MOTP (seed
-    means; FP, FN and IDs rounded to integers)."""
+    """The paper's layout: rows = sequence (with appearance and spatial score when the table
+    holds several), columns = tracker, cells IDF1/IDP/…/MOTP (seed means; FP, FN and IDs
+    rounded to integers)."""
+    df = df.assign(sequence=_row_label(df)).drop(columns=["appearance", "spatial"], errors="ignore")
+    order = list(dict.fromkeys(df["sequence"]))
     pct = _percent(seed_means(df, ["sequence", "tracker"]), ["IDF1", "IDP", "IDR", "MOTA", "MOTP"])
 
     def cell(r: pd.Series) -> str:
@@ -277,7 +322,17 @@ def _table1_layout(df: pd.DataFrame) -> pd.DataFrame:
 
     pct["cell"] = pct.apply(cell, axis=1)
     wide = pct.pivot(index="sequence", columns="tracker", values="cell")
-    return wide.reindex(index=list(SEQUENCES), columns=list(PRESETS.values()))
+    return wide.reindex(index=order, columns=list(PRESETS.values()))
+
+
+def _row_label(df: pd.DataFrame) -> pd.Series:
+    """A Table I row's name: the sequence, then its appearance and spatial score (where the
+    table has them)."""
+    label = df["sequence"].astype(str)
+    for key in ("appearance", "spatial"):
+        if key in df.columns:
+            label = label + ", " + df[key].astype(str)
+    return label
 
 
 def write_paper_report(out: Path, data_root: Path, opts: StudyOptions) -> Path:
@@ -308,6 +363,44 @@ def write_paper_report(out: Path, data_root: Path, opts: StudyOptions) -> Path:
     return report
 
 
+def table1_markdown(single: pd.DataFrame, n_seeds: int) -> list[str]:
+    """The lines of the Table I section: one table per spatial score on the synthetic looks,
+    the real-appearance block, and the IDF1 spreads."""
+    parts = [
+        "Public detections; cells are IDF1 / IDP / IDR / FP / FN / IDs / MOTA / MOTP "
+        "(percent for rates, MOTP = mean IoU of matches).",
+        "",
+    ]
+    synthetic = single[single["appearance"] == "synthetic pets-cnn"]
+    for spatial in SPATIAL_SCORES:
+        part = synthetic[synthetic["spatial"] == spatial].drop(columns=["appearance", "spatial"])
+        if len(part):
+            parts += [
+                f"Synthetic looks (calibrated `pets-cnn`), `spatial_score: {spatial}`"
+                + (" (the presets' default):" if spatial == "paper" else ":"),
+                "",
+                markdown_table(_table1_layout(part)),
+                "",
+            ]
+    real = single[single["appearance"] != "synthetic pets-cnn"]
+    if len(real):
+        parts += [
+            "Real appearance: features (colour histogram) and keypoints (BlazePose) from each "
+            "detection's crop of the video (`image_pets09.yaml`), beside the same scenario with "
+            "synthetic looks (the `colour-hist` preset, calibrated to those features):",
+            "",
+            markdown_table(_table1_layout(real)),
+            "",
+        ]
+    labelled = single.assign(sequence=_row_label(single))
+    spread = _idf1_spread(labelled, ["sequence", "tracker"]).rename("IDF1").reset_index()
+    order = list(dict.fromkeys(spread["sequence"]))
+    spread = spread.pivot(index="sequence", columns="tracker", values="IDF1")
+    spread = spread.reindex(index=order, columns=list(PRESETS.values()))
+    parts += [f"IDF1 (%), mean ± standard deviation over {n_seeds} seed(s):", ""]
+    return [*parts, markdown_table(spread), ""]
+
+
 def _report_text(
     reid: pd.DataFrame, single: pd.DataFrame, multi: pd.DataFrame, opts: StudyOptions, wall: float
 ) -> str:
@@ -327,9 +420,6 @@ def _report_text(
     m = _percent(seed_means(multi, ["scenario", "policy"]), ["IDF1", "IDP", "IDR"])
     m["bytes_per_node_s"] = m["bytes_per_node_s"].round(1)
     m.insert(2, "IDF1 ± std", _idf1_spread(multi, ["scenario", "policy"]).to_numpy())
-    spread = _idf1_spread(single, ["sequence", "tracker"]).rename("IDF1").reset_index()
-    spread = spread.pivot(index="sequence", columns="tracker", values="IDF1")
-    spread = spread.reindex(index=list(SEQUENCES), columns=list(PRESETS.values()))
     seeds = opts.seeds
     seed_text = f"seed {seeds[0]}" if len(seeds) == 1 else f"seeds {seeds[0]}–{seeds[-1]}"
     parts = [
@@ -355,15 +445,7 @@ def _report_text(
         "",
         "## Single camera (paper Table I)",
         "",
-        "Public detections; cells are IDF1 / IDP / IDR / FP / FN / IDs / MOTA / MOTP "
-        "(percent for rates, MOTP = mean IoU of matches).",
-        "",
-        markdown_table(_table1_layout(single)),
-        "",
-        f"IDF1 (%), mean ± standard deviation over {len(seeds)} seed(s):",
-        "",
-        markdown_table(spread),
-        "",
+        *table1_markdown(single, len(seeds)),
         "## Multi camera (paper Table II), every sharing policy",
         "",
         "Multi-camera identity metrics over all cameras with global ids (percent) and bytes "

@@ -9,7 +9,7 @@ from typer.testing import CliRunner
 
 from simnet.cli_study import study_app
 from simnet.fusion.config import POLICIES
-from simnet.study import PRESETS, SEQUENCES
+from simnet.study import PRESETS, SEQUENCES, SPATIAL_SCORES, table1_runs
 
 
 def test_study_paper_quick_writes_every_table_and_figure(data_root: Path, tmp_path: Path) -> None:
@@ -25,10 +25,17 @@ def test_study_paper_quick_writes_every_table_and_figure(data_root: Path, tmp_pa
         assert f"]({figure})" in report
         assert (out / figure).stat().st_size > 1000
     single = pd.read_csv(out / "single_camera.csv")
-    assert len(single) == len(SEQUENCES) * len(PRESETS) * 2
+    # both spatial scores; PETS09-S2L1 also with real appearance and its synthetic twin
+    assert len(table1_runs()) == len(SEQUENCES) + 2
+    assert len(single) == len(table1_runs()) * len(SPATIAL_SCORES) * len(PRESETS) * 2
     assert set(single["seed"]) == {1, 2}
     assert set(single["tracker"]) == set(PRESETS.values())
-    # Table I cells: eight slash-separated numbers per sequence and preset
+    assert set(single["spatial"]) == {"paper", "gaussian"}
+    pets_looks = set(single[single["sequence"] == "PETS09-S2L1"]["appearance"])
+    assert pets_looks == {"synthetic pets-cnn", "real colour-hist", "synthetic colour-hist"}
+    assert "| PETS09-S2L1, real colour-hist, paper |" in report
+    # Table I cells: eight slash-separated numbers per sequence and preset (the first
+    # table is the synthetic looks with the presets' paper spatial score)
     row = next(line for line in report.splitlines() if line.startswith("| PETS09-S2L1 |"))
     cells = [c.strip() for c in row.strip("|").split("|")][1:]
     cells_order = list(PRESETS.values())
@@ -36,7 +43,12 @@ def test_study_paper_quick_writes_every_table_and_figure(data_root: Path, tmp_pa
     multi = pd.read_csv(out / "multi_camera.csv")
     assert len(multi) == 2 * len(POLICIES) * 2
     # the report's numbers are the seed means of the CSV rows
-    pets = single[(single["sequence"] == "PETS09-S2L1") & (single["tracker"] == cells_order[0])]
+    pets = single[
+        (single["sequence"] == "PETS09-S2L1")
+        & (single["appearance"] == "synthetic pets-cnn")
+        & (single["spatial"] == "paper")
+        & (single["tracker"] == cells_order[0])
+    ]
     assert cells[0].split("/")[0] == f"{100 * pets['IDF1'].mean():.1f}"
     bytes_by_policy = multi.groupby("policy")["bytes_per_node_s"].mean()
     assert bytes_by_policy["none"] == 0.0
