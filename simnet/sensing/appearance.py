@@ -51,7 +51,14 @@ nothing changes, bit for bit) and on in the calibrated presets:
 - **occlusion mixing** (``occlusion_mix`` κ > 0): an observation whose box is covered by a
   fraction ``c`` (the camera model's ``1 - visibility``) becomes
   ``(1 - w)·x + w·y`` before the camera shift and noise, ``w = min(1, κ·c)``, where ``y``
-  is the clean look of the occluding person (when known) or a fresh background look.
+  is the clean look of the occluding person (when known) or a fresh background look;
+- **look-alike sway** (``lookalike_sway`` σ > 0): what sets a person apart from their
+  look-alikes fades and returns over time (pose, resolution, lighting hide or show the
+  details): the clean look gains ``σ·g_i(t)·δ_i``, with ``δ_i`` the person's own part of
+  the identity vector (``sqrt(1 - λ)·separability·z_i``; all of it without clusters) and
+  ``g_i`` a scalar Gaussian process of unit variance with correlation time ``drift_time``.
+  A person's variation then lies along the directions that separate them from their
+  look-alikes, as in real features.
 
 The relative viewing angle is the person's heading minus the bearing from the camera to the
 person (rad): 0 means the camera sees the person's back, ``π`` their front.
@@ -69,6 +76,7 @@ _IDENTITY_STREAM = 2
 _POPULATION_STREAM = 3
 _DRIFT_STREAM = 4
 _CLUSTER_STREAM = 5
+_SWAY_STREAM = 6
 
 
 class AppearanceModel:
@@ -116,6 +124,9 @@ class AppearanceModel:
     occlusion_mix : float
         κ: an observation covered by a fraction ``c`` mixes in ``min(1, κ c)`` of the
         occluder's (or background's) look (0 = none).
+    lookalike_sway : float
+        σ: time-correlated scaling of a person's own (within-cluster) identity part
+        (0 = none).
     """
 
     def __init__(
@@ -137,6 +148,7 @@ class AppearanceModel:
         lookalike_clusters: int = 0,
         lookalike_share: float = 0.0,
         occlusion_mix: float = 0.0,
+        lookalike_sway: float = 0.0,
     ) -> None:
         if dim < 1 or n_facets < 1:
             raise ValueError(f"dim and n_facets must be >= 1, got {dim}, {n_facets}")
@@ -149,14 +161,21 @@ class AppearanceModel:
         ):
             if value < 0:
                 raise ValueError(f"{name} must be >= 0, got {value}")
-        if lookalike_clusters < 0 or not 0.0 <= lookalike_share < 1.0 or occlusion_mix < 0:
+        if (
+            lookalike_clusters < 0
+            or not 0.0 <= lookalike_share < 1.0
+            or occlusion_mix < 0
+            or lookalike_sway < 0
+        ):
             raise ValueError(
-                "need lookalike_clusters >= 0, 0 <= lookalike_share < 1, occlusion_mix >= 0; "
-                f"got {lookalike_clusters}, {lookalike_share}, {occlusion_mix}"
+                "need lookalike_clusters >= 0, 0 <= lookalike_share < 1, occlusion_mix >= 0, "
+                f"lookalike_sway >= 0; got {lookalike_clusters}, {lookalike_share}, "
+                f"{occlusion_mix}, {lookalike_sway}"
             )
         self.lookalike_clusters = int(lookalike_clusters)
         self.lookalike_share = float(lookalike_share) if lookalike_clusters else 0.0
         self.occlusion_mix = float(occlusion_mix)
+        self.lookalike_sway = float(lookalike_sway)
         self.rng = rng if rng is not None else np.random.default_rng(0)
         self.mirror_symmetric = bool(mirror_symmetric)
         if self.mirror_symmetric and n_facets < 2:
@@ -180,6 +199,8 @@ class AppearanceModel:
         self._id_scales = None if id_dim is None else look_scales(self.dim, id_dim)
         scales = look_scales(self.dim, None) if self._scales is None else self._scales
         self._drift = DriftTable(scales, self.drift_time) if self.drift > 0 else None
+        self._sway = DriftTable(np.ones(1), self.drift_time) if self.lookalike_sway > 0 else None
+        self._own = np.zeros((0, dim), np.float32)  # δ_i by row, only with the sway
         pop = np.random.default_rng([self.seed, _POPULATION_STREAM])
         self._mean = pop.standard_normal(self.dim) / np.sqrt(self.dim)
         self._rows: dict[int, int] = {}
@@ -197,15 +218,20 @@ class AppearanceModel:
             return z * (1.0 / np.sqrt(self.dim))
         return z * self._id_scales
 
-    def _draw_identity(self, person_id: int) -> np.ndarray:
+    def _draw_identity(self, person_id: int) -> tuple[np.ndarray, np.ndarray]:
+        """Facets ``(n_facets, D)`` of one identity and its own identity part ``δ_i`` ``(D,)``."""
         g = np.random.default_rng([self.seed, _IDENTITY_STREAM, person_id])
         u = self._shape(g.standard_normal(self.dim))
         v = self._shape(g.standard_normal((self.n_facets, self.dim)))
         if self.lookalike_share > 0:
             cu, cv = self.cluster_centre(self.cluster_of(person_id))
             a, b = np.sqrt(1.0 - self.lookalike_share), np.sqrt(self.lookalike_share)
+            own = a * self.separability * u
             u, v = a * u + b * cu, a * v + b * cv
-        return self._mean + self.separability * u + self.orientation_strength * v
+            facets = self._mean + self.separability * u + self.orientation_strength * v
+            return facets, own
+        own = self.separability * u
+        return self._mean + own + self.orientation_strength * v, own
 
     def cluster_of(self, person_id: int) -> int:
         """Look-alike cluster (0 … K-1) of identity ``person_id`` (needs K > 0)."""
@@ -229,10 +255,19 @@ class AppearanceModel:
                 grown = np.zeros((max(16, 2 * self._n), self.n_facets, self.dim), np.float32)
                 grown[: self._n] = self._facets[: self._n]
                 self._facets = grown
-            self._facets[self._n] = self._draw_identity(person_id)
+                if self._sway is not None:
+                    own = np.zeros((len(grown), self.dim), np.float32)
+                    own[: self._n] = self._own[: self._n]
+                    self._own = own
+            self._facets[self._n], own_part = self._draw_identity(person_id)
             if self._drift is not None:
                 g = np.random.default_rng([self.seed, _DRIFT_STREAM, person_id])
                 self._drift.set_row(self._n, g)
+            if self._sway is not None:
+                self._own[self._n] = own_part
+                self._sway.set_row(
+                    self._n, np.random.default_rng([self.seed, _SWAY_STREAM, person_id])
+                )
             row = self._rows[person_id] = self._n
             self._n += 1
         return row
@@ -278,24 +313,33 @@ class AppearanceModel:
     def clean(self, person_ids: np.ndarray, view_angle: np.ndarray) -> np.ndarray:
         """Noise-free interpolated embeddings ``(n, D)`` float32 (not normalised)."""
         rows = self.rows(person_ids)
+        return self._interpolate(self._facets, rows, view_angle)
+
+    def _interpolate(
+        self, table: np.ndarray, rows: np.ndarray, view_angle: np.ndarray
+    ) -> np.ndarray:
+        """Facet rows ``table[rows]`` ``(n, n_facets, D)`` interpolated at the view angles."""
+        angle = np.asarray(view_angle, dtype=np.float64)
         if self.mirror_symmetric:
-            return self._clean_mirrored(rows, np.asarray(view_angle, dtype=np.float64))
-        pos = np.mod(np.asarray(view_angle, dtype=np.float64), 2 * np.pi)
+            return self._clean_mirrored(table, rows, angle)
+        pos = np.mod(angle, 2 * np.pi)
         pos = pos * (self.n_facets / (2 * np.pi))
         k0 = np.floor(pos).astype(np.int64) % self.n_facets
         w = (pos - np.floor(pos)).astype(np.float32)[:, None]
         k1 = (k0 + 1) % self.n_facets
-        f0 = self._facets[rows, k0]
-        return f0 + w * (self._facets[rows, k1] - f0)
+        f0 = table[rows, k0]
+        return f0 + w * (table[rows, k1] - f0)
 
-    def _clean_mirrored(self, rows: np.ndarray, view_angle: np.ndarray) -> np.ndarray:
+    def _clean_mirrored(
+        self, table: np.ndarray, rows: np.ndarray, view_angle: np.ndarray
+    ) -> np.ndarray:
         """Facets spread over [0, π] of ``|a|``: left and right profiles look the same."""
         a = np.abs(np.mod(view_angle + np.pi, 2 * np.pi) - np.pi)  # in [0, π]
         pos = a * ((self.n_facets - 1) / np.pi)
         k0 = np.minimum(np.floor(pos).astype(np.int64), self.n_facets - 2)
         w = (pos - k0).astype(np.float32)[:, None]
-        f0 = self._facets[rows, k0]
-        return f0 + w * (self._facets[rows, k0 + 1] - f0)
+        f0 = table[rows, k0]
+        return f0 + w * (table[rows, k0 + 1] - f0)
 
     def drift_vectors(self, person_ids: np.ndarray, time: np.ndarray | float) -> np.ndarray:
         """Unscaled drift ``n_i(t)`` ``(n, D)`` float32 of identities ``person_ids`` (>= 0).
@@ -368,6 +412,9 @@ class AppearanceModel:
                 t = self._times(time, n)
                 drift = self._drift(self.rows(ids[real]), t[real])
                 raw[real] += np.float32(self.drift) * drift
+            if self._sway is not None:
+                t = self._times(time, n)
+                raw[real] += self._sway_term(ids[real], angle[real], t[real])
         n_clutter = int(n - real.sum())
         if n_clutter:
             fresh = self.rng.standard_normal((n_clutter, self.dim))
@@ -388,6 +435,12 @@ class AppearanceModel:
         norm = np.sqrt(np.einsum("ij,ij->i", raw, raw))[:, None]
         raw /= np.maximum(norm, np.float32(1e-12))
         return raw
+
+    def _sway_term(self, ids: np.ndarray, angle: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """``σ·g_i(t)·δ_i`` ``(n, D)`` float32 of identities ``ids`` (>= 0)."""
+        rows = self.rows(ids)
+        g = self._sway(rows, t)  # (n, 1): unit-variance scalar process per identity
+        return (np.float32(self.lookalike_sway) * g) * self._own[rows]
 
     def _mix_occluders(
         self,

@@ -60,6 +60,7 @@ CALIBRATED_PETS_COLOUR_HIST: dict[str, Any] = {
     "camera_shift": 0.0,
     "lookalike_clusters": 8,
     "lookalike_share": 0.995,
+    "lookalike_sway": 0.0,
     "occlusion_mix": 1.04,
 }
 """Every term of ``AppearanceModel`` fitted to the colour-histogram embedder (6 stripes, HSV
@@ -70,12 +71,13 @@ synthetic; the share sits at the top of its range) and the occlusion mix to the 
 mean-gallery rank-1 from uncovered to more than half covered queries (68.8 points real and
 synthetic)."""
 
-LOOKALIKE_KEYS = ("lookalike_clusters", "lookalike_share", "occlusion_mix")
+LOOKALIKE_KEYS = ("lookalike_clusters", "lookalike_share", "lookalike_sway", "occlusion_mix")
 
 PRESET_PETS_CNN: dict[str, Any] = {
     **CALIBRATED_PETS_CNN,
     "lookalike_clusters": 8,
     "lookalike_share": 0.0,
+    "lookalike_sway": 0.0,
     "occlusion_mix": 0.61,
 }
 """The ``pets-cnn`` preset: :data:`CALIBRATED_PETS_CNN` with occlusion mixing and the

@@ -58,6 +58,7 @@ def build_appearance(
         lookalike_clusters=identities.lookalike_clusters,
         lookalike_share=identities.lookalike_share,
         occlusion_mix=identities.occlusion_mix,
+        lookalike_sway=identities.lookalike_sway,
     )
 
 

@@ -14,14 +14,17 @@ BlazePose keypoints; both cached per sequence in ``--cache``):
    of covered parts are hidden by the camera model on top of that.
 3. **Look-alikes** — the share ``λ`` of ``K`` look-alike clusters is chosen so that the
    median nearest-other-identity ratio (:mod:`analysis.appearance_lookalike`) of synthetic
-   crops matches the real one.
+   crops matches the real one, and the sway ``σ`` so that the share of within-identity
+   variance along the direction to the nearest other identity
+   (:func:`analysis.appearance_lookalike.variation_alignment`, uncovered crops) does: how
+   near look-alikes are, and how much a person's own variation points at them.
 4. **Occlusion mixing** — ``κ`` is chosen so that the fall of mean-gallery rank-1 from
    uncovered to more than half covered queries (:mod:`analysis.appearance_occlusion`) of
    synthetic crops matches the real fall.
 
 Synthetic crops are always drawn on the real crops' boxes, headings, times, covered
 fractions and occluders (:func:`simnet.vision.calibration_crops.synthetic_crops`). Steps 3
-and 4 are repeated once (each changes the other's statistic a little). Nothing is tuned to a
+and 4 are repeated once (each changes the others' statistics a little). Nothing is tuned to a
 rank-1 by gallery representation: that is the **validation**, on the ``--validate``
 sequences (out of sample: other people, other cameras), real beside synthetic.
 """
@@ -40,7 +43,11 @@ import numpy as np
 import pandas as pd
 
 from analysis.appearance_fit import fit_appearance, orientation_from_s2t
-from analysis.appearance_lookalike import fit_increasing, lookalike_statistic
+from analysis.appearance_lookalike import (
+    fit_increasing,
+    lookalike_statistic,
+    variation_alignment,
+)
 from analysis.appearance_occlusion import rank1_by_cover
 from simnet.sensing.keypoints import KeypointParams
 from simnet.sensing.keypoints_fit import PoseFit, fit_pose_errors
@@ -63,7 +70,7 @@ class ExtendedFit:
     pose : PoseFit
         The pose fit's diagnostics.
     targets, fitted : dict
-        Real and synthetic look-alike statistic and occlusion fall.
+        Real and synthetic look-alike statistic, variation alignment and occlusion fall.
     """
 
     looks: dict[str, Any]
@@ -82,16 +89,29 @@ def occlusion_fall(crops: SequenceCrops, seed: int) -> float:
     return float(r1[0] - r1[2])
 
 
+def alignment(crops: SequenceCrops, clean_cover: float = 0.1) -> float:
+    """:func:`variation_alignment` of the crops less than ``clean_cover`` covered."""
+    clean = crops.covered < clean_cover
+    labels, counts = np.unique(crops.ids[clean], return_counts=True)
+    clean &= np.isin(crops.ids, labels[counts >= 2])
+    return variation_alignment(crops.features[clean], crops.ids[clean])
+
+
+STATISTICS = ("lookalike", "alignment", "occlusion_fall")
+
+
+def _statistic(crops: SequenceCrops, what: str, seed: int) -> float:
+    if what == "lookalike":
+        return lookalike_statistic(crops.features, crops.ids)
+    if what == "alignment":
+        return alignment(crops)
+    return occlusion_fall(crops, seed)
+
+
 def _mean_stat(
     crops: SequenceCrops, looks: dict[str, Any], kp: KeypointParams, seeds: Sequence[int], what: str
 ) -> float:
-    vals = []
-    for s in seeds:
-        synth = synthetic_crops(crops, looks, kp, s)
-        if what == "lookalike":
-            vals.append(lookalike_statistic(synth.features, synth.ids))
-        else:
-            vals.append(occlusion_fall(synth, s))
+    vals = [_statistic(synthetic_crops(crops, looks, kp, s), what, s) for s in seeds]
     return float(np.mean(vals))
 
 
@@ -101,6 +121,11 @@ def _with(looks: dict[str, Any], **changes: Any) -> dict[str, Any]:
 
 def _share(t: float) -> float:
     return float(1.0 - 10.0 ** (-t))
+
+
+def _sway(s: float, share: float) -> float:
+    """σ from the sway ``s`` of the unit-scale own part (``δ_i`` has norm ``sqrt(1 - λ)``)."""
+    return float(s / np.sqrt(1.0 - share))
 
 
 def base_looks(crops: SequenceCrops, clean_cover: float) -> dict[str, Any]:
@@ -141,8 +166,8 @@ def fit_extended(
     base : dict, optional
         Base looks to use instead of fitting them (e.g. a published set).
     targets : dict, optional
-        ``lookalike`` and ``occlusion_fall`` to match instead of the crops' own (e.g.
-        statistics published for an embedder whose features are not at hand).
+        ``lookalike``, ``alignment`` and ``occlusion_fall`` to match instead of the crops'
+        own (e.g. statistics published for an embedder whose features are not at hand).
     passes : int
         Rounds of the look-alike and occlusion fits (each shifts the other's statistic).
     n_grid : int
@@ -156,30 +181,86 @@ def fit_extended(
     kp = replace(pose.params, hide_covered=True)
     real = {
         "lookalike": lookalike_statistic(crops.features, crops.ids),
+        "alignment": alignment(crops, clean_cover),
         "occlusion_fall": float(np.mean([occlusion_fall(crops, s) for s in seeds])),
     }
     if targets is not None:
         real.update(targets)
-    looks.update(lookalike_clusters=int(n_clusters), lookalike_share=0.0, occlusion_mix=0.0)
+    looks.update(
+        lookalike_clusters=int(n_clusters),
+        lookalike_share=0.0,
+        lookalike_sway=0.0,
+        occlusion_mix=0.0,
+    )
     for _ in range(passes):
-        # the share on a log scale of the within-cluster spread, λ = 1 - 10^-t
-        def alike(v: float) -> float:
-            return _mean_stat(
-                crops, _with(looks, lookalike_share=_share(v)), kp, seeds, "lookalike"
-            )
-
-        t, _, _ = fit_increasing(alike, real["lookalike"], 0.0, 2.3, n_grid)
-        looks["lookalike_share"] = round(_share(t), 4)
+        _fit_lookalikes(crops, looks, kp, seeds, real, n_grid)
         kappa, _, _ = fit_increasing(
             lambda v: _mean_stat(crops, _with(looks, occlusion_mix=v), kp, seeds, "occlusion"),
-            real["occlusion_fall"], 0.0, 2.0, n_grid,
+            real["occlusion_fall"], 0.0, 3.0, n_grid,
         )  # fmt: skip
         looks["occlusion_mix"] = round(kappa, 3)
-    fitted = {
-        "lookalike": _mean_stat(crops, looks, kp, seeds, "lookalike"),
-        "occlusion_fall": _mean_stat(crops, looks, kp, seeds, "occlusion"),
-    }
+    fitted = {what: _mean_stat(crops, looks, kp, seeds, what) for what in STATISTICS}
     return ExtendedFit(looks, kp, pose, real, fitted)
+
+
+def _fit_lookalikes(
+    crops: SequenceCrops,
+    looks: dict[str, Any],
+    kp: KeypointParams,
+    seeds: Sequence[int],
+    real: dict[str, float],
+    n_grid: int,
+) -> None:
+    """One round of the share λ (to ``lookalike``) then the sway σ (to ``alignment``), in place.
+
+    The share is searched on a log scale of the within-cluster spread, ``λ = 1 - 10^-t``;
+    the sway as ``s = σ·sqrt(1 - λ)``, the sway of the unit-scale own part.
+    """
+    s_now = looks["lookalike_sway"] * np.sqrt(1.0 - looks["lookalike_share"])
+
+    def alike(t: float) -> float:
+        share = _share(t)
+        trial = _with(looks, lookalike_share=share, lookalike_sway=_sway(s_now, share))
+        return _mean_stat(crops, trial, kp, seeds, "lookalike")
+
+    t, _, _ = fit_increasing(alike, real["lookalike"], 0.0, 2.3, n_grid)
+    share = looks["lookalike_share"] = round(_share(t), 4)
+
+    def aligned(s: float) -> float:
+        trial = _with(looks, lookalike_sway=_sway(s, share))
+        return _mean_stat(crops, trial, kp, seeds, "alignment")
+
+    s, _, _ = fit_increasing(aligned, real["alignment"], 0.0, 3.0, n_grid)
+    looks["lookalike_sway"] = float(f"{_sway(s, share):.3g}")
+
+
+def refit_population(
+    crops: SequenceCrops, fit: ExtendedFit, seeds: Sequence[int] = (0, 1), n_grid: int = 12
+) -> dict[str, Any]:
+    """``fit``'s looks with the population terms (λ, σ) refitted to other crops.
+
+    Everything else (base looks, occlusion mix, pose errors) stays as fitted elsewhere: the
+    out-of-sample check of what transfers when only the people's confusability (how near
+    look-alikes are, how much a person's variation points at them) is measured on the
+    validation crops.
+    """
+    looks = dict(fit.looks)
+    real = {
+        "lookalike": lookalike_statistic(crops.features, crops.ids),
+        "alignment": alignment(crops),
+    }
+    for _ in range(2):
+        _fit_lookalikes(crops, looks, fit.keypoints, seeds, real, n_grid)
+    return looks
+
+
+def population_statistics(
+    crops: SequenceCrops, looks: dict[str, Any], kp: KeypointParams, seeds: Sequence[int]
+) -> dict[str, dict[str, float]]:
+    """Real and synthetic (mean over seeds) look-alike ratio, alignment and occlusion fall."""
+    real = {w: _statistic(crops, w, 0) for w in STATISTICS}
+    synth = {w: _mean_stat(crops, looks, kp, [1000 + s for s in seeds], w) for w in STATISTICS}
+    return {"real": real, "synthetic": synth}
 
 
 def validate(
@@ -265,13 +346,21 @@ def _main(argv: Sequence[str] | None = None) -> int:  # pragma: no cover - a stu
     fit = fit_extended(train)
     seeds = list(range(args.seeds))
     out: dict[str, Any] = {"embedder": embedder.config(), "fit_on": train.name, **fit_summary(fit)}
-    for name, crops in (
-        ("in_sample", train),
-        ("out_of_sample", _load(args.validate.split(","), embedder, args.cache)),
-    ):
-        table = validate(crops, fit.looks, fit.keypoints, seeds)
-        out[name] = {"sequences": crops.name, "table": table.to_dict(orient="records")}
-        print(f"{name}: {crops.name}")
+    held_out = _load(args.validate.split(","), embedder, args.cache)
+    runs = (
+        ("in_sample", train, fit.looks),
+        ("out_of_sample", held_out, fit.looks),
+        ("out_of_sample_population_refit", held_out, refit_population(held_out, fit)),
+    )
+    for name, crops, looks in runs:
+        table = validate(crops, looks, fit.keypoints, seeds)
+        out[name] = {
+            "sequences": crops.name,
+            "looks": {k: looks[k] for k in ("lookalike_share", "lookalike_sway")},
+            "statistics": population_statistics(crops, looks, fit.keypoints, seeds),
+            "table": table.to_dict(orient="records"),
+        }
+        print(f"{name}: {crops.name}", out[name]["looks"], out[name]["statistics"])
         print(table.to_string(index=False, float_format=lambda v: f"{v:.1f}"))
     out["seconds"] = time.perf_counter() - start
     print(json.dumps(fit_summary(fit), indent=1, default=str))

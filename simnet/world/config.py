@@ -96,6 +96,12 @@ class IdentityAppearanceConfig(Section):
     occlusion_mix: float = Field(
         0.0, ge=0, description="a box covered by c mixes in min(1, this * c) of the occluder's look"
     )
+    lookalike_sway: float = Field(
+        0.0,
+        ge=0,
+        description="time-correlated sway of a person's own (within-cluster) identity part, "
+        "which makes their variation point at their look-alikes (0 = none)",
+    )
 
     @model_validator(mode="before")
     @classmethod

@@ -107,3 +107,56 @@ def test_occluder_and_hidden_keypoints_hand_built() -> None:
 def test_bad_terms_are_rejected(bad: dict[str, float]) -> None:
     with pytest.raises(ValueError):
         AppearanceModel(lookalike_clusters=2, **bad)
+
+
+def test_sway_off_is_bit_identical_and_on_moves_along_the_own_identity_part() -> None:
+    kw = dict(dim=32, seed=5, noise=0.0, camera_shift=0.0, orientation_strength=0.0, drift=0.3)
+    ids, angle, t = np.repeat(np.arange(4), 50), np.zeros(200), np.tile(np.arange(50.0), 4)
+    plain = AppearanceModel(**kw).features(ids, angle, time=t)
+    off = AppearanceModel(**kw, lookalike_sway=0.0).features(ids, angle, time=t)
+    np.testing.assert_array_equal(plain, off)
+    # no drift, no noise, no clusters: x ∝ m + (1 + σ g(t))·sep·u, so every view of a person
+    # lies in the plane of the shared mean m and their identity vector u
+    kw["drift"] = 0.0
+    m = AppearanceModel(**kw, lookalike_sway=0.7)
+    x = m.features(ids, angle, time=t).astype(np.float64)
+    for i in range(4):
+        plane = np.stack([m._mean, m.facets(i)[0] - m._mean], axis=1)
+        q, _ = np.linalg.qr(plane)
+        rows = x[ids == i]
+        np.testing.assert_allclose(rows - rows @ q @ q.T, 0.0, atol=1e-5)
+        coef = rows @ np.linalg.pinv(plane).T  # ∝ (1, 1 + σ g(t))
+        assert np.std(coef[:, 1] / coef[:, 0]) > 0.1  # the own part sways over time
+
+
+def test_sway_raises_the_variation_alignment_with_look_alikes() -> None:
+    from analysis.appearance_lookalike import variation_alignment
+
+    ids, t = np.repeat(np.arange(19), 120), np.tile(np.arange(120) / 7.0, 19)
+    kw = dict(dim=128, seed=2, noise=0.3, drift=0.5, identity_dim=6.3, effective_dim=14.0,
+              lookalike_clusters=8, lookalike_share=0.8)  # fmt: skip
+    a0 = variation_alignment(AppearanceModel(**kw).features(ids, np.zeros(len(ids)), time=t), ids)
+    a1 = variation_alignment(
+        AppearanceModel(**kw, lookalike_sway=4.0).features(ids, np.zeros(len(ids)), time=t), ids
+    )
+    assert a0 < 0.06 < 0.1 < a1  # 0.11 on real colour-histogram features of PETS09-S2L1
+
+
+def test_hand_built_variation_alignment() -> None:
+    from analysis.appearance_lookalike import variation_alignment
+
+    # three identities on the x axis (0, 1, 5); identity 0 varies along x and y by ±1 and ±2
+    x = np.array([[1, 1, 0], [-1, 1, 0], [0, 1, 2], [0, 1, -2]], float)  # around (0, 1, 0)
+    feats = np.concatenate([x / 10 + [0, 1, 0], [[1, 1, 0], [1, 1, 0]], [[5, 1, 0], [5, 1, 0]]])
+    ids = np.array([0, 0, 0, 0, 1, 1, 2, 2])
+    # features are normalised first, so compare with the formula on unit rows
+    u = feats / np.linalg.norm(feats, axis=1, keepdims=True)
+    mu = np.stack([u[ids == k].mean(axis=0) for k in range(3)])
+    d = np.linalg.norm(mu[:, None] - mu[None], axis=2) + np.diag([np.inf] * 3)
+    e = (mu[d.argmin(1)] - mu) / d.min(1)[:, None]
+    dev = u - mu[ids]
+    expected = ((dev * e[ids]).sum(1) ** 2).sum() / (dev**2).sum()
+    assert variation_alignment(feats, ids) == pytest.approx(expected, rel=1e-12)
+    assert 0.1 < expected < 0.3  # ±0.1 towards identity 1 (x) against ±0.2 along z: ~1/5
+    # identities 1 and 2 do not vary: the statistic of identity 0's views alone is the same
+    assert variation_alignment(feats, ids, ids == 0) == pytest.approx(expected, rel=1e-9)

@@ -8,7 +8,7 @@ import pytest
 from simnet.sensing.keypoints import KeypointParams
 from simnet.sensing.occlusion import visible_fraction
 from simnet.sensing.occlusion_mix import main_occluder
-from simnet.vision.calibrate_extended import ExtendedFit, fit_extended, validate
+from simnet.vision.calibrate_extended import ExtendedFit, fit_extended, refit_population, validate
 from simnet.vision.calibration_crops import SequenceCrops, synthetic_crops
 
 LOOKS = {
@@ -24,6 +24,7 @@ LOOKS = {
     "mirror_symmetric": True,
     "lookalike_clusters": 16,
     "lookalike_share": 0.6,
+    "lookalike_sway": 0.0,
     "occlusion_mix": 1.0,
 }
 POSE = KeypointParams(
@@ -82,13 +83,18 @@ BASE = {k: v for k, v in LOOKS.items() if not k.startswith(("lookalike", "occlus
 def _check_new_terms(fit: ExtendedFit) -> None:
     looks, kp = fit.looks, fit.keypoints
     assert looks["lookalike_share"] == pytest.approx(0.6, abs=0.15)
+    # the crops have no sway; the alignment of 40 people scatters by ~0.02 between draws,
+    # which is worth σ of up to about 0.7 here
+    assert looks["lookalike_sway"] < 1.0
     assert looks["occlusion_mix"] == pytest.approx(1.0, abs=0.3)
     assert kp.flip_back == pytest.approx(0.3, abs=0.06)
     assert kp.flip_front == pytest.approx(0.05, abs=0.04)
     assert kp.pose_dropout == pytest.approx(0.1, abs=0.04)
     assert kp.lateral_noise == pytest.approx(0.04, abs=0.02)
     assert kp.hide_covered
-    assert fit.fitted["lookalike"] == pytest.approx(fit.targets["lookalike"], abs=0.04)
+    # one pass: the sway, fitted after the share, moves the nearest-other ratio a little
+    assert fit.fitted["lookalike"] == pytest.approx(fit.targets["lookalike"], abs=0.08)
+    assert fit.fitted["alignment"] == pytest.approx(fit.targets["alignment"], abs=0.02)
     assert fit.fitted["occlusion_fall"] == pytest.approx(fit.targets["occlusion_fall"], abs=0.06)
 
 
@@ -111,3 +117,34 @@ def test_validation_of_the_generating_model_agrees_with_itself(drawn: SequenceCr
     table = validate(drawn, LOOKS, POSE, seeds=[0, 1])
     assert list(table["representation"][:2]) == ["full", "mean"]
     assert (table["difference"].abs() < 6.0).all()  # two draws of one model: seed spread only
+
+
+SWAY = 1.0
+
+
+@pytest.fixture(scope="module")
+def swayed() -> SequenceCrops:
+    """80 people (more than the fit's statistics need to pin the sway down), sway σ = 1."""
+    return synthetic_crops(_walkers(80, 300), {**LOOKS, "lookalike_sway": SWAY}, POSE, seed=11)
+
+
+@pytest.mark.slow
+def test_fit_recovers_the_look_alike_sway(swayed: SequenceCrops) -> None:
+    # λ, σ and κ of about 20-80 identities are only loosely determined (the variation
+    # alignment of one draw scatters by about a third between seeds): stated tolerances
+    fit = fit_extended(swayed, (0, 1), n_clusters=16, base=BASE, passes=2, n_grid=9)
+    assert fit.looks["lookalike_sway"] == pytest.approx(SWAY, rel=0.5)
+    assert fit.looks["lookalike_share"] == pytest.approx(0.6, abs=0.2)
+    assert fit.looks["occlusion_mix"] == pytest.approx(1.0, abs=0.35)
+    assert fit.fitted["alignment"] == pytest.approx(fit.targets["alignment"], abs=0.02)
+
+
+def test_population_refit_finds_the_sway_of_other_crops() -> None:
+    # fitted on crops without sway, refitted on crops of the same people with a strong one
+    walkers = _walkers()
+    plain = synthetic_crops(walkers, LOOKS, POSE, seed=11)
+    strong = synthetic_crops(walkers, {**LOOKS, "lookalike_sway": 2.0}, POSE, seed=11)
+    fit = fit_extended(plain, (0,), n_clusters=16, base=BASE, passes=1, n_grid=7)
+    looks = refit_population(strong, fit, seeds=(0,), n_grid=7)
+    assert looks["lookalike_sway"] > fit.looks["lookalike_sway"] + 0.5
+    assert looks["occlusion_mix"] == fit.looks["occlusion_mix"]  # only λ and σ change
