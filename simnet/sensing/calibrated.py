@@ -60,32 +60,38 @@ CALIBRATED_PETS_COLOUR_HIST: dict[str, Any] = {
     "camera_shift": 0.0,
     "lookalike_clusters": 8,
     "lookalike_share": 0.995,
-    "lookalike_sway": 0.0,
-    "occlusion_mix": 1.04,
+    "lookalike_sway": 21.6,
+    "occlusion_mix": 1.33,
 }
 """Every term of ``AppearanceModel`` fitted to the colour-histogram embedder (6 stripes, HSV
 16/8/8, 64x128 crops: 192 dimensions) on the real PETS09-S2L1 crops
 (:mod:`simnet.vision.calibrate_extended`): the moment-matched base on the uncovered crops,
-the look-alike share to the median nearest-other-identity ratio (0.468 real, 0.477
-synthetic; the share sits at the top of its range) and the occlusion mix to the fall of
-mean-gallery rank-1 from uncovered to more than half covered queries (68.8 points real and
-synthetic)."""
+the look-alike share to the median nearest-other-identity ratio (0.468 real, 0.53
+synthetic: the share sits at the top of its range), the look-alike sway to the share of
+within-identity variance along the direction to the nearest other identity (0.109 real and
+synthetic) and the occlusion mix to the fall of mean-gallery rank-1 from uncovered to more
+than half covered queries (68.8 points real, 67.2 synthetic)."""
 
 LOOKALIKE_KEYS = ("lookalike_clusters", "lookalike_share", "lookalike_sway", "occlusion_mix")
 
 PRESET_PETS_CNN: dict[str, Any] = {
     **CALIBRATED_PETS_CNN,
     "lookalike_clusters": 8,
-    "lookalike_share": 0.0,
-    "lookalike_sway": 0.0,
-    "occlusion_mix": 0.61,
+    "lookalike_share": 0.995,
+    "lookalike_sway": 24.7,
+    "occlusion_mix": 0.875,
 }
-"""The ``pets-cnn`` preset: :data:`CALIBRATED_PETS_CNN` with occlusion mixing and the
-BlazePose pose errors. The occlusion mix is fitted (on the real PETS09-S2L1 crops' boxes,
-covered fractions and occluders) to the CNN's measured fall of mean-gallery rank-1, from
-68.8 % over all queries to 41 % on queries more than half covered (the CNN's features
-themselves were not at hand for this fit). The look-alike share is 0: it has not been fitted
-to the CNN's features yet (the colour-hist preset has it)."""
+"""The ``pets-cnn`` preset: :data:`CALIBRATED_PETS_CNN` with look-alikes, occlusion mixing
+and the BlazePose pose errors, fitted (:func:`simnet.vision.calibrate_extended.fit_extended`
+with published targets, on the real PETS09-S2L1 crops' boxes, headings, times, covered
+fractions and occluders) to statistics of the CNN's features, which were not at hand for
+this fit: the median nearest-other ratio 0.15 (not reached: 0.59 at the top of the share's
+range), the CNN's fall of mean-gallery rank-1 from 68.8 % over all queries to 41 % on
+queries more than half covered (27.8 points; 30.8 synthetic), and, for the sway, the
+variation alignment measured on the same people with the colour-histogram embedder (0.109;
+0.111 synthetic) — an assumption that it belongs to the people, not the embedder. Rank-1
+on PETS09-S2L1 against the CNN's real crops: full +5.1, mean -3.6, orientation-8 +10.3
+points (docs/results.md)."""
 
 WORLD_KEYS = (
     "separability",
