@@ -13,6 +13,7 @@ from simnet.fusion.dissemination import (
     DisseminationConfig,
     dissemination_from,
 )
+from trackers.orientation import KMEANS_EDGES
 
 Policy = Literal["none", "detections", "full", "mean", "random", "orientation", "positions"]
 POLICIES: tuple[str, ...] = (
@@ -50,6 +51,12 @@ class FusionConfig(Section):
     )
     s2t_range: tuple[float, float] = Field(
         (-1.0, 1.0), description="range of the L uniform S2T bins of orientation galleries"
+    )
+    bin_edges: Literal["uniform", "kmeans"] = Field(
+        "uniform",
+        description="S2T edges of orientation galleries when edges is not given: uniform "
+        "(L bins over s2t_range) | kmeans (the shared k-means edges of "
+        "trackers.orientation.KMEANS_EDGES, L <= 8)",
     )
     full_budget: int = Field(
         200, ge=1, le=65535, description="features kept per track by a full gallery"
@@ -127,6 +134,13 @@ class FusionConfig(Section):
     max_walk_speed: float = Field(
         2.5, gt=0, description="fastest plausible walking speed of the transit check, m/s"
     )
+    gallery_source: Literal["tracker", "book"] = Field(
+        "tracker",
+        description="tracker = the galleries a node sends and associates are its tracker's "
+        "own (the RBPF's most likely particle), when the tracker keeps the policy's "
+        "representation; book = always accumulate them from the tracker's reported "
+        "matches (the fallback for trackers that keep no such gallery, e.g. sort)",
+    )
     merge: bool = Field(
         True,
         description="associate with own galleries merged with already matched remote ones "
@@ -157,4 +171,6 @@ class FusionConfig(Section):
         lo, hi = self.s2t_range
         if not lo < hi:
             raise ValueError("s2t_range must be (low, high) with low < high")
+        if self.bin_edges == "kmeans" and self.edges is None and self.bins not in KMEANS_EDGES:
+            raise ValueError(f"bin_edges kmeans needs bins <= {max(KMEANS_EDGES)}, got {self.bins}")
         return self
