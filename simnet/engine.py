@@ -221,6 +221,8 @@ class Simulation:
             if progress is not None:
                 progress(env.now)
         self.network.finish()
+        for node in self.nodes:
+            node.agent.finish()
         wall = time.perf_counter() - start
         return self._result(wall)
 
@@ -234,6 +236,12 @@ class Simulation:
             if mask.any():
                 uniq, inv = np.unique(ids[mask], return_inverse=True)
                 final[mask] = node.final_global_ids(uniq)[inv]
+        centre = next((n.agent.centre for n in self.nodes if n.agent.centre is not None), None)
+        if centre is not None:  # policy central: the fusion centre's labels are the result
+            index = {n.id: n.index for n in self.nodes}
+            nodes = np.array([index[c] for c in cams], np.int64)
+            online, final = centre.relabel(nodes, tracks["frame"].to_numpy(), ids)
+            tracks["global_id"] = online
         tracks.insert(tracks.columns.get_loc("global_id") + 1, "final_global_id", final)
         return tracks
 

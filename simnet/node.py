@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 
 from simnet.fusion.agent import FusionAgent
+from simnet.fusion.central import detections_on_ground
 from simnet.fusion.config import FusionConfig
 from simnet.ground_view import ViewSource, boxes_on_ground, shared_states
 from simnet.logs import RunLogs, boxes_columns
@@ -84,6 +86,7 @@ class SensorNode:
             raise ValueError(f"sensor {self.id!r}: the tracker needs the camera's pose")
         if isinstance(tracker, GroundTracker):
             self.agent.ground_fn = self._ground_states
+            self.agent.det_ground_fn = partial(detections_on_ground, tracker)
 
     def _ground_states(self) -> tuple[np.ndarray, np.ndarray]:
         """The tracker's live ground states as wire rows (absolute pose error included)."""

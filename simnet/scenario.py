@@ -280,6 +280,10 @@ def _check_references(scenario: Scenario) -> tuple[KeyPath, str] | None:
         if node not in seen:
             hint = _did_you_mean(node, list(seen))
             return parse_key_path(key), f"unknown node {node!r}{hint}"
+    centre = scenario.fusion.central.node
+    if centre is not None and centre not in seen:
+        hint = _did_you_mean(centre, list(seen))
+        return ("fusion", "central", "node"), f"unknown node {centre!r}{hint}"
     frames = {scenario.tracker.frame_for(s.platform) for s in scenario.sensors}
     if frames == {"ground"}:
         return _check_ground(scenario)

@@ -6,10 +6,13 @@ track (:func:`representation`) and in when messages go out:
 - gallery policies (``full``, ``mean``, ``random``, ``orientation``): every
   ``period_frames`` frames a node broadcasts a :class:`GalleryMessage` of its active
   tracks, then associates its tracks with every gallery received since the last batch;
-- ``detections`` (the centralized upper bound): every frame a node sends every
-  detection's feature and S2T ratio (:class:`DetectionMessage`) to all neighbours;
-  receivers build the remote tracks' galleries themselves and associate every
-  ``period_frames`` frames;
+- ``detections``: every frame a node sends every detection's feature and S2T ratio
+  (:class:`DetectionMessage`) to all neighbours; receivers build orientation galleries
+  keyed by the sender's track ids and associate them like received galleries every
+  ``period_frames`` frames (not centralized: no node tracks over all cameras);
+- ``central`` (the centralized bound): every frame a node sends its detections
+  (:class:`ObservationMessage`) to the fusion centre node, which runs one multi-camera
+  tracker over all of them (:mod:`simnet.fusion.central`); nodes do not associate;
 - ``positions``: gallery messages without features, carrying each track's ground-plane
   state (:mod:`simnet.fusion.positions`); association by position alone;
 - ``none``: nothing is sent.
@@ -30,6 +33,7 @@ import numpy as np
 
 from simnet.fusion.book import TrackBook
 from simnet.fusion.cache import GalleryCache, RemoteView
+from simnet.fusion.central import FusionCentre
 from simnet.fusion.config import FusionConfig
 from simnet.fusion.dissemination import make_disseminator
 from simnet.fusion.labels import GlobalLabels, global_to_key
@@ -38,6 +42,7 @@ from simnet.fusion.messages import (
     DetectionMessage,
     GalleryMessage,
     MessageFormatError,
+    ObservationMessage,
     decode_message,
 )
 from simnet.fusion.positions import PositionParams, position_cost
@@ -52,11 +57,14 @@ MAX_ALIASES = 8  # label evidence sent per track
 #: Own ground states on demand: track ids ``(k,)`` and wire rows ``(k, 7)``
 #: (:func:`simnet.fusion.positions.pack_states`) at the current time.
 GroundFn = Callable[[], tuple[np.ndarray, np.ndarray]]
+#: Ground positions ``(n, 2)`` and covariances ``(n, 2, 2)`` of a frame's detections
+#: (:func:`simnet.fusion.central.detections_on_ground`), for the ``central`` policy.
+DetectionGroundFn = Callable[[Detections], tuple[np.ndarray, np.ndarray]]
 
 
 def representation(cfg: FusionConfig) -> GallerySpec:
     """The gallery a policy shares (``detections`` receivers build orientation galleries)."""
-    kind = "orientation" if cfg.policy in ("detections", "none") else cfg.policy
+    kind = "orientation" if cfg.policy in ("detections", "none", "central") else cfg.policy
     kind = "mean" if kind == "positions" else kind  # kept for lifetimes, never sent
     edges = tuple(cfg.edges) if cfg.edges is not None else None
     return GallerySpec(kind, cfg.bins, edges, tuple(cfg.s2t_range), cfg.full_budget)
@@ -114,6 +122,12 @@ class FusionAgent:
             cfg.max_walk_speed,
         )
         self.out = make_disseminator(cfg.dissemination, index, node_id, network)
+        self.det_ground_fn: DetectionGroundFn | None = None
+        self.centre_id = cfg.central.node or (network.nodes[0] if network.nodes else node_id)
+        self.centre: FusionCentre | None = None
+        if cfg.policy == "central" and node_id == self.centre_id:
+            self.centre = FusionCentre(len(network.nodes), cfg)
+            network.summary_hooks.append(("central", lambda: dict(vars(self.centre.stats))))
         self._reset_state()
 
     def _reset_state(self) -> None:
@@ -131,12 +145,24 @@ class FusionAgent:
         """Forget tracks and caches (node restart); labels already learnt stay valid."""
         self._reset_state()
         self.out.reset()
+        if self.centre is not None:
+            self.centre.restart()
+
+    def finish(self) -> None:
+        """End of the run: the fusion centre tracks whatever has arrived."""
+        if self.centre is not None:
+            self.centre.finish()
 
     # --- own tracks -----------------------------------------------------------------------
 
     def observe(self, frame: int, t: float, out: TrackFrame, dets: Detections) -> None:
-        """Fold this frame's matched detections into the book; send detections if centralized."""
+        """Fold this frame's matched detections into the book; send detections if asked."""
+        if self.centre is not None:
+            self.centre.advance(t)
         if dets.features is None or len(dets) == 0:
+            return
+        if self.cfg.policy == "central":
+            self._send_observations(frame, t, out, dets)
             return
         s2t = _s2t(dets)
         matched = out.det_index >= 0
@@ -156,7 +182,7 @@ class FusionAgent:
 
     def tick(self, frame: int, t: float) -> None:
         """Once per batch: associate with what has arrived, then share own galleries."""
-        if self.cfg.policy == "none":
+        if self.cfg.policy in ("none", "central"):
             return
         self._refresh_ground(t)
         self.associate(frame, t)
@@ -330,6 +356,35 @@ class FusionAgent:
         self.out.send(msg.encode(), "detections")
         self.stats.sent += 1
 
+    def _send_observations(self, frame: int, t: float, out: TrackFrame, dets: Detections) -> None:
+        """This frame's detections to the fusion centre (its own go to it directly)."""
+        assert dets.features is not None
+        track_of = np.full(len(dets), -1, np.int64)
+        matched = out.det_index >= 0
+        track_of[out.det_index[matched]] = out.track_ids[matched]
+        xy = cov = None
+        if self.det_ground_fn is not None:
+            xy, cov = self.det_ground_fn(dets)
+        msg = ObservationMessage(
+            sender=self.index,
+            frame=frame,
+            time=t,
+            track_ids=track_of,
+            boxes=dets.boxes.astype(np.float32),
+            scores=dets.scores.astype(np.float32),
+            features=dets.features[:, : self.cfg.feature_dim],
+            keypoints=dets.keypoints,
+            ground_xy=xy,
+            ground_cov=cov,
+            precision=self.cfg.precision,
+        )
+        payload = msg.encode()
+        if self.centre is not None:  # the same quantization as what the others send
+            self.centre.add(ObservationMessage.decode(payload))
+            return
+        self.network.send(self.node_id, payload, "detections", dst=self.centre_id)
+        self.stats.sent += 1
+
     # --- receiving ------------------------------------------------------------------------
 
     def receive(self, delivery: Delivery) -> None:
@@ -351,6 +406,11 @@ class FusionAgent:
         if msg.sender == self.index:
             return
         self.stats.received += 1
+        if isinstance(msg, ObservationMessage):
+            if self.centre is not None:
+                self.centre.add(msg)
+                self.centre.advance(delivery.delivered_at)
+            return
         ids = msg.local_ids if isinstance(msg, GalleryMessage) else msg.track_ids
         self._apply_aliases(msg.sender, ids, msg.aliases)
         if isinstance(msg, GalleryMessage):

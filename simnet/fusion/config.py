@@ -14,7 +14,9 @@ from simnet.fusion.dissemination import (
     dissemination_from,
 )
 
-Policy = Literal["none", "detections", "full", "mean", "random", "orientation", "positions"]
+Policy = Literal[
+    "none", "detections", "full", "mean", "random", "orientation", "positions", "central"
+]
 POLICIES: tuple[str, ...] = (
     "none",
     "detections",
@@ -23,7 +25,45 @@ POLICIES: tuple[str, ...] = (
     "random",
     "orientation",
     "positions",
+    "central",
 )
+
+
+class CentralConfig(Section):
+    """The fusion centre of the ``central`` policy and its multi-camera tracker.
+
+    Every node sends each frame's detections to the centre, which tracks them ``lag_s``
+    after they were taken, in time order (``trackers.multicam.MultiCameraTracker``);
+    detections arriving later than that are dropped as late. Tracklets are linked into
+    identities with the section's association settings (``match_threshold``, ``gamma``,
+    ``bin_distance``, ``bin_prior``, ``bins``/``edges``, ``min_track_features``,
+    ``time_gating``); ground positions gate when the nodes track on the ground plane
+    (``position_gate``, ``position_accel``, ``max_walk_speed``).
+    """
+
+    node: str | None = Field(
+        None, description="sensor id of the fusion centre (default: the first sensor)"
+    )
+    lag_s: float = Field(
+        1.0,
+        ge=0,
+        description="the centre tracks a frame this long after it was taken (reorder "
+        "buffer); detections arriving later are dropped as late, s",
+    )
+    max_distance: float = Field(
+        1.0,
+        gt=0,
+        description="largest appearance distance (L2 to the closest bin) of a "
+        "detection continuing a tracklet",
+    )
+    app_weight: float = Field(1.0, ge=0, description="weight of appearance in that cost")
+    min_iou: float = Field(0.2, ge=0, le=1, description="least IoU of an image-plane continuation")
+    max_gap_s: float = Field(
+        1.0, gt=0, description="an image tracklet unseen longer in its camera ends, s"
+    )
+    max_coast_s: float = Field(
+        3.0, gt=0, description="a ground tracklet unseen longer by every camera ends, s"
+    )
 
 
 class FusionConfig(Section):
@@ -36,9 +76,11 @@ class FusionConfig(Section):
 
     policy: Policy = Field(
         "orientation",
-        description="none | detections (every detection's feature, the centralized upper "
-        "bound) | full | mean | random | orientation gallery | positions (ground-plane "
-        "states only, no features: needs ground-frame trackers)",
+        description="none | detections (every detection's feature to the neighbours, who "
+        "rebuild orientation galleries per sender track: not centralized) | full | mean | "
+        "random | orientation gallery | positions (ground-plane states only, no features: "
+        "needs ground-frame trackers) | central (every detection to one fusion centre "
+        "running one multi-camera tracker: the centralized bound; see fusion.central)",
     )
     period_frames: int = Field(10, gt=0, description="send and associate every T frames")
     precision: Literal["fp32", "fp16", "int8"] = Field(
@@ -131,6 +173,10 @@ class FusionConfig(Section):
         True,
         description="associate with own galleries merged with already matched remote ones "
         "(the paper's merge after association)",
+    )
+
+    central: CentralConfig = Field(
+        default_factory=CentralConfig, description="fusion centre of the central policy"
     )
 
     dissemination: DisseminationConfig = Field(

@@ -26,10 +26,22 @@ Detection message (kind 2, the centralized baseline)::
                    (28 bytes; s2t NaN where undefined)
     aliases, then n feature vectors as above
 
+Observation message (kind 3, version 3: a node's detections for the fusion centre of the
+``central`` policy)::
+
+    prefix | sender u16 | frame u32 | time f64 | n u16 | dim D u16 | precision u8
+           | flags u8                                                        (24 bytes)
+    per detection  track_id i32 (-1 = unassigned) | box 4×f32 | score f32      (24 bytes)
+    keypoints   (flag 1) per detection (Rs, Ls, Rh, Lh) × (x, y, conf) 12×f16  (24 bytes)
+    ground      (flag 2) per detection position 2×f32 m | covariance xx, xy, yy 3×f16 m²
+                (NaN where the position cannot be measured)               (14 bytes)
+    n feature vectors as above
+
 ``len(msg.encode())`` is the size the network carries and every bandwidth figure uses.
 
 Version 2 added the ground block (flag 2); a version-1 message is a version-2 message
-without it and is still decoded.
+without it and is still decoded. Version 3 added the observation message (kind 3); gallery
+and detection messages are still written as version 2, so their bytes are unchanged.
 """
 
 from __future__ import annotations
@@ -40,13 +52,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 MAGIC = b"SN"
-VERSION = 2
-VERSIONS = (1, 2)
-KIND_GALLERY, KIND_DETECTIONS = 1, 2
+VERSION = 2  # of gallery and detection messages
+OBSERVATION_VERSION = 3
+VERSIONS = (1, 2, 3)
+KIND_GALLERY, KIND_DETECTIONS, KIND_OBSERVATIONS = 1, 2, 3
 PRECISIONS = {"fp32": 0, "fp16": 1, "int8": 2}
 _PRECISION_NAMES = {v: k for k, v in PRECISIONS.items()}
 FLAG_SPARSE = 1
 FLAG_GROUND = 2
+FLAG_KEYPOINTS = 1  # observation messages
 GROUND_DTYPE = np.dtype([("xy", "<f4", (2,)), ("vel", "<f2", (2,)), ("cov", "<f2", (3,))])
 GROUND_RECORD_BYTES = GROUND_DTYPE.itemsize
 FP16_MAX = 65000.0
@@ -58,6 +72,13 @@ DETECTION_HEADER_BYTES = _DETECTION_HEADER.size
 ALIAS_DTYPE = np.dtype([("row", "<u2"), ("node", "<u2"), ("track", "<u4")])
 _DET_DTYPE = np.dtype([("track", "<i4"), ("box", "<f4", (4,)), ("score", "<f4"), ("s2t", "<f4")])
 DETECTION_RECORD_BYTES = _DET_DTYPE.itemsize
+_OBSERVATION_HEADER = struct.Struct("<2sBBHIdHHBB")
+OBSERVATION_HEADER_BYTES = _OBSERVATION_HEADER.size
+_OBS_DTYPE = np.dtype([("track", "<i4"), ("box", "<f4", (4,)), ("score", "<f4")])
+OBSERVATION_RECORD_BYTES = _OBS_DTYPE.itemsize
+KEYPOINT_RECORD_BYTES = 12 * 2
+_OBS_GROUND_DTYPE = np.dtype([("xy", "<f4", (2,)), ("cov", "<f2", (3,))])
+OBSERVATION_GROUND_BYTES = _OBS_GROUND_DTYPE.itemsize
 
 
 class MessageFormatError(ValueError):
@@ -367,7 +388,138 @@ class DetectionMessage:
         )
 
 
-def decode_message(data: bytes, lazy: bool = False) -> GalleryMessage | DetectionMessage:
+@dataclass(frozen=True)
+class ObservationMessage:
+    """One frame's detections of a node for the fusion centre (``central`` policy).
+
+    Attributes
+    ----------
+    sender : int
+    frame : int
+    time : float
+        Time of the frame, s.
+    track_ids : ndarray, shape (n,), int64
+        The sender's track each detection was assigned to, -1 if none (the centre uses
+        them only to put its labels on the sender's rows, never to associate).
+    boxes : ndarray, shape (n, 4), float32
+        ltwh, px.
+    scores : ndarray, shape (n,), float32
+    features : ndarray, shape (n, D), float32
+    keypoints : ndarray, shape (n, 4, 3), float32, or None
+        (Rs, Ls, Rh, Lh) × (x, y, conf), px; sent as fp16.
+    ground_xy : ndarray, shape (n, 2), float64, or None
+        Ground position of each detection (NaN where not measurable), m.
+    ground_cov : ndarray, shape (n, 2, 2), float64, or None
+        Its covariance, m² (sent as fp16 xx, xy, yy).
+    precision : str
+    """
+
+    sender: int
+    frame: int
+    time: float
+    track_ids: np.ndarray
+    boxes: np.ndarray
+    scores: np.ndarray
+    features: np.ndarray
+    keypoints: np.ndarray | None = None
+    ground_xy: np.ndarray | None = None
+    ground_cov: np.ndarray | None = None
+    precision: str = "fp32"
+
+    def __len__(self) -> int:
+        return len(self.track_ids)
+
+    @property
+    def aliases(self) -> np.ndarray:
+        """No label evidence: the centre owns every label."""
+        return _empty_aliases()
+
+    def encode(self) -> bytes:
+        """The message as bytes."""
+        n, dim = self.features.shape
+        has_ground = self.ground_xy is not None and self.ground_cov is not None
+        flags = (FLAG_KEYPOINTS if self.keypoints is not None else 0) | (
+            FLAG_GROUND if has_ground else 0
+        )
+        head = _OBSERVATION_HEADER.pack(
+            MAGIC,
+            OBSERVATION_VERSION,
+            KIND_OBSERVATIONS,
+            self.sender,
+            self.frame,
+            self.time,
+            n,
+            dim,
+            PRECISIONS[self.precision],
+            flags,
+        )
+        rec = np.zeros(n, _OBS_DTYPE)
+        rec["track"] = self.track_ids
+        rec["box"] = self.boxes
+        rec["score"] = self.scores
+        out = [head, rec.tobytes()]
+        if self.keypoints is not None:
+            kp = np.clip(np.asarray(self.keypoints, np.float64), -FP16_MAX, FP16_MAX)
+            out.append(np.ascontiguousarray(kp.reshape(n, 12), "<f2").tobytes())
+        if has_ground:
+            assert self.ground_xy is not None and self.ground_cov is not None
+            g = np.zeros(n, _OBS_GROUND_DTYPE)
+            g["xy"] = self.ground_xy
+            cov = np.asarray(self.ground_cov, np.float64).reshape(n, 2, 2)
+            g["cov"] = np.clip(cov[:, [0, 0, 1], [0, 1, 1]], -FP16_MAX, FP16_MAX)
+            out.append(g.tobytes())
+        out.append(encode_vectors(self.features, self.precision))
+        return b"".join(out)
+
+    @classmethod
+    def decode(cls, data: bytes) -> ObservationMessage:
+        """Parse bytes made by :meth:`encode`; raises :class:`MessageFormatError`."""
+        if len(data) < OBSERVATION_HEADER_BYTES:
+            raise MessageFormatError(f"message of {len(data)} bytes is shorter than its header")
+        magic, version, kind, *rest = _OBSERVATION_HEADER.unpack_from(data)
+        if magic != MAGIC or version != OBSERVATION_VERSION or kind != KIND_OBSERVATIONS:
+            raise MessageFormatError(f"not a version {OBSERVATION_VERSION} observation message")
+        sender, frame, t, n, dim, prec, flags = rest
+        precision = _precision(prec)
+        kp_bytes = n * KEYPOINT_RECORD_BYTES if flags & FLAG_KEYPOINTS else 0
+        g_bytes = n * OBSERVATION_GROUND_BYTES if flags & FLAG_GROUND else 0
+        off = OBSERVATION_HEADER_BYTES
+        end = off + n * OBSERVATION_RECORD_BYTES + kp_bytes + g_bytes
+        if len(data) != end + n * vector_bytes(dim, precision):
+            raise MessageFormatError(f"observation message of {len(data)} bytes has a bad length")
+        rec = np.frombuffer(data, _OBS_DTYPE, n, off)
+        off += n * OBSERVATION_RECORD_BYTES
+        keypoints = None
+        if kp_bytes:
+            kp = np.frombuffer(data, "<f2", n * 12, off).astype(np.float32)
+            keypoints = kp.reshape(n, 4, 3)
+            off += kp_bytes
+        ground_xy = ground_cov = None
+        if g_bytes:
+            g = np.frombuffer(data, _OBS_GROUND_DTYPE, n, off)
+            ground_xy = g["xy"].astype(np.float64)
+            c = g["cov"].astype(np.float64)
+            ground_cov = np.stack([c[:, [0, 1]], c[:, [1, 2]]], axis=1)
+            off += g_bytes
+        return cls(
+            sender,
+            frame,
+            t,
+            rec["track"].astype(np.int64),
+            rec["box"].astype(np.float32),
+            rec["score"].astype(np.float32),
+            decode_vectors(data, off, n, dim, precision),
+            keypoints,
+            ground_xy,
+            ground_cov,
+            precision,
+        )
+
+
+Message = GalleryMessage | DetectionMessage | ObservationMessage
+
+
+def decode_message(data: bytes, lazy: bool = False) -> Message:
     """Decode any message by its kind byte (``lazy``: gallery features left encoded)."""
     if len(data) < 4 or data[:2] != MAGIC:
         raise MessageFormatError("not a simnet message")
@@ -377,6 +529,8 @@ def decode_message(data: bytes, lazy: bool = False) -> GalleryMessage | Detectio
         return GalleryMessage.decode(data, lazy)
     if data[3] == KIND_DETECTIONS:
         return DetectionMessage.decode(data)
+    if data[3] == KIND_OBSERVATIONS:
+        return ObservationMessage.decode(data)
     raise MessageFormatError(f"unknown message kind {data[3]}")
 
 
@@ -384,8 +538,8 @@ def _unpack(header: struct.Struct, data: bytes, kind: int) -> tuple:
     if len(data) < header.size:
         raise MessageFormatError(f"message of {len(data)} bytes is shorter than its header")
     magic, version, got_kind, *rest = header.unpack_from(data)
-    if magic != MAGIC or version not in VERSIONS or got_kind != kind:
-        raise MessageFormatError(f"not a version {VERSIONS} message of kind {kind}")
+    if magic != MAGIC or version not in (1, 2) or got_kind != kind:
+        raise MessageFormatError(f"not a version 1 or 2 message of kind {kind}")
     if version == 1 and kind == KIND_GALLERY and rest[-2] & FLAG_GROUND:
         raise MessageFormatError("a version-1 gallery message cannot carry a ground block")
     return tuple(rest)

@@ -134,3 +134,58 @@ def test_truncated_gallery_is_refused() -> None:
     data = _gallery().encode()
     with pytest.raises(MessageFormatError):
         decode_message(data[:-3])
+
+
+@pytest.mark.parametrize("precision", PRECISIONS)
+@pytest.mark.parametrize("with_extras", [False, True])
+def test_observation_round_trip_and_exact_size(precision: str, with_extras: bool) -> None:
+    from simnet.fusion.messages import (
+        KEYPOINT_RECORD_BYTES,
+        OBSERVATION_GROUND_BYTES,
+        OBSERVATION_HEADER_BYTES,
+        OBSERVATION_RECORD_BYTES,
+        ObservationMessage,
+    )
+
+    rng = np.random.default_rng(3)
+    n, D = 5, 32
+    kp = rng.uniform(0, 900, (n, 4, 3)).astype(np.float32) if with_extras else None
+    if kp is not None:
+        kp[..., 2] = rng.uniform(0, 1, (n, 4))
+    xy = rng.uniform(-50, 50, (n, 2)) if with_extras else None
+    cov = None
+    if xy is not None:
+        xy[2] = np.nan  # a detection whose ground position could not be measured
+        a = rng.uniform(0.1, 2.0, (n, 2, 2))
+        cov = a @ np.swapaxes(a, 1, 2)
+    msg = ObservationMessage(
+        sender=3, frame=77, time=12.25, track_ids=np.array([4, -1, 9, 9, 1]),
+        boxes=rng.uniform(0, 500, (n, 4)).astype(np.float32),
+        scores=rng.uniform(0, 1, n).astype(np.float32), features=_unit(rng, (n, D)),
+        keypoints=kp, ground_xy=xy, ground_cov=cov, precision=precision,
+    )
+    data = msg.encode()
+    per_det = OBSERVATION_RECORD_BYTES + (
+        KEYPOINT_RECORD_BYTES + OBSERVATION_GROUND_BYTES if with_extras else 0
+    )
+    assert (OBSERVATION_HEADER_BYTES, OBSERVATION_RECORD_BYTES) == (24, 24)
+    assert (KEYPOINT_RECORD_BYTES, OBSERVATION_GROUND_BYTES) == (24, 14)
+    assert len(data) == 24 + n * per_det + n * vector_bytes(D, precision)
+    assert data[2] == 3  # wire version 3
+    back = decode_message(data)
+    assert isinstance(back, ObservationMessage)
+    assert (back.sender, back.frame, back.time, back.precision) == (3, 77, 12.25, precision)
+    np.testing.assert_array_equal(back.track_ids, msg.track_ids)
+    np.testing.assert_array_equal(back.boxes, msg.boxes)
+    bound = {"fp32": 0.0, "fp16": 2.0**-11, "int8": 0.5 / 127 + 1e-7}[precision]
+    assert np.abs(back.features - msg.features).max() <= bound
+    if not with_extras:
+        assert back.keypoints is None and back.ground_xy is None and back.ground_cov is None
+        return
+    assert back.keypoints is not None and back.ground_xy is not None
+    np.testing.assert_allclose(back.keypoints, kp, rtol=2.0**-11, atol=1e-3)
+    np.testing.assert_allclose(back.ground_xy, xy, rtol=1e-6)  # f32 positions, NaN kept
+    assert back.ground_cov is not None
+    np.testing.assert_allclose(back.ground_cov[[0, 1, 3, 4]], cov[[0, 1, 3, 4]], rtol=2.0**-10)
+    with pytest.raises(MessageFormatError):
+        decode_message(data[:-1])
