@@ -123,11 +123,13 @@ class FusionAgent:
         )
         self.out = make_disseminator(cfg.dissemination, index, node_id, network)
         self.det_ground_fn: DetectionGroundFn | None = None
-        self.centre_id = cfg.central.node or (network.nodes[0] if network.nodes else node_id)
+        self.centre_id = node_id
         self.centre: FusionCentre | None = None
-        if cfg.policy == "central" and node_id == self.centre_id:
-            self.centre = FusionCentre(len(network.nodes), cfg)
-            network.summary_hooks.append(("central", lambda: dict(vars(self.centre.stats))))
+        if cfg.policy == "central":
+            self.centre_id = cfg.central.node or network.nodes[0]
+            if node_id == self.centre_id:
+                centre = self.centre = FusionCentre(len(network.nodes), cfg)
+                network.summary_hooks.append(("central", lambda: dict(vars(centre.stats))))
         self._reset_state()
 
     def _reset_state(self) -> None:
@@ -519,7 +521,8 @@ class FusionAgent:
                 dist = np.where(gated, np.inf, dist)
             r, c = match(dist, self.cfg.match_threshold, self.cfg.gamma)
             for i, j in zip(r.tolist(), c.tolist(), strict=True):
-                self.labels.union((self.index, int(own_ids[i])), (sender, int(view.local_ids[j])))
+                own, other = (self.index, int(own_ids[i])), (sender, int(view.local_ids[j]))
+                self.labels.union(own, other, float(dist[i, j]))  # cost: canonical order
             self.stats.associations += 1
             self.stats.matches += len(r)
 

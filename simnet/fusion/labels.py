@@ -1,20 +1,33 @@
-"""Global identity labels: a union-find over ``(node, track)`` keys.
+"""Global identity labels over ``(node, track)`` keys, resolved from the evidence in a
+canonical order so that they do not depend on the order of arrival.
 
-The representative of a united set is its smallest key, so every node that has seen
-the same evidence agrees on the label, in any order of arrival.
+*Evidence* is a set of links "key a is the same person as key b", each with a cost (the
+association distance of a node's own match; remote evidence, the labels and aliases other
+nodes send, has no cost and ranks after every own match), plus the time interval each key
+was seen (:meth:`GlobalLabels.note_lifetime`).
 
 Cannot-link: two tracks of the same node that were alive at the same time are two
-different people, so a union that would put them in one set is refused (when the
-lifetimes of the keys are known, :meth:`GlobalLabels.note_lifetime`). Without it, one
-wrong match chains whole crowds into one label. Evidence free of such conflicts gives
-the same labels in any order.
+different people, so a set may not hold both; without this, one wrong match chains whole
+crowds into one label.
+
+Resolution: the links of each connected component of the evidence graph are applied in
+the order ``(cost, smaller key, larger key)``; a link whose union would put two co-existing
+tracks of one node in one set is refused. The representative of a set is its smallest key.
+The labels are therefore a function of the evidence set alone (links with their lowest
+cost, lifetimes): the same evidence in any order of arrival gives the same labels, also
+when unions are refused. A component is resolved again, lazily, whenever a link is added
+to it or a lifetime change makes two of its same-node keys co-exist.
 """
 
 from __future__ import annotations
 
+import math
+
 ID_STRIDE = 1_000_000  # global_id = node_index * ID_STRIDE + local track id
 
 Key = tuple[int, int]
+Link = tuple[Key, Key]
+REMOTE = math.inf  # the cost of evidence received from other nodes
 
 
 def key_to_global(key: Key) -> int:
@@ -28,74 +41,179 @@ def global_to_key(global_id: int) -> Key:
     return node, track
 
 
+def _overlap(a: tuple[float, float] | None, b: tuple[float, float] | None) -> bool:
+    return a is not None and b is not None and min(a[1], b[1]) >= max(a[0], b[0])
+
+
+class _Component:
+    """A connected component of the evidence graph: its keys (by node) and links."""
+
+    __slots__ = ("by_node", "dirty", "keys", "links", "refused")
+
+    def __init__(self, key: Key) -> None:
+        self.keys: list[Key] = [key]
+        self.by_node: dict[int, list[Key]] = {key[0]: [key]}
+        self.links: list[Link] = []
+        self.dirty = True
+        self.refused = 0
+
+    def absorb(self, other: _Component) -> None:
+        self.keys += other.keys
+        for node, keys in other.by_node.items():
+            self.by_node.setdefault(node, []).extend(keys)
+        self.links += other.links
+        self.dirty = True
+
+
 class GlobalLabels:
-    """Union-find with the smallest key as representative, and the members of each set."""
+    """Order-independent labels with cannot-link (see the module docstring)."""
 
     def __init__(self) -> None:
-        self._parent: dict[Key, Key] = {}
-        self._members: dict[Key, list[Key]] = {}
         self._life: dict[Key, tuple[float, float]] = {}
-        self.refused = 0
+        self._cost: dict[Link, float] = {}
+        self._comp_of: dict[Key, Key] = {}  # key -> its component's id (union-find)
+        self._comps: dict[Key, _Component] = {}
+        self._rep: dict[Key, Key] = {}
+        self._sets: dict[Key, list[Key]] = {}
+
+    # --- evidence -------------------------------------------------------------------------
 
     def note_lifetime(self, key: Key, first: float, last: float) -> None:
         """Record (or extend) the time interval, s, during which track ``key`` was seen."""
         old = self._life.get(key)
-        self._life[key] = (first, last) if old is None else (min(old[0], first), max(old[1], last))
+        new = (first, last) if old is None else (min(old[0], first), max(old[1], last))
+        if new == old:
+            return
+        self._life[key] = new
+        if key not in self._comp_of:
+            return
+        comp = self._comps[self._comp(key)]
+        if comp.dirty:
+            return
+        for other in comp.by_node.get(key[0], ()):
+            if other != key and _overlap(new, self._life.get(other)) != _overlap(
+                old, self._life.get(other)
+            ):
+                comp.dirty = True  # a cannot-link appeared: decide the component again
+                return
 
-    def conflict(self, a: Key, b: Key) -> bool:
-        """Would uniting ``a`` and ``b`` join two co-existing tracks of one node?"""
+    def union(self, a: Key, b: Key, cost: float = REMOTE) -> Key | None:
+        """Add the evidence that ``a`` and ``b`` are one person (``cost``: the match's
+        distance; remote evidence ranks last). Returns the representative of both when the
+        resolved labels unite them, None when the link is refused."""
+        if a == b:
+            return self.find(a)
+        link = (a, b) if a < b else (b, a)
+        old = self._cost.get(link)
+        if old is None or cost < old:
+            self._cost[link] = cost
+            ca, cb = self._comp(a), self._comp(b)
+            if ca != cb:
+                lo, hi = (ca, cb) if ca < cb else (cb, ca)
+                self._comps[lo].absorb(self._comps.pop(hi))
+                self._comp_of[hi] = lo
+            comp = self._comps[self._comp(a)]
+            if old is None:
+                comp.links.append(link)
+            comp.dirty = True
+        ra, rb = self.find(a), self.find(b)
+        return ra if ra == rb else None
+
+    def _comp(self, key: Key) -> Key:
+        """Id of ``key``'s evidence component (created on first use)."""
+        parent = self._comp_of
+        if key not in parent:
+            parent[key] = key
+            self._comps[key] = _Component(key)
+            return key
+        root = key
+        while parent[root] != root:
+            root = parent[root]
+        while parent[key] != root:
+            parent[key], key = root, parent[key]
+        return root
+
+    # --- resolution -----------------------------------------------------------------------
+
+    def _resolve(self, comp: _Component) -> None:
+        """Apply the component's links in canonical order, refusing cannot-link unions."""
+        parent = {k: k for k in comp.keys}
+        sets = {k: [k] for k in comp.keys}
+
+        def root(k: Key) -> Key:
+            while parent[k] != k:
+                k = parent[k]
+            return k
+
+        cost = self._cost
+        comp.links.sort(key=lambda link: (cost[link], link))
+        comp.refused = 0
+        for a, b in comp.links:
+            ra, rb = root(a), root(b)
+            if ra == rb:
+                continue
+            if self._conflict(sets[ra], sets[rb]):
+                comp.refused += 1
+                continue
+            lo, hi = (ra, rb) if ra < rb else (rb, ra)
+            parent[hi] = lo
+            sets[lo] += sets.pop(hi)
+        for rep, members in sets.items():
+            members.sort()
+            self._sets[rep] = members
+            for k in members:
+                self._rep[k] = rep
+                if k != rep:
+                    self._sets.pop(k, None)
+        comp.dirty = False
+
+    def _conflict(self, set_a: list[Key], set_b: list[Key]) -> bool:
+        """Would uniting the two sets join two co-existing tracks of one node?"""
         life = self._life
-        set_a = self._members.get(self.find(a), [self.find(a)])
-        set_b = self._members.get(self.find(b), [self.find(b)])
         for ka in set_a:
             la = life.get(ka)
             if la is None:
                 continue
             for kb in set_b:
-                if kb[0] != ka[0]:
-                    continue
-                lb = life.get(kb)
-                if lb is not None and min(la[1], lb[1]) >= max(la[0], lb[0]):
+                if kb[0] == ka[0] and _overlap(la, life.get(kb)):
                     return True
         return False
 
+    def conflict(self, a: Key, b: Key) -> bool:
+        """Would uniting the current sets of ``a`` and ``b`` join two co-existing tracks
+        of one node?"""
+        return self._conflict(self.members(a), self.members(b))
+
+    # --- queries --------------------------------------------------------------------------
+
     def find(self, key: Key) -> Key:
-        """Representative of ``key`` (itself if never united)."""
-        parent = self._parent
-        root = key
-        while root in parent and parent[root] != root:
-            root = parent[root]
-        while key in parent and parent[key] != root:  # path compression
-            parent[key], key = root, parent[key]
-        return root
-
-    def union(self, a: Key, b: Key) -> Key | None:
-        """Unite the sets of ``a`` and ``b``; returns the new representative.
-
-        Returns None (and changes nothing) if the union would join two co-existing tracks
-        of one node.
-        """
-        ra, rb = self.find(a), self.find(b)
-        if ra == rb:
-            return ra
-        if self.conflict(ra, rb):
-            self.refused += 1
-            return None
-        lo, hi = (ra, rb) if ra < rb else (rb, ra)
-        self._parent[hi] = lo
-        self._parent.setdefault(lo, lo)
-        members = self._members.pop(hi, [hi])
-        self._members.setdefault(lo, [lo]).extend(members)
-        return lo
+        """Representative of ``key`` (itself if never linked)."""
+        if key not in self._comp_of:
+            return key
+        comp = self._comps[self._comp(key)]
+        if comp.dirty:
+            self._resolve(comp)
+        return self._rep.get(key, key)
 
     def members(self, key: Key) -> list[Key]:
         """Every key in the set of ``key``, sorted."""
-        return sorted(self._members.get(self.find(key), [key]))
+        rep = self.find(key)
+        return list(self._sets.get(rep, [key]))
 
     def global_id(self, node: int, track: int) -> int:
         """The integer global id of a node's local track."""
         return key_to_global(self.find((node, track)))
 
+    @property
+    def refused(self) -> int:
+        """Links refused by cannot-link in the current resolution."""
+        total = 0
+        for comp in self._comps.values():
+            if comp.dirty:
+                self._resolve(comp)
+            total += comp.refused
+        return total
+
     def snapshot(self) -> dict[Key, Key]:
-        """Representative of every key this structure has seen (for comparisons in tests)."""
-        return {k: self.find(k) for k in self._parent}
+        """Representative of every key with evidence (for comparisons in tests)."""
+        return {k: self.find(k) for k in self._comp_of}

@@ -96,8 +96,11 @@ SCENARIO: dict[str, Any] = {
 EXPECTED_TABLES = {
     "truth": "8519f14646d087d0e84885217144e36d9c174a28f4d3c3033603dbab53c1739f",
     "detections": "a85f886731d9ff2493f7d93a09710685119e2dabe9e29088ab5c2593f9d5e1d4",
-    "tracks": "50f498664ae9c2359a1a80730423ea1cdb6e7f89e3e2fe44a415d36af71a702e",
-    "messages": "181f32bc0938357aa997ad0bdc7918308201d6009c5099d6fefdfa62a27eca27",
+    # tracks and messages re-recorded for issue 17 item 8: global labels are resolved from the
+    # evidence in a canonical order (cost, keys), not first come first served, so labels and the
+    # label-evidence messages they send changed where cannot-link refuses unions
+    "tracks": "3217ef674ccfe46f25474e5e58e866e1274f37f441db29d2116a1f2472c68706",
+    "messages": "fcaa144aa07f8a3b9837338fc855c0d19b48055e4bfa2d1440cac026d88bd268",
     "world": "ad7b7249bfa10406c936435870d2c3d6e3d9a1cc680e3f52277da2f79bfa4744",
     "platforms": "bad7301eae89c56b16fb6ab660e48589dfddb0caace4cbb911beb2993e9dde0a",
 }
@@ -126,9 +129,10 @@ def recorded_view(name: str, df: pd.DataFrame) -> pd.DataFrame:
 # cameras, multicam, multicam_online and fusion sections of metrics.json. Re-recorded on main
 # (the unoptimised code) when multi-camera MT/PT/ML changed to count global persons
 # (an intended change of their definition, not of the scale work).
-EXPECTED_METRICS = "5db67db362510e9bf833be1c6c1864a9e32485eb46e764d7c6dc08c29ec1235f"
+# Re-recorded with tracks and messages for issue 17 item 8 (labels in canonical order).
+EXPECTED_METRICS = "5b8bd4fa68368a89b775b543ed373bd2bf077702697552857874e88b0c1ed16d"
 # mot/ and mot_global/ files
-EXPECTED_MOT = "37e5e9b5fae1a5acac466f89937c49f1a9627d0c978e2084a0e288b9aefd4eb8"
+EXPECTED_MOT = "305a170b271bc8125031739708db9d9a14caa5f5fbcd46ab5182a7ab7a3c8cc8"
 
 
 def table_digest(df: pd.DataFrame) -> str:

@@ -78,3 +78,66 @@ def test_same_evidence_in_any_order_gives_identical_labels(
         assert [lab.find(k) for k in keys] == reference
     for ks in tracks.values():  # one label per person, the smallest of its keys
         assert {labels[0].find(k) for k in ks} == {min(ks)}
+
+
+@settings(max_examples=80, deadline=None)
+@given(
+    n_keys=st.integers(3, 14),
+    n_links=st.integers(1, 30),
+    seed=st.integers(0, 2**31 - 1),
+)
+def test_conflicting_evidence_in_any_order_gives_identical_labels(
+    n_keys: int, n_links: int, seed: int
+) -> None:
+    """Competing unions (two co-existing tracks of one node, both matched to one remote
+    track) are decided by the evidence, not by which arrived first."""
+    rng = np.random.default_rng(seed)
+    keys = [(int(rng.integers(0, 3)), int(k)) for k in range(n_keys)]
+    life = {k: tuple(sorted(rng.uniform(0, 10, 2))) for k in keys}
+    links = []
+    for _ in range(n_links):
+        i, j = rng.choice(n_keys, 2, replace=False)
+        cost = float(rng.choice([rng.uniform(0, 1), np.inf]))
+        links.append(("union", keys[i], keys[j], cost))
+    events = links + [("life", k, *life[k]) for k in keys]
+    results = []
+    for _ in range(4):
+        lab = GlobalLabels()
+        for e in (events[i] for i in rng.permutation(len(events))):
+            if e[0] == "union":
+                lab.union(e[1], e[2], e[3])
+            else:
+                lab.note_lifetime(e[1], e[2], e[3])
+        results.append(({k: lab.find(k) for k in keys}, lab.refused))
+    assert all(r == results[0] for r in results[1:])
+    # every resolved set is free of co-existing tracks of one node
+    lab_sets: dict = {}
+    for k, rep in results[0][0].items():
+        lab_sets.setdefault(rep, []).append(k)
+    for members in lab_sets.values():
+        for a in members:
+            for b in members:
+                if a < b and a[0] == b[0]:
+                    assert min(life[a][1], life[b][1]) < max(life[a][0], life[b][0])
+
+
+def test_the_cheaper_of_two_competing_matches_wins_whatever_the_order() -> None:
+    for order in ((0, 1), (1, 0)):
+        lab = GlobalLabels()
+        lab.note_lifetime((0, 1), 0.0, 10.0)
+        lab.note_lifetime((0, 2), 5.0, 12.0)  # co-exists with (0, 1): two people
+        matches = [((0, 1), (1, 7), 0.4), ((0, 2), (1, 7), 0.2)]
+        for i in order:
+            lab.union(*matches[i])
+        assert lab.find((1, 7)) == (0, 2) and lab.find((0, 1)) == (0, 1)
+        assert lab.refused == 1
+
+
+def test_a_lifetime_learnt_later_undoes_a_union_it_forbids() -> None:
+    lab = GlobalLabels()
+    lab.union((0, 1), (1, 7), 0.3)
+    lab.union((0, 2), (1, 7), 0.5)
+    assert lab.find((0, 2)) == (0, 1)  # no lifetimes yet: nothing forbids it
+    lab.note_lifetime((0, 1), 0.0, 10.0)
+    lab.note_lifetime((0, 2), 5.0, 12.0)
+    assert lab.find((0, 2)) == (0, 2) and lab.find((1, 7)) == (0, 1)
