@@ -99,9 +99,10 @@ class SensorNode:
             self.stats.down_frames += 1
             return
         obs = self.sensor.observe(frame, t, self.platform.pose(t), world)
-        view = self.views.view(t) if self.views is not None else None
+        view = None
         if self.feeds_view:
-            assert view is not None and isinstance(self.tracker, ViewAware)
+            assert self.views is not None and isinstance(self.tracker, ViewAware)
+            view = self.views.view(t)
             self.tracker.set_view(view)
         raw = self.tracker.step(obs.detections, self.dt)
         out = TrackFrame(raw.track_ids + self.id_offset, raw.boxes, raw.det_index)
@@ -111,8 +112,10 @@ class SensorNode:
         self.stats.frames += 1
         if len(out) or len(obs.detections) or len(obs.truth_ids):
             self._log(frame, t, obs, out)
-        if view is not None and len(out):
-            self._log_ground(frame, t, out, view)
+        if self.views is not None and len(out):
+            # the estimated view only when a track is placed on the ground (its pose-error
+            # stream draws by time index, so skipping frames does not change what it draws)
+            self._log_ground(frame, t, out, view if view is not None else self.views.view(t))
         if frame % self.period == 0:
             self.agent.tick(frame, t)
 

@@ -351,15 +351,25 @@ def cross_distance(
     a = bins_a.astype(np.float64)
     b = bins_b.astype(np.float64)
     both = ha[:, None, :] & hb[None, :, :]  # (ka, kb, L)
-    per_bin = ((a[:, None] - b[None]) ** 2).sum(-1)  # (ka, kb, L)
+    # squared distances only where both galleries hold the bin: per bin s, the block of
+    # (tracks of a with s) x (tracks of b with s); each entry is the same sum over D as in
+    # the full (ka, kb, L, D) difference, so the result is bit-identical
+    per_bin = np.zeros((ka, kb, L))
+    for s in range(L):
+        ia, jb = np.flatnonzero(ha[:, s]), np.flatnonzero(hb[:, s])
+        if len(ia) and len(jb):
+            diff = a[ia, s][:, None, :] - b[jb, s][None, :, :]
+            per_bin[ia[:, None], jb[None, :], s] = (diff * diff).sum(-1)
     n_shared = both.sum(-1)
-    sum_sq = np.where(both, per_bin, 0.0).sum(-1)
+    sum_sq = per_bin.sum(-1)
     with np.errstate(divide="ignore", invalid="ignore"):
         d = np.sqrt(L * sum_sq / n_shared)
-    ma, mb = _weighted_mean(a, counts_a), _weighted_mean(b, counts_b)
-    fallback = np.sqrt(L * ((ma[:, None] - mb[None]) ** 2).sum(-1))
-    d = np.where(n_shared > 0, d, fallback)
     empty = (~ha.any(-1))[:, None] | (~hb.any(-1))[None, :]
+    fall = (n_shared == 0) & ~empty
+    if fall.any():  # no shared bin: distance of the weighted means
+        ma, mb = _weighted_mean(a, counts_a), _weighted_mean(b, counts_b)
+        fi, fj = np.nonzero(fall)
+        d[fi, fj] = np.sqrt(L * ((ma[fi] - mb[fj]) ** 2).sum(-1))
     return np.where(empty, np.inf, d)
 
 
