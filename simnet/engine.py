@@ -28,6 +28,7 @@ from simnet.platform import Platform, PlatformConfig
 from simnet.rng import RngFactory
 from simnet.scenario import LoadedScenario, Scenario
 from simnet.sensing.base import Sensor
+from simnet.sensing.batch import ViewBatch
 from simnet.sensing.factory import build_sensor
 from simnet.sensing.synthetic import SyntheticSensor
 from simnet.world.base import World, WorldState
@@ -129,6 +130,7 @@ class Simulation:
             self.network.attach(s.id, node.on_delivery)
             self.nodes.append(node)
         self._by_id = {n.id: n for n in self.nodes}
+        self.view_batch = self._view_batch()
         self.network.on_node_state(self._node_state)
 
     def _platform(self, sid: str, cfg: PlatformConfig, base: Any) -> Platform:
@@ -146,6 +148,22 @@ class Simulation:
             )
         return ViewSource(self.platforms[sid], sensor.intr, 1.0 / sensor.fps)
 
+    def _view_batch(self) -> ViewBatch | None:
+        """One :class:`ViewBatch` over the synthetic cameras (None with fewer than two)."""
+        synthetic = [n for n in self.nodes if isinstance(n.sensor, SyntheticSensor)]
+        if len(synthetic) < 2:
+            return None
+        sensors = [n.sensor for n in synthetic]
+        platforms = [n.platform for n in synthetic]
+        batch = ViewBatch(
+            sensors,  # type: ignore[arg-type]
+            lambda j, t: platforms[j].pose(t),
+            self.world_cache.state,
+        )
+        for j, node in enumerate(synthetic):
+            node.view_batch, node.batch_index = batch, j
+        return batch
+
     def _node_state(self, node: str, up: bool) -> None:
         self._by_id[node].set_up(up)
 
@@ -154,10 +172,15 @@ class Simulation:
     def _frames(self, node: SensorNode):  # type: ignore[no-untyped-def]
         sensor, env, end = node.sensor, self.env, self.scenario.duration
         k = 1
+        batch, j = node.view_batch, node.batch_index
         while sensor.n_frames is None or k <= sensor.n_frames:
             t = (k - 1) / sensor.fps + sensor.offset
             if t >= end:
+                if batch is not None:
+                    batch.set_due(j, math.nan)
                 return
+            if batch is not None:
+                batch.set_due(j, t)  # cameras due at the same time share one view pass
             if t > env.now:
                 yield env.timeout(t - env.now)
             node.on_frame(k, t, self.world_cache.state(t))
@@ -212,6 +235,8 @@ class Simulation:
         start = time.perf_counter()
         env, end = self.env, self.scenario.duration
         for node in self.nodes:
+            if node.view_batch is not None:  # every camera's first frame is due before any runs
+                node.view_batch.set_due(node.batch_index, node.sensor.offset)
             env.process(self._frames(node))
         if self.scenario.output.world_rate > 0:
             env.process(self._sampler(self.scenario.output.world_rate))

@@ -13,6 +13,8 @@ from simnet.logs import RunLogs, boxes_columns
 from simnet.network.base import Delivery, Network
 from simnet.platform import Platform
 from simnet.sensing.base import Observation, Sensor
+from simnet.sensing.batch import ViewBatch
+from simnet.sensing.synthetic import SyntheticSensor
 from simnet.world.base import WorldState
 from trackers.base import Tracker
 from trackers.ground_camera import CameraView, ViewAware
@@ -84,6 +86,8 @@ class SensorNode:
             raise ValueError(f"sensor {self.id!r}: the tracker needs the camera's pose")
         if isinstance(tracker, GroundTracker):
             self.agent.ground_fn = self._ground_states
+        self.view_batch: ViewBatch | None = None  # set by the engine (cameras batched by time)
+        self.batch_index = -1
 
     def _ground_states(self) -> tuple[np.ndarray, np.ndarray]:
         """The tracker's live ground states as wire rows (absolute pose error included)."""
@@ -98,7 +102,12 @@ class SensorNode:
         if not self.up:
             self.stats.down_frames += 1
             return
-        obs = self.sensor.observe(frame, t, self.platform.pose(t), world)
+        pose = self.platform.pose(t)
+        if self.view_batch is not None and isinstance(self.sensor, SyntheticSensor):
+            seen = self.view_batch.view(self.batch_index, t)
+            obs = self.sensor.observe(frame, t, pose, world, view=seen)
+        else:
+            obs = self.sensor.observe(frame, t, pose, world)
         view = None
         if self.feeds_view:
             assert self.views is not None and isinstance(self.tracker, ViewAware)

@@ -135,12 +135,19 @@ class SyntheticSensor(Sensor):
     def image_size(self) -> tuple[int, int]:
         return (self.intr.width, self.intr.height)
 
-    def observe(self, frame: int, t: float, pose: Pose, world: WorldState) -> Observation:
-        """One frame: detections (shuffled, no truth) and the hidden truth."""
+    def observe(
+        self, frame: int, t: float, pose: Pose, world: WorldState, view: InView | None = None
+    ) -> Observation:
+        """One frame: detections (shuffled, no truth) and the hidden truth.
+
+        ``view`` is this camera's :func:`people_in_view` at ``t`` when already computed (with
+        the other cameras of its time, :mod:`simnet.sensing.batch`).
+        """
         rot = rotation(pose)
-        view = people_in_view(
-            world, pose, self.intr, self.min_height, self.grid, rot, self.min_visibility
-        )
+        if view is None:
+            view = people_in_view(
+                world, pose, self.intr, self.min_height, self.grid, rot, self.min_visibility
+            )
         if len(view.rows) == 0 and self._silent_when_empty:
             return self._nothing()  # no clutter, no frame drops: the detector draws nothing
         out = run_detector(view.boxes, view.visibility, self.detector, self.image_size, self.rng)
