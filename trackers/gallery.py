@@ -359,7 +359,8 @@ def cross_distance(
         ia, jb = np.flatnonzero(ha[:, s]), np.flatnonzero(hb[:, s])
         if len(ia) and len(jb):
             diff = a[ia, s][:, None, :] - b[jb, s][None, :, :]
-            per_bin[ia[:, None], jb[None, :], s] = (diff * diff).sum(-1)
+            np.multiply(diff, diff, out=diff)
+            per_bin[ia[:, None], jb[None, :], s] = diff.sum(-1)
     n_shared = both.sum(-1)
     sum_sq = per_bin.sum(-1)
     with np.errstate(divide="ignore", invalid="ignore"):

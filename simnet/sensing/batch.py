@@ -203,11 +203,13 @@ class ViewBatch:
     def view(self, i: int, t: float) -> InView:
         """Camera ``i``'s view at ``t`` s (with every other camera due at ``t``)."""
         if self._t != t or i not in self._views:
+            world = self.state_fn(t)
+            if len(world.xy) == 0:  # an empty world: no pose, no geometry
+                return _NO_ONE
             members = np.flatnonzero(self.due == t).tolist()
             if i not in members:
                 members.append(i)
             reqs = [self._request(j, t) for j in members]
-            world = self.state_fn(t)
             self._views = dict(zip(members, views_at(world, reqs), strict=True))
             self._t = t
         return self._views[i]

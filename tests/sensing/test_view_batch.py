@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from simnet.platform import Pose
-from simnet.sensing.batch import ViewRequest, views_at
+from simnet.sensing.batch import ViewBatch, ViewRequest, views_at
 from simnet.sensing.camera import Intrinsics
 from simnet.sensing.synthetic import InView, people_in_view
 from simnet.world.base import WorldState
@@ -93,3 +93,38 @@ def test_batch_sees_people_and_occlusion() -> None:
     assert front.rows.tolist() == [0, 1]
     assert front.visibility[0] == 1.0 and 0.0 < front.visibility[1] < 1.0
     assert len(back.rows) == 0  # everyone behind the second camera
+
+
+class _Cam:
+    """The attributes of a synthetic camera that :class:`ViewBatch` reads."""
+
+    def __init__(self, r: ViewRequest) -> None:
+        self.intr, self.min_height = r.intr, r.min_height
+        self.grid, self.min_visibility = r.grid, r.min_visibility
+
+
+def test_view_batch_computes_each_time_once_for_the_cameras_due() -> None:
+    rng = np.random.default_rng(3)
+    world = _world(rng, 30)
+    reqs = [_request(rng) for _ in range(4)]
+    calls: list[tuple[int, float]] = []
+
+    def pose(j: int, t: float) -> Pose:
+        calls.append((j, t))
+        return reqs[j].pose
+
+    batch = ViewBatch([_Cam(r) for r in reqs], pose, lambda t: world)  # type: ignore[misc]
+    for j, t in enumerate([0.5, 0.5, 0.7, 0.5]):
+        batch.set_due(j, t)
+    for j in (3, 0, 1):
+        r = reqs[j]
+        ref = people_in_view(world, r.pose, r.intr, r.min_height, r.grid, None, r.min_visibility)
+        _same(batch.view(j, 0.5), ref)
+    assert sorted(calls) == [(0, 0.5), (1, 0.5), (3, 0.5)]  # one pass for the three due
+    empty = ViewBatch(
+        [_Cam(r) for r in reqs],
+        pose,
+        lambda t: _world(rng, 0),  # type: ignore[misc]
+    )
+    calls.clear()
+    assert len(empty.view(2, 1.0).rows) == 0 and calls == []  # no pose for an empty world
