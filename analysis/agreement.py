@@ -22,6 +22,8 @@ unique maximum-weight matching), so the pass is O(n log n) in the number of rows
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import pandas as pd
 from scipy.optimize import linear_sum_assignment
@@ -127,12 +129,6 @@ def covered_rows(truth: pd.DataFrame, tracks: pd.DataFrame, iou: float = 0.5) ->
     return pd.DataFrame(data)
 
 
-def _mode(values: np.ndarray) -> int:
-    """Most frequent value; ties broken by the smallest, deterministically."""
-    uniq, counts = np.unique(values, return_counts=True)
-    return int(uniq[np.argmax(counts)])
-
-
 def agreement_metrics(truth: pd.DataFrame, tracks: pd.DataFrame) -> dict[str, float]:
     """Agreement time (mean, p95, s) and consistent-pair fraction; see the module doc.
 
@@ -154,42 +150,110 @@ def agreement_from_covered(cov: pd.DataFrame) -> dict[str, float]:
     names), ``time``, ``person_id``, ``global_id`` and ``final_global_id``; rows of one
     camera in table order (as :func:`covered_rows` gives them).
     """
+    if not len(cov):
+        return agreement_from_cameras([])
+    codes, _ = pd.factorize(cov["camera"], sort=True)
+    order = np.argsort(codes, kind="stable")
+    bounds = np.searchsorted(codes[order], np.arange(codes.max() + 2))
+    return agreement_from_cameras(
+        [
+            camera_agreement(cov.iloc[order[a:b]])
+            for a, b in zip(bounds[:-1].tolist(), bounds[1:].tolist(), strict=True)
+        ]
+    )
+
+
+@dataclass(frozen=True)
+class CameraAgreement:
+    """What the agreement figures need of one camera's covered rows (a few rows per person
+    and label, however long the run).
+
+    Attributes
+    ----------
+    person : ndarray, shape (p,), int64
+        People the camera covered, ascending.
+    first : ndarray, shape (p,), float64
+        Time each was first covered, s.
+    final : ndarray, shape (p,), int64
+        The camera's final label of each: the most frequent ``final_global_id`` over the
+        person's covered rows (ties: the smallest).
+    label_person, label : ndarray, shape (q,), int64
+        Every (person, online ``global_id``) the camera held, sorted by person then label.
+    label_first : ndarray, shape (q,), float64
+        The first time the camera held that label for that person, s.
+    """
+
+    person: np.ndarray
+    first: np.ndarray
+    final: np.ndarray
+    label_person: np.ndarray
+    label: np.ndarray
+    label_first: np.ndarray
+
+    def first_with(self, person: int, label: int) -> float | None:
+        """First time the camera labelled ``person`` with ``label`` (None if never)."""
+        lo = np.searchsorted(self.label_person, person, side="left")
+        hi = np.searchsorted(self.label_person, person, side="right")
+        k = lo + np.searchsorted(self.label[lo:hi], label)
+        if k < hi and self.label[k] == label:
+            return float(self.label_first[k])
+        return None
+
+
+def _first_per_key(keys: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Distinct rows of ``keys`` (n, k) in ascending order and the smallest value of each."""
+    order = np.lexsort((values, *keys.T[::-1]))
+    k, v = keys[order], values[order]
+    new = np.ones(len(k), bool)
+    new[1:] = (k[1:] != k[:-1]).any(axis=1)
+    return k[new], v[new]
+
+
+def camera_agreement(cov: pd.DataFrame) -> CameraAgreement:
+    """:class:`CameraAgreement` of one camera's covered rows (``time``, ``person_id``,
+    ``global_id``, ``final_global_id``)."""
+    person = cov["person_id"].to_numpy(np.int64)
+    time = cov["time"].to_numpy(np.float64)
+    gid = cov["global_id"].to_numpy(np.int64)
+    fid = cov["final_global_id"].to_numpy(np.int64)
+    people, first = _first_per_key(person[:, None], time)
+    # the mode of final_global_id per person: count (person, fid), keep the largest count,
+    # ties to the smallest fid
+    pairs, counts = np.unique(np.stack([person, fid], axis=1), axis=0, return_counts=True)
+    pick = np.lexsort((pairs[:, 1], -counts, pairs[:, 0]))
+    first_of = np.ones(len(pick), bool)
+    first_of[1:] = pairs[pick[1:], 0] != pairs[pick[:-1], 0]
+    final = pairs[pick[first_of], 1]
+    labels, label_first = _first_per_key(np.stack([person, gid], axis=1), time)
+    return CameraAgreement(people[:, 0], first, final, labels[:, 0], labels[:, 1], label_first)
+
+
+def agreement_from_cameras(cameras: list[CameraAgreement]) -> dict[str, float]:
+    """:func:`agreement_metrics` from each camera's :class:`CameraAgreement`, the cameras in
+    the sorted order of their names (their position breaks ties of first sightings)."""
     delays: list[float] = []
     never = 0
     consistent: list[bool] = []
-    if len(cov):
-        person = cov["person_id"].to_numpy(np.int64)
-        cam_code, _ = pd.factorize(cov["camera"], sort=True)
-        time = cov["time"].to_numpy(np.float64)
-        gid = cov["global_id"].to_numpy(np.int64)
-        fid = cov["final_global_id"].to_numpy(np.int64)
-        order = np.lexsort((time, cam_code, person))  # stable: ties keep the table order
-        person, cam_code, time, gid, fid = (a[order] for a in (person, cam_code, time, gid, fid))
-        seg = np.flatnonzero(np.diff(person) | np.diff(cam_code)) + 1
-        starts = np.concatenate([[0], seg])
-        ends = np.concatenate([seg, [len(person)]])
-        seg_person = person[starts]
-        p_bounds = np.flatnonzero(np.diff(seg_person)) + 1
-        for lo, hi in zip(
-            np.concatenate([[0], p_bounds]).tolist(),
-            np.concatenate([p_bounds, [len(starts)]]).tolist(),
-            strict=True,
-        ):
-            if hi - lo < 2:
-                continue
-            segs = list(range(lo, hi))
-            final = {s: _mode(fid[starts[s] : ends[s]]) for s in segs}
-            first = {s: float(time[starts[s]]) for s in segs}
-            segs.sort(key=lambda s: (first[s], int(cam_code[starts[s]])))
-            for i, a in enumerate(segs):
-                for b in segs[i + 1 :]:
-                    consistent.append(final[a] == final[b])
-                    sl = slice(starts[b], ends[b])
-                    hit = time[sl][gid[sl] == final[a]]
-                    if len(hit):
-                        delays.append(float(hit[0] - first[b]))
-                    else:
-                        never += 1
+    people = np.unique(np.concatenate([c.person for c in cameras])) if cameras else np.zeros(0)
+    where = [dict(zip(c.person.tolist(), range(len(c.person)), strict=True)) for c in cameras]
+    for p in people.tolist():
+        segs = [
+            (float(c.first[w[p]]), k)
+            for k, (c, w) in enumerate(zip(cameras, where, strict=True))
+            if p in w
+        ]
+        if len(segs) < 2:
+            continue
+        segs.sort()
+        final = {k: int(cameras[k].final[where[k][p]]) for _, k in segs}
+        for i, (_, a) in enumerate(segs):
+            for first_b, b in segs[i + 1 :]:
+                consistent.append(final[a] == final[b])
+                hit = cameras[b].first_with(p, final[a])
+                if hit is not None:
+                    delays.append(float(hit - first_b))
+                else:
+                    never += 1
     d = np.asarray(delays)
     return {
         "agreement_time_mean": float(d.mean()) if len(d) else float("nan"),

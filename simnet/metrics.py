@@ -84,27 +84,22 @@ def _camera_tables(tables: Mapping[str, pd.DataFrame]) -> Iterator[tuple[str, An
 
 def run_metrics(result: RunResult) -> dict[str, Any]:
     """Every section of ``metrics.json`` (see the module doc), one camera's rows at a time."""
-    from analysis.agreement import COVERED_COLUMNS, agreement_from_covered, covered_rows
+    from analysis.agreement import agreement_from_cameras, camera_agreement, covered_rows
     from analysis.run_metrics import RunScorer
 
     sc = result.scenario
     scorer = RunScorer(final_ids=True)
-    covered = []
-    for code, (cam, truth, tracks) in enumerate(_camera_tables(result.tables)):
+    agreement = []  # per camera (sorted), a few rows per person and label: not per frame
+    for cam, truth, tracks in _camera_tables(result.tables):
         scorer.add(cam, truth, tracks)
-        cov = covered_rows(truth, tracks)
-        cov["camera"] = np.full(len(cov), code, np.int64)  # codes in sorted camera order
-        covered.append(cov)
+        agreement.append(camera_agreement(covered_rows(truth, tracks)))
     scored = scorer.result()
     metrics: dict[str, Any] = {
         "cameras": scored["cameras"],
         "multicam": scored["multicam_final"],
         "multicam_online": scored["multicam"],
     }
-    cov_all = pd.concat(covered, ignore_index=True) if covered else None
-    if cov_all is None or not len(cov_all):
-        cov_all = pd.DataFrame({c: [] for c in COVERED_COLUMNS})
-    metrics["fusion"] = agreement_from_covered(cov_all)
+    metrics["fusion"] = agreement_from_cameras(agreement)
     if "ground" in list(result.tables):  # iterating a TableStore reads nothing
         metrics["ground"] = _ground_section(result)
     metrics["network"] = dict(result.network_summary)
