@@ -106,8 +106,10 @@ class ColumnLog:
         if self._fill == 0 or self._buf is None:
             return
         chunk = {c: a[: self._fill] for c, a in self._buf.items()}
-        if self.sink is not None:
-            self.sink.write(self._decoded(chunk))
+        if self.sink is not None and self.sink.started and self._plain_strings():
+            self.sink.write_arrow(self._arrow(chunk))  # no pandas, no Python strings
+        elif self.sink is not None:
+            self.sink.write(self._decoded(chunk))  # the first block fixes the file's schema
         else:
             self._chunks.append({c: a.copy() for c, a in chunk.items()})
         self._buf = None if self._fill == self.chunk_rows else self._buf
@@ -123,6 +125,22 @@ class ColumnLog:
                 a = lookup[a]
             data[name] = a
         return pd.DataFrame(data)
+
+    def _plain_strings(self) -> bool:
+        """Whether every coded value is a ``str`` (what the Arrow path writes)."""
+        return all(isinstance(v, str) for vals in self._values.values() for v in vals)
+
+    def _arrow(self, chunk: dict[str, np.ndarray]) -> dict[str, pa.Array]:
+        """A chunk as Arrow arrays: numbers as they are, coded strings decoded by Arrow."""
+        out: dict[str, pa.Array] = {}
+        for name in self.columns:
+            a = chunk[name]
+            if name in self._codes:
+                values = pa.array(self._values[name])
+                out[name] = pa.DictionaryArray.from_arrays(pa.array(a), values).cast(values.type)
+            else:
+                out[name] = pa.array(a)
+        return out
 
     def __len__(self) -> int:
         return self._rows
@@ -165,16 +183,33 @@ class TableSink:
         self._writer: pq.ParquetWriter | None = None
         self._schema: pa.Schema | None = None
 
+    @property
+    def started(self) -> bool:
+        """Whether the schema is fixed (a first block was written)."""
+        return self._schema is not None
+
     def write(self, df: pd.DataFrame) -> None:
         """Append ``df`` as one row group."""
         if self._schema is None:
             table = pa.Table.from_pandas(df, preserve_index=False)
             self._schema = table.schema
-            self._writer = pq.ParquetWriter(self.path, self._schema, compression="zstd")
+            # dictionary pages only for strings: numbers rarely repeat enough to pay for the
+            # attempt (3x slower writes of the float columns, and larger files)
+            strings = [f.name for f in self._schema if pa.types.is_string(f.type)]
+            self._writer = pq.ParquetWriter(
+                self.path, self._schema, compression="zstd", use_dictionary=strings
+            )
         else:
             table = pa.Table.from_pandas(df, schema=self._schema, preserve_index=False)
         assert self._writer is not None
         self._writer.write_table(table)
+
+    def write_arrow(self, columns: dict[str, pa.Array]) -> None:
+        """Append Arrow ``columns`` (every column of the schema) as one row group; the
+        schema must be fixed already (:meth:`write` of a first block)."""
+        assert self._schema is not None and self._writer is not None
+        arrays = [columns[f.name] for f in self._schema]
+        self._writer.write_table(pa.Table.from_arrays(arrays, schema=self._schema))
 
     def close(self) -> None:
         if self._writer is not None:

@@ -88,8 +88,12 @@ def associate(iou: np.ndarray, iou_threshold: float) -> tuple[np.ndarray, np.nda
             rows, cols = linear_sum_assignment(-iou)
             pairs = np.stack([rows, cols], axis=1)
     pairs = pairs[iou[pairs[:, 0], pairs[:, 1]] >= iou_threshold]
-    unmatched_dets = np.setdiff1d(np.arange(n_det), pairs[:, 0])
-    unmatched_trks = np.setdiff1d(np.arange(n_trk), pairs[:, 1])
+    free_det = np.ones(n_det, bool)
+    free_det[pairs[:, 0]] = False
+    free_trk = np.ones(n_trk, bool)
+    free_trk[pairs[:, 1]] = False
+    unmatched_dets = np.flatnonzero(free_det).astype(np.int64)
+    unmatched_trks = np.flatnonzero(free_trk).astype(np.int64)
     return pairs.astype(np.int64), unmatched_dets, unmatched_trks
 
 
