@@ -102,12 +102,13 @@ class SensorNode:
         if not self.up:
             self.stats.down_frames += 1
             return
-        pose = self.platform.pose(t)
         if self.view_batch is not None and isinstance(self.sensor, SyntheticSensor):
             seen = self.view_batch.view(self.batch_index, t)
-            obs = self.sensor.observe(frame, t, pose, world, view=seen)
+            obs = self.sensor.empty_frame(seen)  # an empty view needs no pose
+            if obs is None:
+                obs = self.sensor.observe(frame, t, self.platform.pose(t), world, view=seen)
         else:
-            obs = self.sensor.observe(frame, t, pose, world)
+            obs = self.sensor.observe(frame, t, self.platform.pose(t), world)
         view = None
         if self.feeds_view:
             assert self.views is not None and isinstance(self.tracker, ViewAware)

@@ -148,8 +148,9 @@ class SyntheticSensor(Sensor):
             view = people_in_view(
                 world, pose, self.intr, self.min_height, self.grid, rot, self.min_visibility
             )
-        if len(view.rows) == 0 and self._silent_when_empty:
-            return self._nothing()  # no clutter, no frame drops: the detector draws nothing
+        empty = self.empty_frame(view)
+        if empty is not None:
+            return empty
         out = run_detector(view.boxes, view.visibility, self.detector, self.image_size, self.rng)
         if len(view.rows) == 0 and len(out.scores) == 0:
             return self._nothing()  # the general path would draw no random numbers either
@@ -180,6 +181,14 @@ class SyntheticSensor(Sensor):
             truth_visibility=view.visibility,
             truth_xy=world.xy[rows],
         )
+
+    def empty_frame(self, view: InView) -> Observation | None:
+        """The frame's observation when ``view`` holds no one and the detector draws nothing
+        then (no clutter, no frame drops): no pose or random number is needed. None
+        otherwise."""
+        if len(view.rows) == 0 and self._silent_when_empty:
+            return self._nothing()
+        return None
 
     def _cover(
         self, view: InView, src: np.ndarray, world: WorldState
