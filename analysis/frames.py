@@ -170,8 +170,10 @@ def _relabel(
     return index.astype(np.int64), labels
 
 
-PAIR_CHUNK = 1 << 21
-"""Most candidate (gt, res) pairs whose IoU is computed at once (bounds temporary memory)."""
+PAIR_CHUNK = 1 << 17
+"""Most candidate (gt, res) pairs whose IoU is computed at once: temporaries of ~20 MB
+whatever the sequence length (the chunks' results are sorted together, so any chunk size gives
+the same pairs)."""
 
 
 def _candidate_ranges(
