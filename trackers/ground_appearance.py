@@ -2,19 +2,25 @@
 
 The ground SORT of :mod:`trackers.ground_sort` plus a per-track appearance model, an
 exponential moving average of the unit re-ID features of its detections (renormalized,
-momentum ``ema``). A detection–track pair is allowed when the cosine distance ``a = 1 - f·η``
-is at most ``max_cosine`` and either
+momentum ``ema``). With the cosine distance ``a = 1 - f·η``, a detection–track pair is
+allowed when
 
-- the position test of ground SORT passes (Mahalanobis gate and the likelihood test
-  against a new person), or
-- the track has not been matched for a while and the detection is *reachable*: its
-  distance from the track's last matched position is at most ``max_speed`` times the time
-  since, plus three measurement stds (a re-identification after the camera looked away or
-  the person was hidden; the track restarts from the detection, zero velocity);
+- the track was matched within ``reid_gap`` s and the position test of ground SORT passes
+  (Mahalanobis gate and the likelihood test against a new person) and ``a <=
+  max_cosine_gated``: a person followed from frame to frame keeps its track even when one
+  frame's feature is poor (single-frame distances of calibrated features reach 0.8), or
+- ``a <= max_cosine`` and either the position test passes or the detection is *reachable*:
+  its distance from the track's last matched position is at most ``max_speed`` times the
+  time since, plus three measurement stds (a re-identification after the camera looked
+  away or the person was hidden; the track restarts from the detection, zero velocity).
 
-and the Hungarian algorithm minimizes ``min(d² + ln det S, c_new) + app_weight · a``, where
-``c_new`` is the position cost at which a match is no likelier than a new person, the cost a
-reachable re-identified pair is charged. Frames without features fall back to ground SORT.
+The assignment minimizes ``Σ min(d² + ln det S, c_new) + app_weight · a`` over the pairs
+*and* the detections left to start new tracks, each charged ``c_new + app_weight ·
+app_new``: ``c_new`` is the position cost at which a match is no likelier than a new person
+(the cost a reachable re-identified pair is charged), ``app_new`` the cosine distance at
+which a detection is as likely a new person as the track's. So a re-identification is
+taken only when its appearance is closer than ``app_new`` — not merely because it passes
+the gates. Frames without features fall back to ground SORT.
 """
 
 from __future__ import annotations
@@ -31,7 +37,15 @@ class GroundAppearanceTracker(GroundSortTracker):
     Parameters
     ----------
     max_cosine : float
-        Largest cosine distance of a match.
+        Largest cosine distance of a match (of a re-identification).
+    max_cosine_gated : float
+        Largest cosine distance of a match of a track followed within ``reid_gap`` s that
+        passes the position test.
+    reid_gap : float
+        Tracks unmatched for longer than this (s) need ``max_cosine``.
+    app_new : float or None
+        Cosine distance at which starting a new track costs as much as a match (with
+        ``c_new``); None: every allowed pair is taken (largest assignment).
     app_weight : float
         Weight of the cosine distance in the association cost (cost units per unit
         distance; the position cost is a negative log-likelihood).
@@ -49,6 +63,9 @@ class GroundAppearanceTracker(GroundSortTracker):
     def __init__(
         self,
         max_cosine: float = 0.6,
+        max_cosine_gated: float = 1.0,
+        reid_gap: float = 1.0,
+        app_new: float | None = 0.4,
         app_weight: float = 10.0,
         ema: float = 0.9,
         max_speed: float = 2.5,
@@ -65,11 +82,14 @@ class GroundAppearanceTracker(GroundSortTracker):
         max_range: float = 60.0,
         foot_offset: float = 0.25,
         new_density: float = 1e-4,
+        view_sigma: float = 2.0,
         rng: np.random.Generator | None = None,
     ) -> None:
         if not 0.0 <= ema < 1.0 or max_cosine <= 0 or app_weight < 0 or max_speed <= 0:
             raise ValueError("need 0 <= ema < 1, max_cosine > 0, app_weight >= 0, max_speed > 0")
         self.max_cosine, self.app_weight = float(max_cosine), float(app_weight)
+        self.max_cosine_gated, self.reid_gap = float(max_cosine_gated), float(reid_gap)
+        self.app_new = None if app_new is None else float(app_new)
         self.ema, self.max_speed = float(ema), float(max_speed)
         super().__init__(
             max_age=max_age,
@@ -85,6 +105,7 @@ class GroundAppearanceTracker(GroundSortTracker):
             foot_offset=foot_offset,
             max_coast=max_coast,
             new_density=new_density,
+            view_sigma=view_sigma,
             rng=rng,
         )
 
@@ -117,10 +138,14 @@ class GroundAppearanceTracker(GroundSortTracker):
             z[:, None, 0] - self._last_xy[None, :, 0], z[:, None, 1] - self._last_xy[None, :, 1]
         )
         reid = (dist <= reach) & ~gated_pos
-        gated = (app <= self.max_cosine) & (gated_pos | reid)
-        c_new = -2.0 * np.log(self.new_density) - 2.0 * np.log(2.0 * np.pi)
-        total = np.minimum(cost, c_new) + self.app_weight * app
-        pairs, unmatched, _ = gated_assignment(total, gated)
+        recent = gap <= self.reid_gap
+        loose = gated_pos & recent[None, :] & (app <= self.max_cosine_gated)
+        gated = loose | ((gated_pos | reid) & (app <= self.max_cosine))
+        c_new = self._new_cost()
+        pos_cost = np.minimum(cost, c_new)
+        total = pos_cost + self.app_weight * app
+        u = c_new + self.app_weight * self.app_new if self.app_new is not None else None
+        pairs, unmatched, _ = gated_assignment(total, gated, u)
         self._restart = reid[pairs[:, 0], pairs[:, 1]] if len(pairs) else np.zeros(0, bool)
         return pairs, unmatched
 

@@ -115,6 +115,35 @@ class CameraView:
         return uv
 
 
+def project_ground_jacobian(view: CameraView, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Pixels of ground points and the Jacobian of the projection.
+
+    Parameters
+    ----------
+    view : CameraView
+    xy : ndarray, shape (n, 2)
+        Ground points, m.
+
+    Returns
+    -------
+    uv : ndarray, shape (n, 2)
+        Pixels (NaN behind the camera).
+    J : ndarray, shape (n, 2, 2)
+        ``d(u, v) / d(x, y)``, px/m (NaN behind the camera).
+    """
+    xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+    G = view.ground_to_image
+    h = np.column_stack([xy, np.ones(len(xy))]) @ G.T
+    with np.errstate(divide="ignore", invalid="ignore"):
+        uv = h[:, :2] / h[:, 2:3]
+        # d(h_i / h_2)/dx_k = (G_ik - uv_i G_2k) / h_2
+        J = (G[None, :2, :2] - uv[:, :, None] * G[None, 2:3, :2]) / h[:, 2, None, None]
+    behind = h[:, 2] <= 0
+    uv[behind] = np.nan
+    J[behind] = np.nan
+    return uv, J
+
+
 def image_motion_homography(prev: CameraView, cur: CameraView) -> np.ndarray:
     """Homography ``(3, 3)`` carrying ground-plane pixels of ``prev`` into ``cur``.
 

@@ -36,7 +36,7 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from trackers.base import Tracker
-from trackers.ground_camera import ViewAware
+from trackers.ground_camera import ViewAware, project_ground_jacobian
 from trackers.ground_projection import GroundMeasurements, back_project
 from trackers.kalman import ground_cv_matrices, ground_update, inv2, kf_predict
 from trackers.types import Detections, TrackFrame
@@ -46,7 +46,7 @@ CHI2_99_2DOF = 9.2103
 
 
 def gated_assignment(
-    cost: np.ndarray, gated: np.ndarray
+    cost: np.ndarray, gated: np.ndarray, unmatched_cost: float | np.ndarray | None = None
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Minimum-cost one-to-one assignment among allowed pairs.
 
@@ -55,6 +55,12 @@ def gated_assignment(
     cost : ndarray, shape (n_det, n_trk)
     gated : ndarray, shape (n_det, n_trk), bool
         True where a pair is allowed.
+    unmatched_cost : float or ndarray, shape (n_det,), optional
+        Cost of leaving a detection unmatched (it starts a new track). With it, the
+        assignment minimizes the total cost over pairs *and* unmatched detections, so a
+        pair is taken only when it is cheaper than the alternative (the usual augmented
+        matrix: one private "new track" column per detection). Without it, every allowed
+        pair that can be taken is taken (the largest assignment, then the cheapest).
 
     Returns
     -------
@@ -64,20 +70,43 @@ def gated_assignment(
     """
     n_det, n_trk = cost.shape
     pairs = np.zeros((0, 2), np.int64)
+    if unmatched_cost is not None and n_det and n_trk:
+        u = np.broadcast_to(np.asarray(unmatched_cost, dtype=np.float64), (n_det,))
+        gated = gated & (cost < u[:, None])
     if n_det and n_trk and gated.any():
         if gated.sum(1).max() == 1 and gated.sum(0).max() == 1:
             pairs = np.argwhere(gated)
-        else:
+        elif unmatched_cost is None:
             big = np.where(gated, cost, 0.0).max() + 1e6
             rows, cols = linear_sum_assignment(np.where(gated, cost, big))
             ok = gated[rows, cols]
             pairs = np.stack([rows[ok], cols[ok]], axis=1)
+        else:
+            pairs = _augmented_assignment(cost, gated, u)
     pairs = pairs.astype(np.int64)
     free_d = np.ones(n_det, bool)
     free_d[pairs[:, 0]] = False
     free_t = np.ones(n_trk, bool)
     free_t[pairs[:, 1]] = False
     return pairs, np.flatnonzero(free_d), np.flatnonzero(free_t)
+
+
+def _augmented_assignment(cost: np.ndarray, gated: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """Pairs ``(k, 2)`` of the cheapest assignment where detection ``i`` may instead take
+    its own "new track" column at cost ``u[i]`` (the gate already requires ``cost < u``)."""
+    n_trk = cost.shape[1]
+    active = np.flatnonzero(gated.any(axis=1))
+    c = cost[active]
+    g = gated[active]
+    big = float(np.where(g, c, 0.0).max() + u[active].max() + 1e6)
+    m = len(active)
+    aug = np.full((m, n_trk + m), big)
+    aug[:, :n_trk] = np.where(g, c, big)
+    aug[np.arange(m), n_trk + np.arange(m)] = u[active]
+    rows, cols = linear_sum_assignment(aug)
+    ok = cols < n_trk
+    ok[ok] &= g[rows[ok], cols[ok]]
+    return np.stack([active[rows[ok]], cols[ok]], axis=1)
 
 
 class GroundTracker(ViewAware, Tracker):
@@ -143,6 +172,9 @@ class GroundSortTracker(GroundTracker):
         Longest time a track survives without a match, s.
     new_density : float
         Density of new people (and clutter) per m² that a match must beat.
+    view_sigma : float
+        A miss counts towards ``max_age`` only when the track's predicted position and its
+        ``view_sigma``-std pixel ellipse lie inside the image.
     rng : numpy.random.Generator, optional
         Unused (deterministic).
     """
@@ -162,9 +194,13 @@ class GroundSortTracker(GroundTracker):
         foot_offset: float = 0.25,
         max_coast: float = 15.0,
         new_density: float = 1e-4,
+        view_sigma: float = 2.0,
         rng: np.random.Generator | None = None,
     ) -> None:
         super().__init__(rng)
+        if view_sigma < 0:
+            raise ValueError(f"view_sigma must be >= 0, got {view_sigma}")
+        self.view_sigma = float(view_sigma)
         if max_coast < 0 or new_density <= 0:
             raise ValueError("max_coast must be >= 0 and new_density > 0")
         self.max_coast, self.new_density = float(max_coast), float(new_density)
@@ -205,13 +241,27 @@ class GroundSortTracker(GroundTracker):
         self._since_update += self._in_view()
 
     def _in_view(self) -> np.ndarray:
-        """``(k,)`` int: 1 where a track's predicted position projects inside the image."""
+        """``(k,)`` int: 1 where a track is surely in view, so that a miss counts.
+
+        The predicted position must project inside the image with its ``view_sigma``-std
+        pixel ellipse (the position covariance through the projection's Jacobian) inside
+        too, and the foot point above the bottom band where boxes are dropped as truncated.
+        A coasting track whose prediction is only *perhaps* in view (near an edge, or
+        uncertain after a long gap) is not charged a miss: a person just outside the image
+        is not a missed detection.
+        """
         assert self.view is not None
         v = self.view
-        uv = v.project_ground(self._x[:, :2])
+        k = len(self._x)
+        if k == 0:
+            return np.zeros(0, np.int64)
+        uv, J = project_ground_jacobian(v, self._x[:, :2])
+        C = J @ self._P[:, :2, :2] @ np.transpose(J, (0, 2, 1))
         with np.errstate(invalid="ignore"):
-            inside = (uv[:, 0] >= 0) & (uv[:, 0] < v.width) & (uv[:, 1] >= 0)
-            inside &= uv[:, 1] < v.height
+            su = self.view_sigma * np.sqrt(np.maximum(C[:, 0, 0], 0.0))
+            sv = self.view_sigma * np.sqrt(np.maximum(C[:, 1, 1], 0.0))
+            inside = (uv[:, 0] - su >= 0) & (uv[:, 0] + su < v.width) & (uv[:, 1] - sv >= 0)
+            inside &= uv[:, 1] + sv < v.height - 1.0
         rng = np.hypot(self._x[:, 0] - v.position[0], self._x[:, 1] - v.position[1])
         return (inside & (rng <= self.max_range)).astype(np.int64)
 
@@ -244,6 +294,11 @@ class GroundSortTracker(GroundTracker):
         gated[di, ti] = (d2 <= self.gate) & beats_new
         return cost, gated
 
+    def _new_cost(self) -> float:
+        """Position cost (``d² + ln det S`` scale) at which a match is no likelier than a
+        new person of density ``new_density`` per m²."""
+        return float(-2.0 * np.log(self.new_density) - 2.0 * np.log(2.0 * np.pi))
+
     def _birth(self, z: np.ndarray, R: np.ndarray, boxes: np.ndarray) -> None:
         n = len(z)
         x = np.zeros((n, 4))
@@ -273,7 +328,7 @@ class GroundSortTracker(GroundTracker):
         """``(detection, track)`` pairs (indices into ``rows`` and the tracks) and the
         unmatched detections; appearance variants override this."""
         cost, gated = self._cost(z, R)
-        pairs, unmatched, _ = gated_assignment(cost, gated)
+        pairs, unmatched, _ = gated_assignment(cost, gated, self._new_cost())
         return pairs, unmatched
 
     def _update(self, pairs: np.ndarray, z: np.ndarray, R: np.ndarray, boxes: np.ndarray) -> None:

@@ -194,3 +194,115 @@ def test_ground_rbpf_tracks_the_crossing_scene() -> None:
                 ids.setdefault(int(idx[di]), set()).add(tid)
     assert sorted(len(v) for v in ids.values()) == [1, 1, 1]
     assert len(set().union(*ids.values())) == 3
+
+
+# --- regression tests of the drone_swarm diagnosis (docs/ground.md, "What was wrong") -----
+
+
+def test_assignment_with_a_new_track_option_takes_no_pair_costlier_than_a_birth() -> None:
+    """The largest assignment matched detection 0 to a far track (cost 20) so that detection 1
+    could take track 0; with a birth cost of 10 the cheaper solution is 0 -> 0, 1 new."""
+    cost = np.array([[1.0, 20.0], [3.0, np.inf]])
+    gated = np.array([[True, True], [True, False]])
+    pairs, _, _ = gated_assignment(cost, gated)
+    assert pairs.tolist() == [[0, 1], [1, 0]]
+    pairs, ud, ut = gated_assignment(cost, gated, unmatched_cost=10.0)
+    assert pairs.tolist() == [[0, 0]] and ud.tolist() == [1] and ut.tolist() == [1]
+    pairs, _, _ = gated_assignment(cost, gated, unmatched_cost=np.array([0.5, 10.0]))
+    assert pairs.tolist() == [[1, 0]]
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+
+
+def _with_distance(f: np.ndarray, other: np.ndarray, d: float) -> np.ndarray:
+    """A unit vector at cosine distance ``d`` from ``f`` in the plane of ``f`` and ``other``."""
+    o = _unit(other - (other @ f) * f)
+    return ((1.0 - d) * f + np.sqrt(1.0 - (1.0 - d) ** 2) * o).astype(np.float32)
+
+
+def test_a_newcomer_unlike_the_lost_person_does_not_take_its_track() -> None:
+    """Person 0 is seen for 4 s, then the camera looks away for 6 s while person 0 leaves;
+    back, a newcomer (cosine distance 0.5 to person 0, within max_cosine 0.6 but above
+    app_new 0.4) stands 12 m from person 0's last position, reachable in the gap. It gets
+    a new id (the largest assignment gave it person 0's); the same newcomer at distance
+    0.3 is taken as person 0."""
+    rng = np.random.default_rng(1)
+    f0 = _unit(rng.normal(size=32))
+    for d, expect_same in ((0.5, False), (0.3, True)):
+        fn = _with_distance(f0, rng.normal(size=32), d)
+        trk = GroundAppearanceTracker(min_hits=2, max_cosine=0.6, app_new=0.4)
+        seen: dict[str, set[int]] = {"p0": set(), "new": set()}
+        for k in range(70):
+            away = 20 <= k < 50
+            pose = Pose(0.0, 0.0, 18.0, np.pi if away else 0.0, np.radians(-55), 0.0)
+            t = DT * k
+            if k < 50:
+                xy, feats, who = np.array([[12.0, -2.0 + 0.5 * t]]), f0[None], "p0"
+            else:
+                xy, feats, who = np.array([[12.0, -12.0]]), fn[None], "new"
+            dets, _ = detections_of(xy, pose, feats.astype(np.float32))
+            trk.set_view(view_of(pose, t))
+            out = trk.step(dets, DT)
+            seen[who] |= set(out.track_ids.tolist())
+        assert seen["p0"] == {1}
+        assert seen["new"] == ({1} if expect_same else {2})
+
+
+def test_a_followed_person_keeps_its_track_through_one_poor_feature() -> None:
+    """A walker followed frame by frame has three frames whose feature is at cosine distance
+    0.8 from its mean (calibrated features reach that); the position test keeps the match
+    (with the appearance gate on every pair, those frames started a second track)."""
+    rng = np.random.default_rng(2)
+    f0 = _unit(rng.normal(size=32))
+    bad = _with_distance(f0, rng.normal(size=32), 0.8)
+    trk = GroundAppearanceTracker(min_hits=2)
+    ids: set[int] = set()
+    for k in range(20):
+        pose = _drone(k)
+        xy = np.array([[14.0 + 0.3 * DT * k, 1.0]])
+        feats = (bad if 10 <= k < 13 else f0)[None].astype(np.float32)
+        dets, _ = detections_of(xy, pose, feats)
+        trk.set_view(view_of(pose, DT * k))
+        ids |= set(trk.step(dets, DT).track_ids.tolist())
+    assert ids == {1}
+
+
+def test_projection_jacobian_matches_finite_differences() -> None:
+    from trackers.ground_camera import project_ground_jacobian
+
+    view = view_of(_drone(3))
+    xy = np.array([[14.0, 2.0], [25.0, -6.0]])
+    uv, J = project_ground_jacobian(view, xy)
+    np.testing.assert_allclose(uv, view.project_ground(xy))
+    h = 1e-5
+    for k in range(2):
+        e = np.zeros(2)
+        e[k] = h
+        num = (view.project_ground(xy + e) - view.project_ground(xy - e)) / (2 * h)
+        np.testing.assert_allclose(J[:, :, k], num, rtol=1e-6, atol=1e-6)
+
+
+def test_a_miss_counts_only_where_the_track_is_surely_in_view() -> None:
+    """A track at the image centre with a small covariance is in view; the same track with
+    a 10 m std, or one 0.3 m inside the left image edge with a 1 m std, is not (a person
+    perhaps just outside the image is not a missed detection)."""
+    pose = _drone(0)
+    view = view_of(pose)
+    trk = GroundSortTracker(view_sigma=2.0)
+    trk.set_view(view)
+    centre = np.array([18.0 / np.tan(np.radians(55)), 0.0])
+    # a ground point 0.3 m inside the left edge, at the centre row's depth
+    u = np.linspace(0.0, 60.0, 601)
+    from trackers.ground_projection import ray_ground
+
+    _, g = ray_ground(np.column_stack([u, np.full_like(u, view.cy)]), view)
+    step = np.hypot(*(g[1] - g[0]))
+    edge = g[round(0.3 / step)]
+    trk._x = np.array([[*centre, 0, 0], [*centre, 0, 0], [*edge, 0, 0], [*edge, 0, 0]], float)
+    P = np.zeros((4, 4, 4))
+    for i, s in enumerate([0.2, 10.0, 1.0, 0.01]):
+        P[i, :2, :2] = s**2 * np.eye(2)
+    trk._P = P
+    assert trk._in_view().tolist() == [1, 0, 0, 1]
