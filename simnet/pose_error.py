@@ -25,7 +25,12 @@ filter has fused it with the IMU (the published solution is smooth: a few cm of
 frame-to-frame jitter), more vertically before barometric fusion, and a consumer AHRS
 holds pitch and roll to about 0.5° and heading to 1-2° (magnetometer-aided), errors that
 wander over tens of seconds (a 20 s time constant). Ground robots:
-the same receiver fused with wheel odometry (smaller jitter) and a heading of about 1°.
+the same receiver fused with wheel odometry (smaller jitter) and a heading of about 1°; but
+a robot's camera is bolted to a chassis that stands on the ground, so its height and tilt
+*relative to the ground plane* — what back-projection needs — are those of the mount
+calibration (about 1 cm and 0.1°), not the navigation filter's vertical and pitch/roll
+errors (at a 1.2 m camera height a 0.5 m height error or a 0.5° pitch error moves a person
+20 m away by 8 m or 3 m along the ray).
 RTK receivers reach about 1-2 cm (set ``gnss_sigma``/``bias_sigma`` to 0.01-0.02).
 """
 
@@ -94,13 +99,13 @@ DEFAULT_POSE_ERROR: dict[str, dict[str, float]] = {
     },
     "robot": {
         "gnss_sigma": 0.03,
-        "gnss_sigma_z": 0.03,
+        "gnss_sigma_z": 0.01,
         "bias_sigma": 1.2,
-        "bias_sigma_z": 0.5,
+        "bias_sigma_z": 0.0,
         "bias_tau": 60.0,
         "yaw_sigma": 1.0,
-        "pitch_sigma": 0.5,
-        "roll_sigma": 0.5,
+        "pitch_sigma": 0.1,
+        "roll_sigma": 0.1,
         "attitude_tau": 20.0,
     },
 }
