@@ -66,7 +66,7 @@ class GroundAppearanceTracker(GroundSortTracker):
         max_cosine_gated: float = 1.0,
         reid_gap: float = 1.0,
         app_new: float | None = 0.4,
-        app_weight: float = 10.0,
+        app_weight: float = 30.0,
         ema: float = 0.9,
         max_speed: float = 2.5,
         max_coast: float = 60.0,
