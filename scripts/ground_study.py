@@ -2,7 +2,8 @@
 
 Runs named variants of ``drone_swarm`` and ``plaza_overlap`` over seeds (each run one
 process, one after the other) and appends one JSON line per run to ``--out``; ``--table``
-prints the markdown tables (means over seeds, ± std) from that file.
+prints the markdown tables (means over seeds ± the half-width of the 95 % confidence
+interval of the mean, Student t) from that file.
 
     python scripts/ground_study.py --scenario drone_swarm --seeds 3 4 5 --out runs/ground.jsonl
     python scripts/ground_study.py --table runs/ground.jsonl
@@ -50,7 +51,20 @@ def variants(scenario: str) -> dict[str, list[str]]:
                 "fusion detections (central)": ["fusion.policy=detections"],
             }
         )
+        if _has_policy("central"):
+            out["fusion central"] = ["fusion.policy=central"]
     return out
+
+
+def _has_policy(name: str) -> bool:
+    """Whether this checkout's fusion config accepts ``policy: name``."""
+    from simnet.fusion.config import FusionConfig
+
+    try:
+        FusionConfig(policy=name)
+    except ValueError:
+        return False
+    return True
 
 
 def run_one(scenario: str, name: str, overrides: list[str], seed: int) -> dict:
@@ -73,6 +87,7 @@ def run_one(scenario: str, name: str, overrides: list[str], seed: int) -> dict:
         "moving_idf1": float(np.mean([cams[c]["IDF1"] for c in moving if c in cams])),
         "drone_idf1": float(np.mean([cams[c]["IDF1"] for c in drones if c in cams])),
         "camera_idf1": {c: v["IDF1"] for c, v in cams.items()},
+        "ground_drone_idf1": _mean_ground(m, drones),
         "moving_idsw": float(np.mean([cams[c]["IDSW"] for c in moving if c in cams])),
         "multicam_idf1": m["multicam"]["IDF1"],
         "multicam_online_idf1": m["multicam_online"]["IDF1"],
@@ -83,10 +98,31 @@ def run_one(scenario: str, name: str, overrides: list[str], seed: int) -> dict:
     }
 
 
+def _mean_ground(m: dict, cams: list[str]) -> float | None:
+    """Mean ground-plane IDF1 (1 m) of ``cams`` (None without a ground block)."""
+    g = m.get("ground", {}).get("cameras", {})
+    vals = [g[c]["IDF1"] for c in cams if c in g]
+    return float(np.mean(vals)) if vals else None
+
+
+def _cell(x: np.ndarray) -> str:
+    """Mean ± half-width of the 95 % confidence interval of the mean (Student t)."""
+    from scipy import stats
+
+    x = x[np.isfinite(x)]
+    if len(x) == 0:
+        return "–"
+    if len(x) == 1:
+        return f"{x[0]:.3f}"
+    h = float(stats.t.ppf(0.975, len(x) - 1)) * float(np.std(x, ddof=1)) / np.sqrt(len(x))
+    return f"{np.mean(x):.3f} ± {h:.3f}"
+
+
 def table(path: Path) -> str:
     rows = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
     keys = [
         "drone_idf1",
+        "ground_drone_idf1",
         "moving_idf1",
         "moving_idsw",
         "multicam_idf1",
@@ -105,9 +141,7 @@ def table(path: Path) -> str:
             cells = []
             for k in keys:
                 x = np.array([np.nan if r.get(k) is None else r[k] for r in rs], float)
-                cells.append(
-                    f"{np.nanmean(x):.3f} ± {np.nanstd(x):.3f}" if len(x) > 1 else f"{x[0]:.3f}"
-                )
+                cells.append(_cell(x))
             seeds = ",".join(str(r["seed"]) for r in rs)
             out.append(f"| {v} | {seeds} | " + " | ".join(cells) + " |")
     return "\n".join(out)
