@@ -7,6 +7,11 @@ interval of the mean, Student t) from that file.
 
     python scripts/ground_study.py --scenario drone_swarm --seeds 3 4 5 --out runs/ground.jsonl
     python scripts/ground_study.py --table runs/ground.jsonl
+
+``--sweep DIR`` reads an exported ``scenarios/sweeps/pose_error.yaml`` sweep
+(``results.parquet``), prints per policy the mean multi-camera IDF1 over seeds for every
+(GNSS bias σ, yaw σ) cell with a monotonicity check, and with ``--figure PNG`` draws
+multi-camera IDF1 against the pose error per policy.
 """
 
 from __future__ import annotations
@@ -147,6 +152,71 @@ def table(path: Path) -> str:
     return "\n".join(out)
 
 
+BIAS = "sensors[0].platform.pose_error.bias_sigma"
+YAW = "sensors[0].platform.pose_error.yaw_sigma"
+
+
+def sweep_summary(df, metric: str):  # type: ignore[no-untyped-def]
+    """Mean and 95 % CI half-width of ``metric`` over seeds per (policy, bias σ, yaw σ)."""
+    from scipy import stats
+
+    g = df[df["status"] == "ok"].groupby(["fusion.policy", BIAS, YAW])[metric]
+    out = g.agg(["mean", "std", "count"]).reset_index()
+    t = stats.t.ppf(0.975, np.maximum(out["count"] - 1, 1))
+    out["ci"] = t * out["std"] / np.sqrt(out["count"])
+    return out
+
+
+def monotone_report(summ) -> list[str]:  # type: ignore[no-untyped-def]
+    """Lines saying, per policy and axis, whether the seed-mean falls as the error grows."""
+    lines = []
+    for pol, sp in summ.groupby("fusion.policy"):
+        for axis, other in ((BIAS, YAW), (YAW, BIAS)):
+            for val, row in sp.groupby(other):
+                m = row.sort_values(axis)["mean"].to_numpy()
+                ok = bool(np.all(np.diff(m) <= 0))
+                name = "GNSS bias" if axis == BIAS else "yaw"
+                lines.append(
+                    f"{pol}: along {name} at {'yaw' if axis == BIAS else 'GNSS'} {val:g}: "
+                    + " > ".join(f"{x:.3f}" for x in m)
+                    + (" (monotone)" if ok else " (NOT monotone)")
+                )
+    return lines
+
+
+def sweep_figure(summ, metric: str, png: Path) -> None:  # type: ignore[no-untyped-def]
+    """One panel per policy: ``metric`` against GNSS bias σ, one line per yaw σ (± 95 % CI)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    pols = sorted(summ["fusion.policy"].unique())
+    fig, axes = plt.subplots(1, len(pols), figsize=(5 * len(pols), 3.8), sharey=True)
+    for ax, pol in zip(np.atleast_1d(axes), pols, strict=True):
+        sp = summ[summ["fusion.policy"] == pol]
+        for yaw, row in sp.groupby(YAW):
+            row = row.sort_values(BIAS)
+            ax.errorbar(
+                row[BIAS],
+                row["mean"],
+                yerr=row["ci"],
+                marker="o",
+                capsize=3,
+                label=f"yaw σ {yaw:g}°",
+            )
+        ax.set_xscale("symlog", linthresh=0.5)
+        ax.set_xticks([0, 0.5, 2, 5], ["0", "0.5", "2", "5"])
+        ax.set_xlabel("GNSS bias σ per axis (m)")
+        ax.set_title(f"policy: {pol}")
+        ax.grid(alpha=0.3)
+    np.atleast_1d(axes)[0].set_ylabel(metric.replace("_", " "))
+    np.atleast_1d(axes)[0].legend()
+    fig.suptitle("plaza_overlap: multi-camera identity against pose error (mean ± 95 % CI)")
+    fig.tight_layout()
+    fig.savefig(png, dpi=110)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--scenario", choices=sorted(N_SENSORS))
@@ -154,6 +224,9 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, nargs="+", default=[3, 4, 5])
     ap.add_argument("--out", type=Path)
     ap.add_argument("--table", type=Path)
+    ap.add_argument("--sweep", type=Path, help="exported pose_error sweep folder")
+    ap.add_argument("--figure", type=Path, help="with --sweep: write this PNG")
+    ap.add_argument("--metric", default="multicam_idf1", help="with --sweep: the metric")
     ap.add_argument(
         "--set",
         dest="extra",
@@ -164,6 +237,15 @@ def main() -> None:
     args = ap.parse_args()
     if args.table:
         print(table(args.table))
+        return
+    if args.sweep:
+        import pandas as pd
+
+        summ = sweep_summary(pd.read_parquet(args.sweep / "results.parquet"), args.metric)
+        print(summ.to_string(index=False))
+        print("\n".join(monotone_report(summ)))
+        if args.figure:
+            sweep_figure(summ, args.metric, args.figure)
         return
     for seed in args.seeds:
         for name, overrides in variants(args.scenario).items():
