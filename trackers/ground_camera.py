@@ -74,15 +74,26 @@ class CameraView:
 
     @cached_property
     def rotation_derivatives(self) -> np.ndarray:
-        """``d Rᵀ / d(yaw, pitch, roll)`` ``(3, 3, 3)`` by central differences (step 1e-6 rad)."""
-        angles = np.array([self.yaw, self.pitch, self.roll])
+        """``d Rᵀ / d(yaw, pitch, roll)`` ``(3, 3, 3)`` in closed form (computed once)."""
+        cy, sy = math.cos(self.yaw), math.sin(self.yaw)
+        cp, sp = math.cos(self.pitch), math.sin(self.pitch)
+        cr, sr = math.cos(self.roll), math.sin(self.roll)
+        right0 = np.array([sy, -cy, 0.0])
+        down0 = np.array([sp * cy, sp * sy, -cp])
+        zero = np.zeros(3)
+        # derivatives of (right0, down0, forward) by yaw and by pitch
+        d_yaw = (
+            np.array([cy, sy, 0.0]),
+            np.array([-sp * sy, sp * cy, 0.0]),
+            [-cp * sy, cp * cy, 0],
+        )
+        d_pitch = (zero, np.array([cp * cy, cp * sy, sp]), [-sp * cy, -sp * sy, cp])
         out = np.empty((3, 3, 3))
-        for i in range(3):
-            step = np.zeros(3)
-            step[i] = 1e-6
-            hi = camera_rotation(*(angles + step))
-            lo = camera_rotation(*(angles - step))
-            out[i] = (hi - lo).T / 2e-6
+        for i, (dr0, dd0, dfw) in enumerate((d_yaw, d_pitch)):
+            dR = np.array([cr * dr0 + sr * dd0, -sr * dr0 + cr * dd0, dfw], dtype=np.float64)
+            out[i] = dR.T
+        dR = np.array([-sr * right0 + cr * down0, -cr * right0 - sr * down0, zero])
+        out[2] = dR.T
         return out
 
     @cached_property

@@ -256,12 +256,13 @@ class GroundSortTracker(GroundTracker):
         if k == 0:
             return np.zeros(0, np.int64)
         uv, J = project_ground_jacobian(v, self._x[:, :2])
-        C = J @ self._P[:, :2, :2] @ np.transpose(J, (0, 2, 1))
+        p00, p01, p11 = self._P[:, 0, 0], self._P[:, 0, 1], self._P[:, 1, 1]
+        a, b = J[:, :, 0], J[:, :, 1]  # (k, 2): d(u, v)/dx, d(u, v)/dy
+        var = a * a * p00[:, None] + 2.0 * a * b * p01[:, None] + b * b * p11[:, None]
         with np.errstate(invalid="ignore"):
-            su = self.view_sigma * np.sqrt(np.maximum(C[:, 0, 0], 0.0))
-            sv = self.view_sigma * np.sqrt(np.maximum(C[:, 1, 1], 0.0))
-            inside = (uv[:, 0] - su >= 0) & (uv[:, 0] + su < v.width) & (uv[:, 1] - sv >= 0)
-            inside &= uv[:, 1] + sv < v.height - 1.0
+            s = self.view_sigma * np.sqrt(np.maximum(var, 0.0))
+            inside = (uv[:, 0] - s[:, 0] >= 0) & (uv[:, 0] + s[:, 0] < v.width)
+            inside &= (uv[:, 1] - s[:, 1] >= 0) & (uv[:, 1] + s[:, 1] < v.height - 1.0)
         rng = np.hypot(self._x[:, 0] - v.position[0], self._x[:, 1] - v.position[1])
         return (inside & (rng <= self.max_range)).astype(np.int64)
 

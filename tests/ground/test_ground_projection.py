@@ -123,3 +123,15 @@ def test_motion_homography_moves_ground_points_with_the_camera() -> None:
     np.testing.assert_allclose(
         apply_homography(H, a.project_ground(pts)), b.project_ground(pts), atol=1e-6
     )
+
+
+def test_rotation_derivatives_match_central_differences() -> None:
+    from trackers.ground_camera import CameraView, camera_rotation
+
+    ang = np.array([0.7, -0.9, 0.2])
+    view = CameraView(np.zeros(3), *ang, 500.0, 480.0, 360.0, 960, 720)
+    for i in range(3):
+        e = np.zeros(3)
+        e[i] = 1e-6
+        num = (camera_rotation(*(ang + e)) - camera_rotation(*(ang - e))).T / 2e-6
+        np.testing.assert_allclose(view.rotation_derivatives[i], num, atol=1e-8)
