@@ -11,6 +11,11 @@ from typing import Annotated
 
 import typer
 
+from simnet.targets import Kind
+
+BANDWIDTH_STUDY = Kind(
+    "bandwidth study folder", markers=("plan.json",), resumable=True, alt_markers=("tune", "test")
+)
 study_app = typer.Typer(help="Regenerate the reference paper's tables and figures.")
 
 
@@ -46,6 +51,81 @@ def paper_cmd(
     )
     report = write_paper_report(out, root, opts)
     typer.echo(f"wrote {report}")
+
+
+DEFAULT_STUDY = Path(__file__).resolve().parent.parent / "scenarios" / "studies" / "bandwidth.yaml"
+
+
+@study_app.command("bandwidth")
+def bandwidth_cmd(
+    out: Annotated[Path, typer.Option("--out", help="study folder")] = Path("study-bandwidth"),
+    study: Annotated[Path, typer.Option("--study", help="study file")] = DEFAULT_STUDY,
+    quick: Annotated[
+        bool, typer.Option("--quick", help="the study file's reduced grid (smoke run)")
+    ] = False,
+    from_store: Annotated[
+        bool, typer.Option("--from-store", help="only regenerate the report from the stores")
+    ] = False,
+    dry_run: Annotated[
+        bool, typer.Option("--dry-run", help="print the sweeps and their run counts; run nothing")
+    ] = False,
+    tuned: Annotated[
+        Path | None, typer.Option("--tuned", help="chosen values (tuned.yaml) instead of tuning")
+    ] = None,
+    reference: Annotated[
+        str | None, typer.Option("--reference", help="reference policy (default: the file's)")
+    ] = None,
+    workers: Annotated[
+        int | None,
+        typer.Option("--workers", "-w", help="Dask workers (default one per core); 0 = serial"),
+    ] = None,
+    address: Annotated[
+        str | None, typer.Option("--address", help="Dask scheduler, e.g. tcp://host:8786")
+    ] = None,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="no progress bar")] = False,
+) -> None:
+    """Tune every policy on the tuning seeds, sweep it on the test seeds, report → OUT.
+
+    Resumable: every run is recorded in a sweep store under OUT as it ends; a rerun skips
+    what is recorded. --from-store rewrites OUT/report.md, its tables and figures without
+    running anything.
+    """
+    from simnet.targets import check
+
+    if from_store:
+        from simnet.bandwidth_report import write_report
+
+        typer.echo(f"wrote {write_report(out)}")
+        return
+    if dry_run:
+        _print_plan(study, out, quick, reference)
+        return
+    from simnet.cli_tune import _executor
+    from simnet.study_bandwidth import run_study
+
+    check(out, BANDWIDTH_STUDY)
+    report = run_study(
+        study, out, lambda: _executor(workers, address, True)[0], quick=quick, tuned_file=tuned,
+        reference=reference, log=lambda msg: typer.echo(msg, err=True),
+        progress=None if quiet else _executor(workers, address, quiet)[1],
+    )  # fmt: skip
+    typer.echo(f"wrote {report}")
+
+
+def _print_plan(study: Path, out: Path, quick: bool, reference: str | None) -> None:
+    from simnet.bandwidth_plan import study_plan
+
+    plan = study_plan(study, out, quick, reference=reference)
+    for note in plan.notes:
+        typer.echo(f"note: {note}")
+    total = 0
+    for scenario in plan.scenarios:
+        tune = sum(j.n_runs for j in plan.tune if j.scenario == scenario)
+        test = sum(j.n_runs for j in plan.test if j.scenario == scenario)
+        per = ", ".join(f"{j.policy} {j.n_runs}" for j in plan.test if j.scenario == scenario)
+        typer.echo(f"{scenario}: tuning {tune} runs; test {test} runs ({per})")
+        total += tune + test
+    typer.echo(f"total {total} runs; reference {plan.reference}; test seeds {plan.seeds}")
 
 
 COMMANDS = {"study": study_app}
