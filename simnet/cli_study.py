@@ -53,6 +53,42 @@ def paper_cmd(
     typer.echo(f"wrote {report}")
 
 
+@study_app.command("multicam")
+def multicam_cmd(
+    out: Annotated[Path, typer.Option("--out", help="report folder")] = Path("study-multicam"),
+    quick: Annotated[bool, typer.Option("--quick", help="shortened runs (smoke test)")] = False,
+    seed: Annotated[int, typer.Option("--seed", help="first seed")] = 1,
+    seeds: Annotated[int, typer.Option("--seeds", min=1, help="number of seeds")] = 5,
+    trackers: Annotated[
+        str, typer.Option("--trackers", help="comma-separated tracker ids (sort, pos-ori)")
+    ] = "sort,pos-ori",
+    policies: Annotated[
+        str | None, typer.Option("--policies", help="comma-separated policies (default all)")
+    ] = None,
+    scenarios: Annotated[
+        str, typer.Option("--scenarios", help="comma-separated scenario files under scenarios/")
+    ] = "walkway3.yaml,campus.yaml",
+) -> None:
+    """Table II alone: every policy × per-node tracker on the multi-camera scenarios → OUT."""
+    from simnet.errors import InputError
+    from simnet.fusion.config import POLICIES
+    from simnet.study import MULTICAM_TRACKERS, StudyOptions, write_multicam_report
+    from simnet.targets import STUDY, check
+
+    check(out, STUDY)
+    ids = [t.strip() for t in trackers.split(",") if t.strip()]
+    labels = {t: MULTICAM_TRACKERS.get(t, t) for t in ids}
+    names = None if policies is None else [p.strip() for p in policies.split(",") if p.strip()]
+    for p in names or []:
+        if p not in POLICIES:
+            raise InputError(f"--policies {p}: unknown policy (known: {', '.join(POLICIES)})")
+    files = [f.strip() for f in scenarios.split(",") if f.strip()]
+    opts = StudyOptions(
+        quick=quick, seed=seed, n_seeds=seeds, log=lambda msg: typer.echo(msg, err=True)
+    )
+    typer.echo(f"wrote {write_multicam_report(out, opts, names, labels, files)}")
+
+
 DEFAULT_STUDY = Path(__file__).resolve().parent.parent / "scenarios" / "studies" / "bandwidth.yaml"
 
 

@@ -9,8 +9,10 @@ Three studies, each a table in the paper's layout and a figure:
   :func:`analysis.reid.reid_study`);
 - **single camera** (Table I): the four RBPF presets on the three sequences from the public
   detections (scenarios ``paper_single_*.yaml``): IDF1 IDP IDR FP FN IDs MOTA MOTP;
-- **multi camera** (Table II): every sharing policy on ``walkway3.yaml`` and ``campus.yaml``:
-  multi-camera IDF1 IDP IDR and bytes on air per node per second.
+- **multi camera** (Table II): every sharing policy on ``walkway3.yaml`` and ``campus.yaml``
+  with SORT and with the paper's RBPF (pos-ori) per node: online and final multi-camera IDF1,
+  IDP, IDR, bytes on air per node per second and agreement time (``simnet study multicam``
+  runs this table alone).
 
 ``quick`` shortens every run (seconds of simulated time, the first frames of each sequence)
 so the whole study runs in well under a minute; its figures are then not comparable with
@@ -212,34 +214,139 @@ def single_camera_table(out: Path, opts: StudyOptions) -> pd.DataFrame:
 
 # --- multi camera ---------------------------------------------------------------------------
 
+MULTICAM_TRACKERS = {"sort": "SORT", "pos-ori": "RBPF pos-ori"}
+"""Per-node tracker of Table II (``tracker.id``) → its row label: SORT, and the paper's RBPF
+with position and orientation-binned appearance (preset parameters)."""
 
-def multicam_table(out: Path, opts: StudyOptions) -> pd.DataFrame:
-    """Table II: one row per (scenario, policy, seed): IDF1 IDP IDR and bytes per node per
-    second."""
+
+def multicam_table(
+    out: Path,
+    opts: StudyOptions,
+    trackers: Mapping[str, str] | None = None,
+    files: Iterable[str] = MULTICAM_FILES,
+    policies: Iterable[str] | None = None,
+) -> pd.DataFrame:
+    """Table II: one row per (scenario, tracker, policy, seed): online and final multi-camera
+    IDF1, final IDP IDR, bytes per node per second and the time to a consistent global
+    identity.
+
+    Parameters
+    ----------
+    out : Path
+        Folder of the run folders.
+    opts : StudyOptions
+        Seeds and ``quick``.
+    trackers : mapping, optional
+        ``tracker.id`` → label; default :data:`MULTICAM_TRACKERS`.
+    files : iterable of str
+        Scenario files under ``scenarios/``.
+    policies : iterable of str, optional
+        Fusion policies; default every policy the scenario's trackers support (``positions``
+        needs ground-plane trackers and is left out of image-plane scenarios).
+    """
+    trackers = dict(MULTICAM_TRACKERS if trackers is None else trackers)
     rows = []
-    for name in MULTICAM_FILES:
-        for policy in POLICIES:
-            for seed in opts.seeds:
-                opts.log(f"multi camera: {name} {policy} seed {seed}")
-                rows.append(_multicam_row(name, policy, seed, out, opts.quick))
+    for name in files:
+        names = list(policies) if policies is not None else _image_plane_policies()
+        for tracker, label in trackers.items():
+            for policy in names:
+                for seed in opts.seeds:
+                    opts.log(f"multi camera: {name} {label} {policy} seed {seed}")
+                    row = _multicam_row(name, policy, seed, out, opts.quick, tracker)
+                    rows.append({"scenario": row.pop("scenario"), "tracker": label, **row})
     return pd.DataFrame(rows)
 
 
-def _multicam_row(name: str, policy: str, seed: int, out: Path, quick: bool) -> dict[str, Any]:
+def _image_plane_policies() -> list[str]:
+    return [p for p in POLICIES if p != "positions"]
+
+
+def _multicam_row(
+    name: str, policy: str, seed: int, out: Path, quick: bool, tracker: str = "sort"
+) -> dict[str, Any]:
     sets = [f"fusion.policy={policy}", f"seed={seed}"]
+    if tracker != "sort":
+        sets += [f"tracker.id={tracker}", "tracker.params={}"]  # the preset's own parameters
     if quick:
         sets += ["duration=15", "fusion.period_frames=20"]
-    metrics = _run(SCENARIOS / name, sets, out / f"{Path(name).stem}-{policy}-s{seed}")
+    tag = "" if tracker == "sort" else f"-{tracker}"
+    metrics = _run(SCENARIOS / name, sets, out / f"{Path(name).stem}{tag}-{policy}-s{seed}")
     multi, net = metrics["multicam"], metrics.get("network", {})
+    online = metrics.get("multicam_online", {})
+    fusion = metrics.get("fusion", {})
     return {
         "scenario": Path(name).stem,
         "policy": policy,
         "seed": seed,
         "IDF1": multi["IDF1"],
+        "IDF1_online": online.get("IDF1", np.nan),
         "IDP": multi["IDP"],
         "IDR": multi["IDR"],
         "bytes_per_node_s": float(net.get("bytes_on_air_per_node_per_s_mean", 0.0)),
+        "agreement_s": fusion.get("agreement_time_mean", np.nan),
     }
+
+
+def multicam_summary(multi: pd.DataFrame) -> pd.DataFrame:
+    """Table II as reported: per (scenario, tracker, policy) the mean [95 % CI] over seeds of
+    online and final IDF1 (%, logit-bounded), IDP, IDR, mean bytes per node per second and the
+    agreement time (s)."""
+    records = []
+    by = [c for c in ("scenario", "tracker", "policy") if c in multi.columns]
+    for key, part in multi.groupby(by, sort=False):
+        key = key if isinstance(key, tuple) else (key,)
+        row: dict[str, Any] = dict(zip(by, key, strict=True)) | {"seeds": len(part)}
+        for col, label in (("IDF1_online", "IDF1 online"), ("IDF1", "IDF1 final"),
+                           ("IDP", "IDP"), ("IDR", "IDR")):  # fmt: skip
+            row[label] = _mean_ci_text(part[col], 100.0, unit=True) if col in part else ""
+        row["bytes_per_node_s"] = round(float(part["bytes_per_node_s"].mean()), 1)
+        if "agreement_s" in part:
+            row["agreement s"] = _mean_ci_text(part["agreement_s"], 1.0, unit=False)
+        records.append(row)
+    return pd.DataFrame(records)
+
+
+def _mean_ci_text(values: pd.Series, scale: float, unit: bool) -> str:
+    from analysis.stats import mean_ci
+
+    mean, lo, hi = mean_ci(values.to_numpy(np.float64), unit=unit)
+    if not np.isfinite(mean):
+        return ""
+    if len(values.dropna()) < 2:
+        return f"{scale * mean:.1f}"
+    return f"{scale * mean:.1f} [{scale * lo:.1f}, {scale * hi:.1f}]"
+
+
+def write_multicam_report(out: Path, opts: StudyOptions, policies: list[str] | None = None,
+                          trackers: Mapping[str, str] | None = None,
+                          files: Iterable[str] = MULTICAM_FILES) -> Path:  # fmt: skip
+    """Table II alone (``simnet study multicam``): ``out/multi_camera.csv`` and
+    ``out/report.md``."""
+    out.mkdir(parents=True, exist_ok=True)
+    start = time.perf_counter()
+    multi = multicam_table(out / "runs", opts, trackers, files, policies)
+    multi.to_csv(out / "multi_camera.csv", index=False)
+    seeds = opts.seeds
+    text = "\n".join([
+        "# simnet study multicam (paper Table II)", "",
+        f"Seeds {seeds[0]}–{seeds[-1]}; "
+        f"{'quick: runs shortened to 15 s' if opts.quick else 'full scenario durations'}; "
+        "the scenarios' own fusion settings (calibrated looks); wall time "
+        f"{time.perf_counter() - start:.0f} s.", "",
+        _MULTICAM_CAPTION, "",
+        markdown_table(multicam_summary(multi), index=False, digits=1), "",
+    ])  # fmt: skip
+    (out / "report.md").write_text(text, encoding="utf-8")
+    return out / "report.md"
+
+
+_MULTICAM_CAPTION = (
+    "Multi-camera identity over all cameras with global ids (%, mean [95 % CI over seeds, "
+    "logit-bounded]): online = the label each node held at each frame, final = every node's "
+    "last label applied to all its frames; bytes on air per node per second; agreement = time "
+    "from a person's first sighting by a later camera until that camera's online label equals "
+    "the earlier camera's final one (s, over the pairs that agreed)."
+)
 
 
 # --- report ---------------------------------------------------------------------------------
@@ -300,8 +407,8 @@ def write_paper_report(out: Path, data_root: Path, opts: StudyOptions) -> Path:
     plot_rank1_bars(seed_means(reid, ["sequence", "representation"]), out / "reid_rank1")
     for name in multi["scenario"].unique():
         part = multi[(multi["scenario"] == name) & (multi["bytes_per_node_s"] > 0)].copy()
-        part["setting"] = ""
-        plot_accuracy_vs_bandwidth(part, out / f"bandwidth_{name}")
+        part["setting"] = part["tracker"]  # one point per per-node tracker, per policy
+        plot_accuracy_vs_bandwidth(part, out / f"bandwidth_{name}", metric="IDF1_online")
     text = _report_text(reid, single, multi, opts, time.perf_counter() - start)
     report = out / "report.md"
     report.write_text(text, encoding="utf-8")
@@ -324,9 +431,7 @@ def _report_text(
     rank_wide = rank_wide.reindex(index=list(dict.fromkeys(r["representation"])))
     size_wide = r.pivot(index="representation", columns="sequence", values="gallery_size")
     size_wide = size_wide.reindex(index=rank_wide.index)
-    m = _percent(seed_means(multi, ["scenario", "policy"]), ["IDF1", "IDP", "IDR"])
-    m["bytes_per_node_s"] = m["bytes_per_node_s"].round(1)
-    m.insert(2, "IDF1 ± std", _idf1_spread(multi, ["scenario", "policy"]).to_numpy())
+    m = multicam_summary(multi)
     spread = _idf1_spread(single, ["sequence", "tracker"]).rename("IDF1").reset_index()
     spread = spread.pivot(index="sequence", columns="tracker", values="IDF1")
     spread = spread.reindex(index=list(SEQUENCES), columns=list(PRESETS.values()))
@@ -364,12 +469,11 @@ def _report_text(
         "",
         markdown_table(spread),
         "",
-        "## Multi camera (paper Table II), every sharing policy",
+        "## Multi camera (paper Table II), every sharing policy, SORT and RBPF per node",
         "",
-        "Multi-camera identity metrics over all cameras with global ids (percent) and bytes "
-        "on air per node per second.",
+        _MULTICAM_CAPTION,
         "",
-        markdown_table(m.set_index(["scenario", "policy"]), digits=1),
+        markdown_table(m, index=False, digits=1),
         "",
     ]
     for name in multi["scenario"].unique():

@@ -9,7 +9,7 @@ from typer.testing import CliRunner
 
 from simnet.cli_study import study_app
 from simnet.fusion.config import POLICIES
-from simnet.study import PRESETS, SEQUENCES
+from simnet.study import MULTICAM_TRACKERS, PRESETS, SEQUENCES, multicam_summary
 
 
 def test_study_paper_quick_writes_every_table_and_figure(data_root: Path, tmp_path: Path) -> None:
@@ -34,11 +34,15 @@ def test_study_paper_quick_writes_every_table_and_figure(data_root: Path, tmp_pa
     cells_order = list(PRESETS.values())
     assert len(cells) == 4 and all(len(c.split("/")) == 8 for c in cells)
     multi = pd.read_csv(out / "multi_camera.csv")
-    assert len(multi) == 2 * len(POLICIES) * 2
+    image_plane = [p for p in POLICIES if p != "positions"]
+    assert len(multi) == 2 * len(MULTICAM_TRACKERS) * len(image_plane) * 2
+    assert set(multi["tracker"]) == set(MULTICAM_TRACKERS.values())
+    assert multi["IDF1_online"].between(0, 1).all()
     # the report's numbers are the seed means of the CSV rows
     pets = single[(single["sequence"] == "PETS09-S2L1") & (single["tracker"] == cells_order[0])]
     assert cells[0].split("/")[0] == f"{100 * pets['IDF1'].mean():.1f}"
-    bytes_by_policy = multi.groupby("policy")["bytes_per_node_s"].mean()
+    sort = multi[multi["tracker"] == "SORT"]
+    bytes_by_policy = sort.groupby("policy")["bytes_per_node_s"].mean()
     assert bytes_by_policy["none"] == 0.0
     # a mean gallery is one vector per track, a full one up to 200: it must cost less
     assert 0 < bytes_by_policy["mean"] < bytes_by_policy["full"]
@@ -58,3 +62,19 @@ def test_study_paper_without_data_is_an_input_error(tmp_path: Path) -> None:
     )
     assert result.exit_code == 2
     assert "no mot15/" in result.output
+
+
+def test_multicam_summary_bounded_intervals_and_counts() -> None:
+    rows = [{"scenario": "w", "tracker": "SORT", "policy": "mean", "seed": s, "IDF1": v,
+             "IDF1_online": v - 0.1, "IDP": 1.0, "IDR": v, "bytes_per_node_s": 10.0 * s,
+             "agreement_s": float(s)} for s, v in [(1, 0.99), (2, 0.97), (3, 0.995)]]  # fmt: skip
+    table = multicam_summary(pd.DataFrame(rows))
+    assert len(table) == 1
+    row = table.iloc[0]
+    assert row["seeds"] == 3 and row["bytes_per_node_s"] == 20.0
+    mean, lo, hi = (float(x) for x in row["IDF1 final"].replace("[", "").replace(",", "")
+                    .replace("]", "").split())  # fmt: skip
+    assert mean == 98.5 and lo < mean < hi <= 100.0  # a symmetric t-interval would pass 100
+    assert row["IDP"].startswith("100.0 [")  # every seed at 1: clipped, never above 100
+    # seconds are not bounded: the plain t-interval 2 ± 4.303 · 1 / √3
+    assert row["agreement s"] == "2.0 [-0.5, 4.5]"
