@@ -9,7 +9,8 @@ and writes into ``OUT``:
 - ``summary.csv``: per (scenario, policy, setting) the mean and 95 % interval of every
   metric over seeds (:func:`simnet.sweep.aggregate.aggregate`);
 - ``reach.csv``: bytes per node per second to reach ``fraction`` × the reference's IDF1,
-  online and final (:func:`analysis.frontier.reach_table`), per scenario and policy;
+  online and final (:func:`analysis.frontier.reach_table`), per scenario and policy, and
+  ``reach_by_seed.csv`` the per-seed figures it summarises (NaN: not reached);
 - ``own_setting.csv``: every policy at the scenario's own bins / precision / period
   (with the tuned values): online and final IDF1, IDP, IDR, bytes, agreement time;
 - ``best_setting.csv``: every policy at its setting of highest mean online IDF1, with the
@@ -27,7 +28,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from analysis.frontier import reach_table
+from analysis.frontier import bytes_to_fraction_by_seed, reach_table
 from analysis.report import markdown_table
 from analysis.stats import mean_ci, unit_bounded
 from simnet.errors import InputError
@@ -216,6 +217,12 @@ def write_report(out: Path) -> Path:
     scores = tuple(m for m in METRICS if m in table)
     reach = reach_table(table, scores, reference=ref, fraction=fraction, by=["scenario"])
     reach.to_csv(out / "reach.csv", index=False)
+    per_seed = [
+        bytes_to_fraction_by_seed(table, reference=ref, score=m, fraction=fraction,
+                                  by=["scenario"]).assign(metric=m)
+        for m in scores
+    ]  # fmt: skip
+    pd.concat(per_seed, ignore_index=True).to_csv(out / "reach_by_seed.csv", index=False)
     own = own_setting_table(table, own_values(record))
     own.to_csv(out / "own_setting.csv", index=False)
     best = best_setting_table(table)

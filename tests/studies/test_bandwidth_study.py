@@ -113,6 +113,7 @@ def test_shipped_study_plan_counts(tmp_path: Path) -> None:
     assert counts[("walkway3", "orientation")] == 90
     assert counts[("walkway3", "random")] == 60
     assert counts[("walkway3", "none")] == 5
+    assert counts[("walkway3", "full")] == 15
     assert ("walkway3", "positions") not in counts
     assert counts[("plaza_overlap", "positions")] == 15
     tune = {(j.scenario, j.policy): j.n_runs for j in plan.tune}
