@@ -68,6 +68,10 @@ def multicam_cmd(
     scenarios: Annotated[
         str, typer.Option("--scenarios", help="comma-separated scenario files under scenarios/")
     ] = "walkway3.yaml,campus.yaml",
+    tuned: Annotated[
+        Path | None,
+        typer.Option("--tuned", help="tuned.yaml of simnet study bandwidth (chosen thresholds)"),
+    ] = None,
 ) -> None:
     """Table II alone: every policy × per-node tracker on the multi-camera scenarios → OUT."""
     from simnet.errors import InputError
@@ -86,7 +90,10 @@ def multicam_cmd(
     opts = StudyOptions(
         quick=quick, seed=seed, n_seeds=seeds, log=lambda msg: typer.echo(msg, err=True)
     )
-    typer.echo(f"wrote {write_multicam_report(out, opts, names, labels, files)}")
+    from simnet.study_bandwidth import load_tuned_file
+
+    chosen = load_tuned_file(tuned) if tuned is not None else None
+    typer.echo(f"wrote {write_multicam_report(out, opts, names, labels, files, chosen)}")
 
 
 DEFAULT_STUDY = Path(__file__).resolve().parent.parent / "scenarios" / "studies" / "bandwidth.yaml"

@@ -225,6 +225,7 @@ def multicam_table(
     trackers: Mapping[str, str] | None = None,
     files: Iterable[str] = MULTICAM_FILES,
     policies: Iterable[str] | None = None,
+    tuned: Mapping[str, Mapping[str, Mapping[str, Any]]] | None = None,
 ) -> pd.DataFrame:
     """Table II: one row per (scenario, tracker, policy, seed): online and final multi-camera
     IDF1, final IDP IDR, bytes per node per second and the time to a consistent global
@@ -243,6 +244,9 @@ def multicam_table(
     policies : iterable of str, optional
         Fusion policies; default every policy the scenario's trackers support (``positions``
         needs ground-plane trackers and is left out of image-plane scenarios).
+    tuned : mapping, optional
+        Scenario name → policy → key → value (``tuned.yaml`` of ``simnet study bandwidth``)
+        applied to that scenario's runs of that policy; otherwise the scenario's own values.
     """
     trackers = dict(MULTICAM_TRACKERS if trackers is None else trackers)
     rows = []
@@ -252,7 +256,8 @@ def multicam_table(
             for policy in names:
                 for seed in opts.seeds:
                     opts.log(f"multi camera: {name} {label} {policy} seed {seed}")
-                    row = _multicam_row(name, policy, seed, out, opts.quick, tracker)
+                    chosen = (tuned or {}).get(Path(name).stem, {}).get(policy, {})
+                    row = _multicam_row(name, policy, seed, out, opts.quick, tracker, chosen)
                     rows.append({"scenario": row.pop("scenario"), "tracker": label, **row})
     return pd.DataFrame(rows)
 
@@ -262,13 +267,15 @@ def _image_plane_policies() -> list[str]:
 
 
 def _multicam_row(
-    name: str, policy: str, seed: int, out: Path, quick: bool, tracker: str = "sort"
+    name: str,
+    policy: str,
+    seed: int,
+    out: Path,
+    quick: bool,
+    tracker: str = "sort",
+    chosen: Mapping[str, Any] | None = None,
 ) -> dict[str, Any]:
-    sets = [f"fusion.policy={policy}", f"seed={seed}"]
-    if tracker != "sort":
-        sets += [f"tracker.id={tracker}", "tracker.params={}"]  # the preset's own parameters
-    if quick:
-        sets += ["duration=15", "fusion.period_frames=20"]
+    sets = multicam_overrides(policy, seed, quick, tracker, chosen)
     tag = "" if tracker == "sort" else f"-{tracker}"
     metrics = _run(SCENARIOS / name, sets, out / f"{Path(name).stem}{tag}-{policy}-s{seed}")
     multi, net = metrics["multicam"], metrics.get("network", {})
@@ -285,6 +292,36 @@ def _multicam_row(
         "bytes_per_node_s": float(net.get("bytes_on_air_per_node_per_s_mean", 0.0)),
         "agreement_s": fusion.get("agreement_time_mean", np.nan),
     }
+
+
+def multicam_overrides(
+    policy: str, seed: int, quick: bool = False, tracker: str = "sort",
+    chosen: Mapping[str, Any] | None = None,
+) -> list[str]:  # fmt: skip
+    """The ``--set`` overrides of one Table II run.
+
+    Parameters
+    ----------
+    policy : str
+        Fusion policy.
+    seed : int
+        Run seed.
+    quick : bool
+        Shortened run (15 s, a batch every 20 frames).
+    tracker : str
+        ``tracker.id``; any other than ``sort`` runs with its preset's own parameters.
+    chosen : mapping, optional
+        Tuned key → value of this scenario and policy.
+    """
+    from simnet.sweep.expand import yaml_value
+
+    sets = [f"fusion.policy={policy}", f"seed={seed}"]
+    sets += [f"{k}={yaml_value(v)}" for k, v in (chosen or {}).items()]
+    if tracker != "sort":
+        sets += [f"tracker.id={tracker}", "tracker.params={}"]  # the preset's own parameters
+    if quick:
+        sets += ["duration=15", "fusion.period_frames=20"]
+    return sets
 
 
 def multicam_summary(multi: pd.DataFrame) -> pd.DataFrame:
@@ -319,19 +356,23 @@ def _mean_ci_text(values: pd.Series, scale: float, unit: bool) -> str:
 
 def write_multicam_report(out: Path, opts: StudyOptions, policies: list[str] | None = None,
                           trackers: Mapping[str, str] | None = None,
-                          files: Iterable[str] = MULTICAM_FILES) -> Path:  # fmt: skip
+                          files: Iterable[str] = MULTICAM_FILES,
+                          tuned: Mapping[str, Any] | None = None) -> Path:  # fmt: skip
     """Table II alone (``simnet study multicam``): ``out/multi_camera.csv`` and
     ``out/report.md``."""
     out.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
-    multi = multicam_table(out / "runs", opts, trackers, files, policies)
+    multi = multicam_table(out / "runs", opts, trackers, files, policies, tuned)
     multi.to_csv(out / "multi_camera.csv", index=False)
     seeds = opts.seeds
+    where = ("thresholds from the tuned values file" if tuned else
+             "the scenarios' own fusion settings (their match thresholds are hand-set: give "
+             "`--tuned` a tuned.yaml of `simnet study bandwidth` to use chosen ones)")  # fmt: skip
     text = "\n".join([
         "# simnet study multicam (paper Table II)", "",
         f"Seeds {seeds[0]}–{seeds[-1]}; "
         f"{'quick: runs shortened to 15 s' if opts.quick else 'full scenario durations'}; "
-        "the scenarios' own fusion settings (calibrated looks); wall time "
+        f"{where}; calibrated looks; wall time "
         f"{time.perf_counter() - start:.0f} s.", "",
         _MULTICAM_CAPTION, "",
         markdown_table(multicam_summary(multi), index=False, digits=1), "",

@@ -16,6 +16,9 @@ from simnet.cli import main
 from simnet.cli_study import DEFAULT_STUDY, study_app
 from simnet.errors import InputError
 from simnet.fusion.config import POLICIES
+from simnet.scenario import load_scenario
+from simnet.study import multicam_overrides
+from simnet.study_bandwidth import load_tuned_file
 
 REPO = Path(__file__).resolve().parents[2]
 QUICKSTART = REPO / "scenarios" / "quickstart.yaml"
@@ -154,3 +157,19 @@ def test_from_store_needs_a_study_folder(
 ) -> None:
     assert main(["study", "bandwidth", "--out", str(tmp_path), "--from-store"]) == 2
     assert "not a bandwidth study folder" in capsys.readouterr().err
+
+
+def test_multicam_runs_use_the_tuned_values(tmp_path: Path) -> None:
+    tuned = tmp_path / "tuned.yaml"
+    tuned.write_text("walkway3:\n  mean: {fusion.match_threshold: 0.35}\n", encoding="utf-8")
+    chosen = load_tuned_file(tuned)["walkway3"]["mean"]
+    sets = multicam_overrides("mean", 3, tracker="pos-ori", chosen=chosen)
+    assert sets == ["fusion.policy=mean", "seed=3", "fusion.match_threshold=0.35",
+                    "tracker.id=pos-ori", "tracker.params={}"]  # fmt: skip
+    loaded = load_scenario(REPO / "scenarios" / "walkway3.yaml", sets).scenario
+    assert loaded.fusion.match_threshold == 0.35 and loaded.tracker.id == "pos-ori"
+    assert multicam_overrides("none", 1) == ["fusion.policy=none", "seed=1"]
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("walkway3: [mean]\n", encoding="utf-8")
+    with pytest.raises(InputError, match=r"bad\.yaml:1"):
+        load_tuned_file(bad)
