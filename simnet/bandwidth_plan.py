@@ -9,9 +9,10 @@ tuned value × tuning seed) and one per (scenario, policy) for testing (the poli
 a product × test seeds, with the tuned values in ``set``). Every job is an ordinary sweep
 file, run through the sweep driver and store, so the study resumes where it stopped.
 
-``quick`` (the file's ``quick`` section) restricts the scenarios, replaces the seeds,
-adds overrides (a shorter ``duration``) and keeps only the first and last value of every
-axis and tuned parameter (``corners``): a smoke run of the whole pipeline.
+``quick`` (the file's ``quick`` section) restricts the scenarios and policies, replaces the
+seeds, adds overrides (a shorter ``duration``; a scenario's ``quick_set`` after it) and
+keeps only the first and last value of every axis and tuned parameter (``corners``): a
+smoke run of the whole pipeline.
 
 A policy that this build of simnet does not know (``central`` before it exists) is left
 out, and the reference falls back to ``fallback_reference``; the plan says so in
@@ -51,6 +52,9 @@ class ScenarioEntry(Section):
         default_factory=dict, description="axis name → values replacing the study's values"
     )
     skip: list[StrictStr] = Field(default_factory=list, description="policies not run here")
+    quick_set: dict[str, Any] = Field(
+        default_factory=dict, description="overrides of this scenario's runs with --quick"
+    )
 
 
 class Tuning(Section):
@@ -68,6 +72,7 @@ class Quick(Section):
     """The ``--quick`` subset."""
 
     scenarios: list[StrictStr] | None = Field(None, description="scenarios kept (None: all)")
+    policies: list[StrictStr] | None = Field(None, description="policies kept (None: all)")
     seeds: list[StrictInt] = Field(min_length=1, description="test seeds")
     tuning_seeds: list[StrictInt] = Field(min_length=1, description="tuning seeds")
     set: dict[str, Any] = Field(default_factory=dict, description="extra overrides (duration)")
@@ -115,6 +120,9 @@ class StudyFile(Section):
             for s in self.quick.scenarios or []:
                 if s not in self.scenarios:
                     raise ValueError(f"quick.scenarios: unknown scenario {s!r}")
+            for p in self.quick.policies or []:
+                if p not in self.policies:
+                    raise ValueError(f"quick.policies: unknown policy {p!r}")
             for n in self.quick.axes:
                 if n not in self.axes:
                     raise ValueError(f"quick.axes: unknown axis {n!r}")
@@ -287,8 +295,9 @@ def study_plan(
     extra = dict(q.set) if q else {}
     for name in names:
         entry = spec.scenarios[name]
-        common = {**entry.set, **extra}
-        for policy in (p for p in available if p not in entry.skip):
+        common = {**entry.set, **extra, **(entry.quick_set if q else {})}
+        kept = available if q is None or q.policies is None else q.policies
+        for policy in (p for p in available if p not in entry.skip and p in kept):
             params = tuned_grid(spec, policy, corners)
             base = str(plan.scenarios[name])
             if params:

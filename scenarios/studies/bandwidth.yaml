@@ -46,8 +46,10 @@ scenarios:
   plaza_overlap:
     file: ../plaza_overlap.yaml
     axes: {period: [5, 10, 20]}   # 5 fps: 1, 2 and 4 s between batches
+    quick_set: {duration: 30}     # 40 walkers, 5 cameras: the costliest scenario per second
 quick:
   scenarios: [walkway3, plaza_overlap]
+  policies: [none, central, detections, mean, random, orientation, positions]   # not full
   seeds: [1, 2]
   tuning_seeds: [101]
   set: {duration: 60}

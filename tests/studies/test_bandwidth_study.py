@@ -130,13 +130,16 @@ def test_shipped_study_plan_counts(tmp_path: Path) -> None:
     assert orientation.sweep["grid"] == {"fusion.bins": [2, 8], "fusion.precision": ["int8"],
                                          "fusion.period_frames": [50, 200]}  # fmt: skip
     assert orientation.sweep["set"]["duration"] == 60
+    plaza = next(j for j in quick.test if j.scenario == "plaza_overlap")
+    assert plaza.sweep["set"]["duration"] == 30  # the scenario's quick_set wins
+    assert "full" not in {j.policy for j in quick.test}
 
 
 @pytest.mark.parametrize(
     ("edit", "message"),
     [
         (("seeds: [1, 2]", "seeds: [1, 7]"), "disjoint"),
-        (("mean: [precision]", "mean: [bins]"), "unknown axis 'bins'"),
+        (("detections: [precision]", "detections: [bins]"), "unknown axis 'bins'"),
         (("  none: []", "  nosuch: []"), "unknown policy"),
     ],
 )
