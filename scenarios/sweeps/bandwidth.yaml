@@ -8,7 +8,11 @@
 # so its three bin settings are repeats (kept so the grid stays a product).
 #
 #     simnet sweep scenarios/sweeps/bandwidth.yaml --export
-#     simnet plot sweeps/bandwidth --x bytes_per_node_s --y multicam_idf1 --hue fusion.policy
+#     simnet plot sweeps/bandwidth --figure pareto     # per-policy frontiers, online and final
+#
+# The full study (every policy, thresholds tuned on separate seeds, walkway3, campus and
+# plaza_overlap, bytes to reach 95 % of centralized) is `simnet study bandwidth`
+# (scenarios/studies/bandwidth.yaml, docs/study.md). This sweep keeps the file's threshold.
 name: bandwidth
 base: ../walkway3.yaml
 set:

@@ -176,3 +176,34 @@ def test_multicam_runs_use_the_tuned_values(tmp_path: Path) -> None:
     bad.write_text("walkway3: [mean]\n", encoding="utf-8")
     with pytest.raises(InputError, match=r"bad\.yaml:1"):
         load_tuned_file(bad)
+
+
+def test_report_tables_on_a_hand_made_table() -> None:
+    from simnet.bandwidth_report import best_setting_table, own_setting_table, reach_markdown
+
+    rows = []
+    for seed in (1, 2):
+        for bins, online, nbytes in ((2, 0.5, 100.0), (6, 0.7, 300.0)):
+            rows.append({"scenario": "w", "fusion.policy": "orientation", "fusion.bins": bins,
+                         "setting": f"bins={bins}", "seed": seed, "multicam_idf1": online + 0.1,
+                         "multicam_online_idf1": online + 0.01 * seed, "bytes_per_node_s": nbytes,
+                         "fusion_agreement_time_mean": 2.0 * seed,
+                         "fusion_agreement_never": 1.0, "fusion_agreement_pairs": 4.0})  # fmt: skip
+    table = pd.DataFrame(rows)
+    own = own_setting_table(table, {"w": {"fusion.bins": 6}})
+    assert list(own["setting"]) == ["bins=6"] and own["seeds"].iloc[0] == 2
+    assert own["online IDF1"].iloc[0].startswith("71.5 [")  # mean of 0.71 and 0.72
+    assert own["B/node/s"].iloc[0] == 300.0 and own["never agreed %"].iloc[0] == 25.0
+    best = best_setting_table(table)
+    assert list(best["setting"]) == ["bins=6"]
+    reach = pd.DataFrame([
+        {"metric": "multicam_online_idf1", "scenario": "w", "fusion.policy": "mean",
+         "n_seeds": 5, "n_reached": 0, "mean": float("nan"), "lo": float("nan"),
+         "hi": float("nan"), "median": float("nan")},
+        {"metric": "multicam_idf1", "scenario": "w", "fusion.policy": "mean", "n_seeds": 5,
+         "n_reached": 4, "mean": 120.0, "lo": 90.4, "hi": 149.6, "median": 118.0},
+    ])  # fmt: skip
+    text = reach_markdown(reach).iloc[0]
+    assert text["online IDF1"] == "not reached (0/5)"
+    assert text["online IDF1 median"] == "not reached"
+    assert text["final IDF1"] == "120 [90, 150] (4/5)" and text["final IDF1 median"] == "118"
