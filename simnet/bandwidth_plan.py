@@ -75,6 +75,9 @@ class Quick(Section):
     policies: list[StrictStr] | None = Field(None, description="policies kept (None: all)")
     seeds: list[StrictInt] = Field(min_length=1, description="test seeds")
     tuning_seeds: list[StrictInt] = Field(min_length=1, description="tuning seeds")
+    tuning_params: dict[str, dict[str, list[Any]]] | None = Field(
+        None, description="tuned values replacing tuning.params (None: those, at corners)"
+    )
     set: dict[str, Any] = Field(default_factory=dict, description="extra overrides (duration)")
     axes: dict[str, list[Any]] = Field(
         default_factory=dict, description="axis name → values replacing every other value"
@@ -213,11 +216,19 @@ def _corners(values: list[Any]) -> list[Any]:
     return list(values) if len(values) <= 2 else [values[0], values[-1]]
 
 
-def tuned_grid(spec: StudyFile, policy: str, corners: bool) -> dict[str, list[Any]]:
-    """Tuned key → values of ``policy`` (its own entry, else ``default``; none for ``none``)."""
+def tuned_grid(spec: StudyFile, policy: str, quick: Quick | None = None) -> dict[str, list[Any]]:
+    """Tuned key → values of ``policy`` (its own entry, else ``default``; none for ``none``).
+
+    With ``quick``: its ``tuning_params`` if given, else the study's values at corners (if
+    ``quick.corners``).
+    """
     if policy == "none":
         return {}
+    if quick is not None and quick.tuning_params is not None:
+        table = quick.tuning_params
+        return {k: list(v) for k, v in table.get(policy, table.get("default", {})).items()}
     grid = spec.tuning.params.get(policy, spec.tuning.params.get("default", {}))
+    corners = bool(quick and quick.corners)
     return {k: _corners(v) if corners else list(v) for k, v in grid.items()}
 
 
@@ -291,14 +302,13 @@ def study_plan(
         list(q.tuning_seeds if q else spec.tuning.seeds),
         {n: (path.parent / spec.scenarios[n].file).resolve() for n in names}, notes=notes,
     )  # fmt: skip
-    corners = bool(q and q.corners)
     extra = dict(q.set) if q else {}
     for name in names:
         entry = spec.scenarios[name]
         common = {**entry.set, **extra, **(entry.quick_set if q else {})}
         kept = available if q is None or q.policies is None else q.policies
         for policy in (p for p in available if p not in entry.skip and p in kept):
-            params = tuned_grid(spec, policy, corners)
+            params = tuned_grid(spec, policy, q)
             base = str(plan.scenarios[name])
             if params:
                 sweep = {"name": f"tune_{name}_{policy}", "base": base,

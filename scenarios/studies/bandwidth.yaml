@@ -19,7 +19,7 @@ tuning:
   seeds: [101, 102, 103]       # disjoint from the test seeds
   metric: multicam_online_idf1
   params:
-    default: {fusion.match_threshold: [0.3, 0.45, 0.6, 0.75]}
+    default: {fusion.match_threshold: [0.3, 0.5, 0.7, 0.9]}
     positions: {fusion.match_threshold: [0.1, 0.2, 0.3, 0.5]}   # position term lies in [0, 0.5]
 axes:
   bins: {key: fusion.bins, values: [2, 6, 8]}          # the paper's range of L, and its L = 6
@@ -48,10 +48,12 @@ scenarios:
     axes: {period: [5, 10, 20]}   # 5 fps: 1, 2 and 4 s between batches
     quick_set: {duration: 30}     # 40 walkers, 5 cameras: the costliest scenario per second
 quick:
-  scenarios: [walkway3, plaza_overlap]
+  scenarios: [walkway3, plaza_overlap]   # walkway3 at its full 240 s, plaza_overlap at 30 s
   policies: [none, central, detections, mean, random, orientation, positions]   # not full
   seeds: [1, 2]
   tuning_seeds: [101]
-  set: {duration: 60}
+  tuning_params:
+    default: {fusion.match_threshold: [0.3, 0.75]}
+    positions: {fusion.match_threshold: [0.1, 0.5]}
   axes: {precision: [int8]}
   corners: true                # every other axis and tuned list: first and last value only

@@ -129,7 +129,9 @@ def test_shipped_study_plan_counts(tmp_path: Path) -> None:
     orientation = next(j for j in quick.test if j.policy == "orientation")
     assert orientation.sweep["grid"] == {"fusion.bins": [2, 8], "fusion.precision": ["int8"],
                                          "fusion.period_frames": [50, 200]}  # fmt: skip
-    assert orientation.sweep["set"]["duration"] == 60
+    assert "duration" not in orientation.sweep["set"]  # walkway3 keeps its own 240 s
+    tune = next(j for j in quick.tune if j.policy == "mean")
+    assert tune.tuned == {"fusion.match_threshold": [0.3, 0.75]}  # quick.tuning_params
     plaza = next(j for j in quick.test if j.scenario == "plaza_overlap")
     assert plaza.sweep["set"]["duration"] == 30  # the scenario's quick_set wins
     assert "full" not in {j.policy for j in quick.test}
