@@ -83,7 +83,7 @@ def _panel(
         name, best = ref
         level = fraction * best
         ax.axhline(level, color="black", linestyle="--", linewidth=1,
-                   label=f"{fraction:.0%} of {name}'s best mean")  # fmt: skip
+                   label=f"{fraction:.0%} of the best mean of {name}")  # fmt: skip
         ax.annotate(f"{level:.3f}", (0.01, level), xycoords=("axes fraction", "data"),
                     xytext=(0, 3), textcoords="offset points", fontsize=7)  # fmt: skip
     if (acc["bytes"] > 0).any():
