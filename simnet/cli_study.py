@@ -72,6 +72,9 @@ def multicam_cmd(
         Path | None,
         typer.Option("--tuned", help="tuned.yaml of simnet study bandwidth (chosen thresholds)"),
     ] = None,
+    set_: Annotated[
+        list[str] | None, typer.Option("--set", help="override a key in every run (repeatable)")
+    ] = None,
 ) -> None:
     """Table II alone: every policy × per-node tracker on the multi-camera scenarios → OUT."""
     from simnet.errors import InputError
@@ -93,7 +96,9 @@ def multicam_cmd(
     from simnet.study_bandwidth import load_tuned_file
 
     chosen = load_tuned_file(tuned) if tuned is not None else None
-    typer.echo(f"wrote {write_multicam_report(out, opts, names, labels, files, chosen)}")
+    typer.echo(
+        f"wrote {write_multicam_report(out, opts, names, labels, files, chosen, set_ or [])}"
+    )
 
 
 DEFAULT_STUDY = Path(__file__).resolve().parent.parent / "scenarios" / "studies" / "bandwidth.yaml"

@@ -226,6 +226,7 @@ def multicam_table(
     files: Iterable[str] = MULTICAM_FILES,
     policies: Iterable[str] | None = None,
     tuned: Mapping[str, Mapping[str, Mapping[str, Any]]] | None = None,
+    extra: Iterable[str] = (),
 ) -> pd.DataFrame:
     """Table II: one row per (scenario, tracker, policy, seed): online and final multi-camera
     IDF1, final IDP IDR, bytes per node per second and the time to a consistent global
@@ -247,6 +248,8 @@ def multicam_table(
     tuned : mapping, optional
         Scenario name → policy → key → value (``tuned.yaml`` of ``simnet study bandwidth``)
         applied to that scenario's runs of that policy; otherwise the scenario's own values.
+    extra : iterable of str
+        ``key=value`` overrides of every run (``--set``, e.g. a shorter ``duration``).
     """
     trackers = dict(MULTICAM_TRACKERS if trackers is None else trackers)
     rows = []
@@ -257,7 +260,8 @@ def multicam_table(
                 for seed in opts.seeds:
                     opts.log(f"multi camera: {name} {label} {policy} seed {seed}")
                     chosen = (tuned or {}).get(Path(name).stem, {}).get(policy, {})
-                    row = _multicam_row(name, policy, seed, out, opts.quick, tracker, chosen)
+                    row = _multicam_row(name, policy, seed, out, opts.quick, tracker, chosen,
+                                        list(extra))  # fmt: skip
                     rows.append({"scenario": row.pop("scenario"), "tracker": label, **row})
     return pd.DataFrame(rows)
 
@@ -274,8 +278,9 @@ def _multicam_row(
     quick: bool,
     tracker: str = "sort",
     chosen: Mapping[str, Any] | None = None,
+    extra: list[str] | None = None,
 ) -> dict[str, Any]:
-    sets = multicam_overrides(policy, seed, quick, tracker, chosen)
+    sets = multicam_overrides(policy, seed, quick, tracker, chosen) + list(extra or [])
     tag = "" if tracker == "sort" else f"-{tracker}"
     metrics = _run(SCENARIOS / name, sets, out / f"{Path(name).stem}{tag}-{policy}-s{seed}")
     multi, net = metrics["multicam"], metrics.get("network", {})
@@ -357,12 +362,14 @@ def _mean_ci_text(values: pd.Series, scale: float, unit: bool) -> str:
 def write_multicam_report(out: Path, opts: StudyOptions, policies: list[str] | None = None,
                           trackers: Mapping[str, str] | None = None,
                           files: Iterable[str] = MULTICAM_FILES,
-                          tuned: Mapping[str, Any] | None = None) -> Path:  # fmt: skip
+                          tuned: Mapping[str, Any] | None = None,
+                          extra: Iterable[str] = ()) -> Path:  # fmt: skip
     """Table II alone (``simnet study multicam``): ``out/multi_camera.csv`` and
     ``out/report.md``."""
     out.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
-    multi = multicam_table(out / "runs", opts, trackers, files, policies, tuned)
+    extra = list(extra)
+    multi = multicam_table(out / "runs", opts, trackers, files, policies, tuned, extra)
     multi.to_csv(out / "multi_camera.csv", index=False)
     seeds = opts.seeds
     where = ("thresholds from the tuned values file" if tuned else
@@ -372,7 +379,7 @@ def write_multicam_report(out: Path, opts: StudyOptions, policies: list[str] | N
         "# simnet study multicam (paper Table II)", "",
         f"Seeds {seeds[0]}–{seeds[-1]}; "
         f"{'quick: runs shortened to 15 s' if opts.quick else 'full scenario durations'}; "
-        f"{where}; calibrated looks; wall time "
+        f"{where}; calibrated looks; overrides: {', '.join(extra) or 'none'}; wall time "
         f"{time.perf_counter() - start:.0f} s.", "",
         _MULTICAM_CAPTION, "",
         markdown_table(multicam_summary(multi), index=False, digits=1), "",
