@@ -2,10 +2,16 @@
 
 Runs named variants of ``drone_swarm`` and ``plaza_overlap`` over seeds (each run one
 process, one after the other) and appends one JSON line per run to ``--out``; ``--table``
-prints the markdown tables (means over seeds, ± std) from that file.
+prints the markdown tables (means over seeds ± the half-width of the 95 % confidence
+interval of the mean, Student t) from that file.
 
     python scripts/ground_study.py --scenario drone_swarm --seeds 3 4 5 --out runs/ground.jsonl
     python scripts/ground_study.py --table runs/ground.jsonl
+
+``--sweep DIR`` reads an exported ``scenarios/sweeps/pose_error.yaml`` sweep
+(``results.parquet``), prints per policy the mean multi-camera IDF1 over seeds for every
+(GNSS bias σ, yaw σ) cell with a monotonicity check, and with ``--figure PNG`` draws
+multi-camera IDF1 against the pose error per policy.
 """
 
 from __future__ import annotations
@@ -50,7 +56,20 @@ def variants(scenario: str) -> dict[str, list[str]]:
                 "fusion detections (central)": ["fusion.policy=detections"],
             }
         )
+        if _has_policy("central"):
+            out["fusion central"] = ["fusion.policy=central"]
     return out
+
+
+def _has_policy(name: str) -> bool:
+    """Whether this checkout's fusion config accepts ``policy: name``."""
+    from simnet.fusion.config import FusionConfig
+
+    try:
+        FusionConfig(policy=name)
+    except ValueError:
+        return False
+    return True
 
 
 def run_one(scenario: str, name: str, overrides: list[str], seed: int) -> dict:
@@ -73,6 +92,7 @@ def run_one(scenario: str, name: str, overrides: list[str], seed: int) -> dict:
         "moving_idf1": float(np.mean([cams[c]["IDF1"] for c in moving if c in cams])),
         "drone_idf1": float(np.mean([cams[c]["IDF1"] for c in drones if c in cams])),
         "camera_idf1": {c: v["IDF1"] for c, v in cams.items()},
+        "ground_drone_idf1": _mean_ground(m, drones),
         "moving_idsw": float(np.mean([cams[c]["IDSW"] for c in moving if c in cams])),
         "multicam_idf1": m["multicam"]["IDF1"],
         "multicam_online_idf1": m["multicam_online"]["IDF1"],
@@ -83,10 +103,31 @@ def run_one(scenario: str, name: str, overrides: list[str], seed: int) -> dict:
     }
 
 
+def _mean_ground(m: dict, cams: list[str]) -> float | None:
+    """Mean ground-plane IDF1 (1 m) of ``cams`` (None without a ground block)."""
+    g = m.get("ground", {}).get("cameras", {})
+    vals = [g[c]["IDF1"] for c in cams if c in g]
+    return float(np.mean(vals)) if vals else None
+
+
+def _cell(x: np.ndarray) -> str:
+    """Mean ± half-width of the 95 % confidence interval of the mean (Student t)."""
+    from scipy import stats
+
+    x = x[np.isfinite(x)]
+    if len(x) == 0:
+        return "–"
+    if len(x) == 1:
+        return f"{x[0]:.3f}"
+    h = float(stats.t.ppf(0.975, len(x) - 1)) * float(np.std(x, ddof=1)) / np.sqrt(len(x))
+    return f"{np.mean(x):.3f} ± {h:.3f}"
+
+
 def table(path: Path) -> str:
     rows = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
     keys = [
         "drone_idf1",
+        "ground_drone_idf1",
         "moving_idf1",
         "moving_idsw",
         "multicam_idf1",
@@ -105,12 +146,75 @@ def table(path: Path) -> str:
             cells = []
             for k in keys:
                 x = np.array([np.nan if r.get(k) is None else r[k] for r in rs], float)
-                cells.append(
-                    f"{np.nanmean(x):.3f} ± {np.nanstd(x):.3f}" if len(x) > 1 else f"{x[0]:.3f}"
-                )
+                cells.append(_cell(x))
             seeds = ",".join(str(r["seed"]) for r in rs)
             out.append(f"| {v} | {seeds} | " + " | ".join(cells) + " |")
     return "\n".join(out)
+
+
+BIAS = "sensors[0].platform.pose_error.bias_sigma"
+YAW = "sensors[0].platform.pose_error.yaw_sigma"
+
+
+def sweep_summary(df, metric: str):  # type: ignore[no-untyped-def]
+    """Mean and 95 % CI half-width of ``metric`` over seeds per (policy, bias σ, yaw σ)."""
+    from scipy import stats
+
+    g = df[df["status"] == "ok"].groupby(["fusion.policy", BIAS, YAW])[metric]
+    out = g.agg(["mean", "std", "count"]).reset_index()
+    t = stats.t.ppf(0.975, np.maximum(out["count"] - 1, 1))
+    out["ci"] = t * out["std"] / np.sqrt(out["count"])
+    return out
+
+
+def monotone_report(summ) -> list[str]:  # type: ignore[no-untyped-def]
+    """Lines saying, per policy and axis, whether the seed-mean falls as the error grows."""
+    lines = []
+    for pol, sp in summ.groupby("fusion.policy"):
+        for axis, other in ((BIAS, YAW), (YAW, BIAS)):
+            for val, row in sp.groupby(other):
+                m = row.sort_values(axis)["mean"].to_numpy()
+                ok = bool(np.all(np.diff(m) <= 0))
+                name = "GNSS bias" if axis == BIAS else "yaw"
+                lines.append(
+                    f"{pol}: along {name} at {'yaw' if axis == BIAS else 'GNSS'} {val:g}: "
+                    + " > ".join(f"{x:.3f}" for x in m)
+                    + (" (monotone)" if ok else " (NOT monotone)")
+                )
+    return lines
+
+
+def sweep_figure(summ, metric: str, png: Path) -> None:  # type: ignore[no-untyped-def]
+    """One panel per policy: ``metric`` against GNSS bias σ, one line per yaw σ (± 95 % CI)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    pols = sorted(summ["fusion.policy"].unique())
+    fig, axes = plt.subplots(1, len(pols), figsize=(5 * len(pols), 3.8), sharey=True)
+    for ax, pol in zip(np.atleast_1d(axes), pols, strict=True):
+        sp = summ[summ["fusion.policy"] == pol]
+        for yaw, row in sp.groupby(YAW):
+            row = row.sort_values(BIAS)
+            ax.errorbar(
+                row[BIAS],
+                row["mean"],
+                yerr=row["ci"],
+                marker="o",
+                capsize=3,
+                label=f"yaw σ {yaw:g}°",
+            )
+        ax.set_xscale("symlog", linthresh=0.5)
+        ax.set_xticks([0, 0.5, 2, 5], ["0", "0.5", "2", "5"])
+        ax.set_xlabel("GNSS bias σ per axis (m)")
+        ax.set_title(f"policy: {pol}")
+        ax.grid(alpha=0.3)
+    np.atleast_1d(axes)[0].set_ylabel(metric.replace("_", " "))
+    np.atleast_1d(axes)[0].legend()
+    fig.suptitle("plaza_overlap: multi-camera identity against pose error (mean ± 95 % CI)")
+    fig.tight_layout()
+    fig.savefig(png, dpi=110)
 
 
 def main() -> None:
@@ -120,6 +224,9 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, nargs="+", default=[3, 4, 5])
     ap.add_argument("--out", type=Path)
     ap.add_argument("--table", type=Path)
+    ap.add_argument("--sweep", type=Path, help="exported pose_error sweep folder")
+    ap.add_argument("--figure", type=Path, help="with --sweep: write this PNG")
+    ap.add_argument("--metric", default="multicam_idf1", help="with --sweep: the metric")
     ap.add_argument(
         "--set",
         dest="extra",
@@ -130,6 +237,15 @@ def main() -> None:
     args = ap.parse_args()
     if args.table:
         print(table(args.table))
+        return
+    if args.sweep:
+        import pandas as pd
+
+        summ = sweep_summary(pd.read_parquet(args.sweep / "results.parquet"), args.metric)
+        print(summ.to_string(index=False))
+        print("\n".join(monotone_report(summ)))
+        if args.figure:
+            sweep_figure(summ, args.metric, args.figure)
         return
     for seed in args.seeds:
         for name, overrides in variants(args.scenario).items():

@@ -3,16 +3,20 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from functools import partial
 
 import numpy as np
 
 from simnet.fusion.agent import FusionAgent
+from simnet.fusion.central import detections_on_ground
 from simnet.fusion.config import FusionConfig
 from simnet.ground_view import ViewSource, boxes_on_ground, shared_states
 from simnet.logs import RunLogs, boxes_columns
 from simnet.network.base import Delivery, Network
 from simnet.platform import Platform
 from simnet.sensing.base import Observation, Sensor
+from simnet.sensing.batch import ViewBatch
+from simnet.sensing.synthetic import SyntheticSensor
 from simnet.world.base import WorldState
 from trackers.base import Tracker
 from trackers.ground_camera import CameraView, ViewAware
@@ -84,7 +88,10 @@ class SensorNode:
             raise ValueError(f"sensor {self.id!r}: the tracker needs the camera's pose")
         if isinstance(tracker, GroundTracker):
             self.agent.ground_fn = self._ground_states
+            self.agent.det_ground_fn = partial(detections_on_ground, tracker)
         self.agent.use_tracker_galleries(tracker.gallery_spec(), self._tracker_gallery)
+        self.view_batch: ViewBatch | None = None  # set by the engine (cameras batched by time)
+        self.batch_index = -1
 
     def _tracker_gallery(self) -> GallerySnapshot:
         """The tracker's own galleries, with the node's track ids."""
@@ -104,10 +111,17 @@ class SensorNode:
         if not self.up:
             self.stats.down_frames += 1
             return
-        obs = self.sensor.observe(frame, t, self.platform.pose(t), world)
-        view = self.views.view(t) if self.views is not None else None
+        if self.view_batch is not None and isinstance(self.sensor, SyntheticSensor):
+            seen = self.view_batch.view(self.batch_index, t)
+            obs = self.sensor.empty_frame(seen)  # an empty view needs no pose
+            if obs is None:
+                obs = self.sensor.observe(frame, t, self.platform.pose(t), world, view=seen)
+        else:
+            obs = self.sensor.observe(frame, t, self.platform.pose(t), world)
+        view = None
         if self.feeds_view:
-            assert view is not None and isinstance(self.tracker, ViewAware)
+            assert self.views is not None and isinstance(self.tracker, ViewAware)
+            view = self.views.view(t)
             self.tracker.set_view(view)
         raw = self.tracker.step(obs.detections, self.dt)
         out = TrackFrame(raw.track_ids + self.id_offset, raw.boxes, raw.det_index)
@@ -117,8 +131,10 @@ class SensorNode:
         self.stats.frames += 1
         if len(out) or len(obs.detections) or len(obs.truth_ids):
             self._log(frame, t, obs, out)
-        if view is not None and len(out):
-            self._log_ground(frame, t, out, view)
+        if self.views is not None and len(out):
+            # the estimated view only when a track is placed on the ground (its pose-error
+            # stream draws by time index, so skipping frames does not change what it draws)
+            self._log_ground(frame, t, out, view if view is not None else self.views.view(t))
         if frame % self.period == 0:
             self.agent.tick(frame, t)
 
