@@ -39,7 +39,7 @@ KMEANS_EDGES: dict[int, tuple[float, ...]] = {
 gallery (1-d k-means over S2T ratios, edges at the midpoints between sorted centroids,
 outer bins open-ended) on a reference sample that no table evaluates: the BlazePose ratios
 of the 1,134 ground-truth boxes of TUD-Campus and TUD-Stadtmitte with a defined ratio
-(``scripts/fit_orientation_edges.py``, k-means++ seeded by 0)."""
+(``python -m simnet.vision.orientation_edges``, k-means++ seeded by 0)."""
 
 
 def s2t_ratio(keypoints: np.ndarray) -> np.ndarray:

@@ -4,13 +4,14 @@ The paper's re-ID study bins a gallery by k-means over its S2T ratios. For track
 fusion, which need edges shared by every sensor before any gallery exists, the edges are
 fitted once, the same way, on a reference sample: the BlazePose S2T ratios of every
 ground-truth box of TUD-Campus and TUD-Stadtmitte (sequences no table evaluates), one
-k-means per number of bins L = 2…8 (k-means++ seeded by 0), edges at the midpoints
+k-means per number of bins L = 1…8 (k-means++ seeded by 0), edges at the midpoints
 between sorted centroids (:func:`trackers.gallery.kmeans_edges`).
 
-    python scripts/fit_orientation_edges.py [--data DIR] [--cache DIR]
+    python -m simnet.vision.orientation_edges [--data DIR] [--cache DIR]
 
 prints the table to paste into ``trackers/orientation.py``. Needs the vision extra (the
-keypoints are computed once and cached, or read from an existing cache).
+keypoints are computed once and cached, or read from an existing cache;
+``tests/vision/test_orientation_edges.py`` checks the table against a fresh fit).
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ import numpy as np
 
 from simnet.datasets.root import default_data_root
 from simnet.vision.pose import PoseEstimator
-from simnet.vision.sequence_cache import sequence_keypoints
+from simnet.vision.sequence_cache import default_cache, sequence_keypoints
 from trackers.gallery import kmeans_edges
 from trackers.orientation import s2t_ratio
 
@@ -30,23 +31,45 @@ SEQUENCES = ("TUD-Campus", "TUD-Stadtmitte")
 
 
 def reference_s2t(data: Path, cache: Path) -> np.ndarray:
-    """S2T ratios of the reference sample (NaN where undefined)."""
+    """S2T ratios ``(n,)`` of the reference sample's ground-truth boxes (NaN where undefined).
+
+    Parameters
+    ----------
+    data : Path
+        Data root holding ``mot15/``.
+    cache : Path
+        Keypoint cache folder.
+    """
     pose = PoseEstimator()
     kps = [sequence_keypoints(data / "mot15" / s, "gt", pose, cache) for s in SEQUENCES]
     return s2t_ratio(np.concatenate(kps))
 
 
+def fit_edges(s2t: np.ndarray, bins: range = range(1, 9)) -> dict[int, np.ndarray]:
+    """k-means edges ``(L + 1,)`` per number of bins ``L`` (k-means++ seeded by 0; one bin:
+    the sample's range), rounded to 4 decimals as in the table."""
+    v = s2t[np.isfinite(s2t)]
+    out = {}
+    for n in bins:
+        if n == 1:
+            edges = np.array([v.min(), v.max()])
+        else:
+            edges = kmeans_edges(v, n, np.random.default_rng(0))
+        out[n] = np.round(edges, 4)
+    return out
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--data", type=Path, default=None, help="data root (with mot15/)")
-    parser.add_argument("--cache", type=Path, default=Path.home() / ".cache" / "simnet")
+    parser.add_argument("--cache", type=Path, default=None, help="default: $SIMNET_CACHE")
     args = parser.parse_args()
     data = args.data if args.data is not None else default_data_root()
-    s2t = reference_s2t(Path(data), args.cache)
+    cache = args.cache if args.cache is not None else default_cache()
+    s2t = reference_s2t(Path(data), cache)
     ok = np.isfinite(s2t)
     print(f"# {ok.sum()} defined S2T ratios of {len(s2t)} boxes ({', '.join(SEQUENCES)})")
-    for n in range(2, 9):
-        edges = kmeans_edges(s2t[ok], n, np.random.default_rng(0))
+    for n, edges in fit_edges(s2t).items():
         print(f"    {n}: ({', '.join(f'{e:.4f}' for e in edges)}),")
 
 
