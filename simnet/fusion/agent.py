@@ -191,7 +191,7 @@ class FusionAgent:
         """
         uses = (
             self.cfg.gallery_source == "tracker"
-            and self.cfg.policy not in ("none", "positions")
+            and self.cfg.policy not in ("none", "positions", "central")
             and tracker_gallery_fits(spec, self.spec)
         )
         self.gallery_fn = fn if uses else None
