@@ -26,7 +26,10 @@ Synthetic crops are always drawn on the real crops' boxes, headings, times, cove
 fractions and occluders (:func:`simnet.vision.calibration_crops.synthetic_crops`). Steps 3
 and 4 are repeated once (each changes the others' statistics a little). Nothing is tuned to a
 rank-1 by gallery representation: that is the **validation**, on the ``--validate``
-sequences (out of sample: other people, other cameras), real beside synthetic.
+sequences (out of sample: other people, other cameras), real beside synthetic — once as
+fitted, and once with only the population terms (share and sway) refitted to the
+validation crops' own nearest-other ratio and alignment (:func:`refit_population`), which
+separates what transfers between sequences from what belongs to their people.
 """
 
 from __future__ import annotations
