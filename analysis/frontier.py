@@ -21,9 +21,11 @@ best IDF1 is **not reached** (NaN).
 **Over seeds** (:func:`bytes_to_fraction_by_seed`, :func:`summarise_reach`) the figure is
 computed per seed, each seed's frontier against that seed's own reference (the best IDF1
 of the reference policy's runs of that seed), and summarised with the count of seeds that
-reached it, the mean and t-interval over the seeds that did (:func:`analysis.stats.mean_ci`),
-their range, and a median over *all* seeds counting "not reached" as infinitely many bytes
-(so the median is finite only when at least half the seeds reached the target).
+reached it, the mean and t-interval over the seeds that did (on log10 bytes, i.e. a
+geometric mean with an interval that stays positive, when all are positive;
+:func:`analysis.stats.mean_ci`), their range, and a median over *all* seeds counting "not
+reached" as infinitely many bytes (so the median is finite only when at least half the
+seeds reached the target).
 
 No SimPy here: this works on tables of finished runs.
 """
@@ -179,7 +181,18 @@ def bytes_to_fraction_by_seed(
     return out.sort_values([*by, policy, seed], kind="stable", ignore_index=True)
 
 
-def summarise_reach(per_seed: pd.DataFrame, by: list[str], level: float = 0.95) -> pd.DataFrame:
+def _reach_ci(hit: np.ndarray, level: float, scale: Scale) -> tuple[float, float, float]:
+    """Mean and interval of reached bytes: geometric (on log10) when ``scale="log"`` and every
+    value is positive, else arithmetic."""
+    if scale == "log" and len(hit) and (hit > 0).all():
+        mean, lo, hi = mean_ci(np.log10(hit), level)
+        return float(10**mean), float(10**lo), float(10**hi)
+    return mean_ci(hit, level)
+
+
+def summarise_reach(
+    per_seed: pd.DataFrame, by: list[str], level: float = 0.95, scale: Scale = "log"
+) -> pd.DataFrame:
     """Summary over seeds of the per-seed bytes from :func:`bytes_to_fraction_by_seed`.
 
     Parameters
@@ -190,13 +203,19 @@ def summarise_reach(per_seed: pd.DataFrame, by: list[str], level: float = 0.95) 
         Grouping columns (e.g. ``["fusion.policy"]``).
     level : float
         Confidence level of the interval.
+    scale : {"log", "linear"}
+        ``log`` (default): the mean and t-interval are taken on log10 bytes and mapped back
+        (a geometric mean, an interval that stays positive and is as asymmetric as the
+        decades the figures span) when every reached value is positive; with a 0 among them
+        (a policy that reaches the target without sending) and with ``linear``, the
+        arithmetic mean and t-interval.
 
     Returns
     -------
     pandas.DataFrame
         Columns ``by + REACH_COLUMNS``: seeds with a reference (``n_seeds``), seeds that
         reached the target (``n_reached``), mean and t-interval over the reached seeds
-        (not bounded: bytes are not a fraction), median over all seeds with "not reached"
+        (``scale``), median over all seeds with "not reached"
         counted as +inf, min and max over the reached seeds, and the text
         ``"reached in k/n seeds"``.
     """
@@ -206,7 +225,7 @@ def summarise_reach(per_seed: pd.DataFrame, by: list[str], level: float = 0.95) 
         part = part[np.isfinite(part["target"].to_numpy(np.float64))]
         v = part["bytes"].to_numpy(np.float64)
         hit = v[np.isfinite(v)]
-        mean, lo, hi = mean_ci(hit, level)
+        mean, lo, hi = _reach_ci(hit, level, scale)
         median = float(np.median(np.where(np.isfinite(v), v, np.inf))) if len(v) else np.nan
         lo_v, hi_v = (float(hit.min()), float(hit.max())) if len(hit) else (np.nan, np.nan)
         text = f"reached in {len(hit)}/{len(v)} seeds"
@@ -272,7 +291,7 @@ def reach_table(
     for score in (s for s in scores if s in table.columns):
         per = bytes_to_fraction_by_seed(table, policy=policy, reference=reference, score=score,
                                         fraction=fraction, by=by, scale=scale)  # fmt: skip
-        parts.append(summarise_reach(per, [*by, policy]).assign(metric=score))
+        parts.append(summarise_reach(per, [*by, policy], scale=scale).assign(metric=score))
     if not parts:
         raise KeyError(f"none of the score columns {', '.join(scores)} is in the table")
     out = pd.concat(parts, ignore_index=True)

@@ -271,7 +271,8 @@ def report_text(
         "",
         f"Per seed, the policy's Pareto frontier (over its settings) against {pct} of the "
         "best IDF1 of the reference's settings at that seed, interpolated on log bytes; "
-        "mean [95 % CI] over the seeds that reached it (count in brackets), and the median "
+        "geometric mean [95 % CI on log bytes] over the seeds that reached it (count in "
+        "brackets), and the median "
         "over all seeds with 'not reached' as infinitely many bytes.",
         "",
         markdown_table(reach_markdown(reach), index=False),

@@ -106,9 +106,12 @@ def test_summary_counts_seeds_reached() -> None:
     gallery, none = summary.loc["gallery"], summary.loc["none"]
     b1 = 10 ** (3 + (0.76 - 0.70) / (0.78 - 0.70))
     assert gallery.reached == "reached in 2/2 seeds"
-    assert gallery["mean"] == pytest.approx((b1 + 100.0) / 2)
+    assert gallery["mean"] == pytest.approx(math.sqrt(b1 * 100.0))  # geometric: log bytes
     assert gallery["min"] == 100.0 and gallery["max"] == pytest.approx(b1)
-    assert gallery["lo"] < gallery["mean"] < gallery["hi"]
+    assert 0 < gallery["lo"] < gallery["mean"] < gallery["hi"]
+    linear = summarise_reach(per, ["fusion.policy"], scale="linear").set_index("fusion.policy")
+    assert linear.loc["gallery", "mean"] == pytest.approx((b1 + 100.0) / 2)
+    assert linear.loc["gallery", "lo"] < 0  # the arithmetic interval of 2 seeds a decade apart
     assert gallery["median"] == pytest.approx((b1 + 100.0) / 2)
     # one of two seeds not reached: the mean is over the reached one, the median is +inf
     assert none.reached == "reached in 1/2 seeds"
