@@ -6,10 +6,13 @@ track (:func:`representation`) and in when messages go out:
 - gallery policies (``full``, ``mean``, ``random``, ``orientation``): every
   ``period_frames`` frames a node broadcasts a :class:`GalleryMessage` of its active
   tracks, then associates its tracks with every gallery received since the last batch;
-- ``detections`` (the centralized upper bound): every frame a node sends every
-  detection's feature and S2T ratio (:class:`DetectionMessage`) to all neighbours;
-  receivers build the remote tracks' galleries themselves and associate every
-  ``period_frames`` frames;
+- ``detections``: every frame a node sends every detection's feature and S2T ratio
+  (:class:`DetectionMessage`) to all neighbours; receivers build orientation galleries
+  keyed by the sender's track ids and associate them like received galleries every
+  ``period_frames`` frames (not centralized: no node tracks over all cameras);
+- ``central`` (the centralized bound): every frame a node sends its detections
+  (:class:`ObservationMessage`) to the fusion centre node, which runs one multi-camera
+  tracker over all of them (:mod:`simnet.fusion.central`); nodes do not associate;
 - ``positions``: gallery messages without features, carrying each track's ground-plane
   state (:mod:`simnet.fusion.positions`); association by position alone;
 - ``none``: nothing is sent.
@@ -30,6 +33,7 @@ import numpy as np
 
 from simnet.fusion.book import TrackBook
 from simnet.fusion.cache import GalleryCache, RemoteView
+from simnet.fusion.central import FusionCentre
 from simnet.fusion.config import FusionConfig
 from simnet.fusion.dissemination import make_disseminator
 from simnet.fusion.labels import GlobalLabels, global_to_key
@@ -38,28 +42,54 @@ from simnet.fusion.messages import (
     DetectionMessage,
     GalleryMessage,
     MessageFormatError,
+    ObservationMessage,
     decode_message,
 )
 from simnet.fusion.positions import PositionParams, position_cost
 from simnet.network.base import Delivery, Network
 from trackers.association import match, time_gate, weighted_bin_distance
 from trackers.gallery import GallerySpec, cross_distance
-from trackers.orientation import s2t_ratio
-from trackers.types import Detections, TrackFrame
+from trackers.orientation import binning_edges, s2t_ratio
+from trackers.types import Detections, GallerySnapshot, TrackFrame
 
 MAX_ALIASES = 8  # label evidence sent per track
 
 #: Own ground states on demand: track ids ``(k,)`` and wire rows ``(k, 7)``
 #: (:func:`simnet.fusion.positions.pack_states`) at the current time.
 GroundFn = Callable[[], tuple[np.ndarray, np.ndarray]]
+#: The tracker's own galleries on demand (:meth:`trackers.base.Tracker.gallery`), with the
+#: node's track ids.
+GalleryFn = Callable[[], GallerySnapshot]
+#: Ground positions ``(n, 2)`` and covariances ``(n, 2, 2)`` of a frame's detections
+#: (:func:`simnet.fusion.central.detections_on_ground`), for the ``central`` policy.
+DetectionGroundFn = Callable[[Detections], tuple[np.ndarray, np.ndarray]]
 
 
 def representation(cfg: FusionConfig) -> GallerySpec:
     """The gallery a policy shares (``detections`` receivers build orientation galleries)."""
-    kind = "orientation" if cfg.policy in ("detections", "none") else cfg.policy
+    kind = "orientation" if cfg.policy in ("detections", "none", "central") else cfg.policy
     kind = "mean" if kind == "positions" else kind  # kept for lifetimes, never sent
     edges = tuple(cfg.edges) if cfg.edges is not None else None
+    if edges is None and cfg.bin_edges == "kmeans":
+        edges = tuple(binning_edges("kmeans", cfg.bins).tolist())
     return GallerySpec(kind, cfg.bins, edges, tuple(cfg.s2t_range), cfg.full_budget)
+
+
+def tracker_gallery_fits(tracker: GallerySpec | None, shared: GallerySpec) -> bool:
+    """Whether a tracker's own galleries give the representation a policy shares.
+
+    ``mean`` comes from any tracker gallery (each keeps the overall running mean); other
+    kinds need the same kind and slots, and ``orientation`` the same S2T edges.
+    """
+    if tracker is None:
+        return False
+    if shared.kind == "mean":
+        return True
+    if tracker.kind != shared.kind or tracker.slots != shared.slots:
+        return False
+    if shared.kind == "orientation":
+        return bool(np.array_equal(tracker.bin_edges(), shared.bin_edges()))
+    return True
 
 
 @dataclass
@@ -105,6 +135,7 @@ class FusionAgent:
         self.stats = FusionStats()
         self._merge_views: dict[int, tuple[RemoteView, dict[int, int]] | None] | None = None
         self.ground_fn: GroundFn | None = None
+        self.gallery_fn: GalleryFn | None = None
         self.positions = PositionParams(
             cfg.position_gate,
             cfg.position_weight,
@@ -114,6 +145,14 @@ class FusionAgent:
             cfg.max_walk_speed,
         )
         self.out = make_disseminator(cfg.dissemination, index, node_id, network)
+        self.det_ground_fn: DetectionGroundFn | None = None
+        self.centre_id = node_id
+        self.centre: FusionCentre | None = None
+        if cfg.policy == "central":
+            self.centre_id = cfg.central.node or network.nodes[0]
+            if node_id == self.centre_id:
+                centre = self.centre = FusionCentre(len(network.nodes), cfg)
+                network.summary_hooks.append(("central", lambda: dict(vars(centre.stats))))
         self._reset_state()
 
     def _reset_state(self) -> None:
@@ -131,18 +170,69 @@ class FusionAgent:
         """Forget tracks and caches (node restart); labels already learnt stay valid."""
         self._reset_state()
         self.out.reset()
+        if self.centre is not None:
+            self.centre.restart()
+
+    def finish(self) -> None:
+        """End of the run: the fusion centre tracks whatever has arrived."""
+        if self.centre is not None:
+            self.centre.finish()
 
     # --- own tracks -----------------------------------------------------------------------
 
+    def use_tracker_galleries(self, spec: GallerySpec | None, fn: GalleryFn) -> bool:
+        """Take own galleries from the tracker (``gallery_source: tracker``) when its
+        representation ``spec`` gives the policy's; returns whether it does.
+
+        Then the galleries sent and associated are the tracker's own (for the RBPF, those
+        of its most likely particle), refreshed every frame; the book keeps lifetimes and
+        boxes, and a track the tracker has dropped keeps the gallery it last had there.
+        Otherwise the book accumulates the features of the tracker's reported matches.
+        """
+        uses = (
+            self.cfg.gallery_source == "tracker"
+            and self.cfg.policy not in ("none", "positions")
+            and tracker_gallery_fits(spec, self.spec)
+        )
+        self.gallery_fn = fn if uses else None
+        return uses
+
+    def _take_tracker_galleries(self) -> None:
+        """Copy the tracker's current galleries into the book."""
+        assert self.gallery_fn is not None
+        snap = self.gallery_fn()
+        if len(snap) == 0 or snap.bins.shape[-1] == 0:
+            return
+        if snap.mean is None or snap.n_mean is None:  # a tracker that keeps no overall mean
+            n_mean = snap.counts.sum(axis=1)
+            total = (snap.bins * snap.counts[..., None]).sum(axis=1)
+            mean = total / np.maximum(n_mean, 1)[:, None]
+        else:
+            mean, n_mean = snap.mean, snap.n_mean
+        if self.spec.kind == "mean" and snap.kind != "mean":
+            bins, counts = mean[:, None, :], n_mean[:, None]
+        else:
+            bins, counts = snap.bins, snap.counts
+        self.book.set_galleries(snap.track_ids, bins, counts, mean, n_mean)
+
     def observe(self, frame: int, t: float, out: TrackFrame, dets: Detections) -> None:
-        """Fold this frame's matched detections into the book; send detections if centralized."""
+        """Fold this frame's matched detections into the book (or take the tracker's
+        galleries); send detections under the ``central`` policy."""
+        if self.centre is not None:
+            self.centre.advance(t)
         if dets.features is None or len(dets) == 0:
+            return
+        if self.cfg.policy == "central":
+            self._send_observations(frame, t, out, dets)
             return
         s2t = _s2t(dets)
         matched = out.det_index >= 0
         di = out.det_index[matched]
         ids = out.track_ids[matched]
-        self.book.add(frame, t, ids, out.boxes[matched], dets.features[di], s2t[di])
+        own = self.gallery_fn is not None
+        self.book.add(frame, t, ids, out.boxes[matched], dets.features[di], s2t[di], fold=not own)
+        if own:
+            self._take_tracker_galleries()
         for tid in ids.tolist():
             self.labels.note_lifetime((self.index, tid), t, t)
         if self.cfg.policy == "detections":
@@ -156,8 +246,10 @@ class FusionAgent:
 
     def tick(self, frame: int, t: float) -> None:
         """Once per batch: associate with what has arrived, then share own galleries."""
-        if self.cfg.policy == "none":
+        if self.cfg.policy in ("none", "central"):
             return
+        if self.gallery_fn is not None:
+            self._take_tracker_galleries()
         self._refresh_ground(t)
         self.associate(frame, t)
         self.batch += 1
@@ -330,6 +422,35 @@ class FusionAgent:
         self.out.send(msg.encode(), "detections")
         self.stats.sent += 1
 
+    def _send_observations(self, frame: int, t: float, out: TrackFrame, dets: Detections) -> None:
+        """This frame's detections to the fusion centre (its own go to it directly)."""
+        assert dets.features is not None
+        track_of = np.full(len(dets), -1, np.int64)
+        matched = out.det_index >= 0
+        track_of[out.det_index[matched]] = out.track_ids[matched]
+        xy = cov = None
+        if self.det_ground_fn is not None:
+            xy, cov = self.det_ground_fn(dets)
+        msg = ObservationMessage(
+            sender=self.index,
+            frame=frame,
+            time=t,
+            track_ids=track_of,
+            boxes=dets.boxes.astype(np.float32),
+            scores=dets.scores.astype(np.float32),
+            features=dets.features[:, : self.cfg.feature_dim],
+            keypoints=dets.keypoints,
+            ground_xy=xy,
+            ground_cov=cov,
+            precision=self.cfg.precision,
+        )
+        payload = msg.encode()
+        if self.centre is not None:  # the same quantization as what the others send
+            self.centre.add(ObservationMessage.decode(payload))
+            return
+        self.network.send(self.node_id, payload, "detections", dst=self.centre_id)
+        self.stats.sent += 1
+
     # --- receiving ------------------------------------------------------------------------
 
     def receive(self, delivery: Delivery) -> None:
@@ -351,6 +472,11 @@ class FusionAgent:
         if msg.sender == self.index:
             return
         self.stats.received += 1
+        if isinstance(msg, ObservationMessage):
+            if self.centre is not None:
+                self.centre.add(msg)
+                self.centre.advance(delivery.delivered_at)
+            return
         ids = msg.local_ids if isinstance(msg, GalleryMessage) else msg.track_ids
         self._apply_aliases(msg.sender, ids, msg.aliases)
         if isinstance(msg, GalleryMessage):
@@ -459,7 +585,8 @@ class FusionAgent:
                 dist = np.where(gated, np.inf, dist)
             r, c = match(dist, self.cfg.match_threshold, self.cfg.gamma)
             for i, j in zip(r.tolist(), c.tolist(), strict=True):
-                self.labels.union((self.index, int(own_ids[i])), (sender, int(view.local_ids[j])))
+                own, other = (self.index, int(own_ids[i])), (sender, int(view.local_ids[j]))
+                self.labels.union(own, other, float(dist[i, j]))  # cost: canonical order
             self.stats.associations += 1
             self.stats.matches += len(r)
 
