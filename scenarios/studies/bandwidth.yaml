@@ -1,7 +1,7 @@
 # bandwidth — the accuracy-vs-bandwidth study: how much multi-camera identity does each byte buy,
 # at operating points chosen on tuning seeds, reported on disjoint test seeds?
 #
-#     simnet study bandwidth --out study-bandwidth            # full: about 2.8 h on 2 cores
+#     simnet study bandwidth --out study-bandwidth            # full: about 2.7 h on 2 cores
 #     simnet study bandwidth --out study-quick --quick        # smoke run (reduced grid)
 #     simnet study bandwidth --out study-bandwidth --from-store   # report only, seconds
 #
@@ -28,7 +28,7 @@ axes:
   period: {key: fusion.period_frames, values: [50, 100, 200]}
 policies:                      # policy: the axes it is swept over
   none: []
-  central: [precision, period]
+  central: [precision]         # sends every frame's detections: the period does not apply
   detections: [precision, period]
   full: [period]               # fp16; the costliest policy to simulate, ~10x orientation's bytes
   mean: [precision, period]

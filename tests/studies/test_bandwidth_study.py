@@ -119,6 +119,8 @@ def test_shipped_study_plan_counts(tmp_path: Path) -> None:
     assert counts[("walkway3", "full")] == 15
     assert ("walkway3", "positions") not in counts
     assert counts[("plaza_overlap", "positions")] == 15
+    if "central" in POLICIES:
+        assert counts[("campus", "central")] == 10  # precision only: sent every frame
     tune = {(j.scenario, j.policy): j.n_runs for j in plan.tune}
     assert tune[("campus", "mean")] == 4 * 3 and ("campus", "none") not in tune
     assert set(plan.tuning_seeds).isdisjoint(plan.seeds) and len(plan.seeds) >= 5
