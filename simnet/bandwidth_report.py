@@ -156,6 +156,13 @@ def best_setting_table(table: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(records)
 
 
+def _bytes(v: float) -> str:
+    """Bytes per node per second, 3 significant digits at most (0.0124, 184, 2.73e+06)."""
+    if v == 0 or 1 <= abs(v) < 1e5:
+        return f"{v:.0f}" if abs(v) >= 100 or v == 0 else f"{v:.3g}"
+    return f"{v:.3g}"
+
+
 def reach_markdown(reach: pd.DataFrame) -> pd.DataFrame:
     """The bytes-to-reach table in the report's layout: one row per scenario and policy."""
     cells: dict[tuple[str, str], dict[str, str]] = {}
@@ -165,11 +172,11 @@ def reach_markdown(reach: pd.DataFrame) -> pd.DataFrame:
         if d["n_reached"] == 0:
             text = f"not reached (0/{d['n_seeds']})"
         else:
-            text = (f"{d['mean']:.0f} [{d['lo']:.0f}, {d['hi']:.0f}] "
+            text = (f"{_bytes(d['mean'])} [{_bytes(d['lo'])}, {_bytes(d['hi'])}] "
                     f"({d['n_reached']}/{d['n_seeds']})")  # fmt: skip
         cells.setdefault(key, {})[name] = text
         median = d["median"]
-        cells[key][f"{name} median"] = "not reached" if not np.isfinite(median) else f"{median:.0f}"
+        cells[key][f"{name} median"] = "not reached" if not np.isfinite(median) else _bytes(median)
     rows = [{"scenario": s, "policy": p, **c} for (s, p), c in cells.items()]
     return pd.DataFrame(rows)
 

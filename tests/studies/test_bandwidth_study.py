@@ -210,4 +210,4 @@ def test_report_tables_on_a_hand_made_table() -> None:
     text = reach_markdown(reach).iloc[0]
     assert text["online IDF1"] == "not reached (0/5)"
     assert text["online IDF1 median"] == "not reached"
-    assert text["final IDF1"] == "120 [90, 150] (4/5)" and text["final IDF1 median"] == "118"
+    assert text["final IDF1"] == "120 [90.4, 150] (4/5)" and text["final IDF1 median"] == "118"
