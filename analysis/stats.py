@@ -17,7 +17,9 @@ EPS = 1e-3
 """Clip of unit-bounded values before the logit (keeps a seed at exactly 0 or 1 finite)."""
 
 _UNIT_WORDS = ("idf1", "idp", "idr", "hota", "deta", "assa", "recall", "precision", "motp",
-               "ratio", "agreement")  # fmt: skip
+               "ratio", "consistent")  # fmt: skip
+"""Words of metrics in [0, 1]; ``fusion_consistent_pairs`` is a share, while
+``fusion_agreement_never`` and ``fusion_agreement_pairs`` are counts of pairs."""
 
 SUMMARY_COLUMNS = ("mean", "lo", "hi", "n")
 """Columns :func:`seed_summary` adds next to the group keys."""

@@ -143,6 +143,8 @@ def test_unit_metric_intervals_stay_in_zero_one() -> None:
     assert unit_bounded("multicam_idf1") and unit_bounded("IDF1")
     assert not unit_bounded("MOTA") and not unit_bounded("bytes_per_node_s")
     assert not unit_bounded("fusion_agreement_time_mean")  # seconds
+    assert not unit_bounded("fusion_agreement_never") and not unit_bounded("fusion_agreement_pairs")
+    assert unit_bounded("fusion_consistent_pairs")  # a share of the cross-camera pairs
     assert unit_bounded("network_delivery_ratio") and unit_bounded("multicam_online_idf1")
 
 
