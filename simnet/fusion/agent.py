@@ -424,7 +424,7 @@ class FusionAgent:
     def _apply_aliases(self, sender: int, ids: np.ndarray, aliases: np.ndarray) -> None:
         for row, node, track in aliases.tolist():
             if row < len(ids) and ids[row] >= 0:
-                self.labels.union((sender, int(ids[row])), (int(node), int(track)))
+                self.labels.add_link((sender, int(ids[row])), (int(node), int(track)))
 
     def _store_gallery(self, msg: GalleryMessage) -> None:
         self._store_ground(msg)
@@ -451,7 +451,7 @@ class FusionAgent:
             strict=True,
         ):
             self.labels.note_lifetime((msg.sender, local), first, last)
-            self.labels.union((msg.sender, local), global_to_key(gid))
+            self.labels.add_link((msg.sender, local), global_to_key(gid))
 
     def _store_detections(self, msg: DetectionMessage) -> None:
         book = self.remote_books.get(msg.sender)
@@ -522,7 +522,7 @@ class FusionAgent:
             r, c = match(dist, self.cfg.match_threshold, self.cfg.gamma)
             for i, j in zip(r.tolist(), c.tolist(), strict=True):
                 own, other = (self.index, int(own_ids[i])), (sender, int(view.local_ids[j]))
-                self.labels.union(own, other, float(dist[i, j]))  # cost: canonical order
+                self.labels.add_link(own, other, float(dist[i, j]))  # cost: canonical order
             self.stats.associations += 1
             self.stats.matches += len(r)
 

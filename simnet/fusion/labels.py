@@ -54,7 +54,7 @@ class _Component:
         self.keys: list[Key] = [key]
         self.by_node: dict[int, list[Key]] = {key[0]: [key]}
         self.links: list[Link] = []
-        self.dirty = True
+        self.dirty = False  # a single key is resolved: it is its own set
         self.refused = 0
 
     def absorb(self, other: _Component) -> None:
@@ -101,23 +101,49 @@ class GlobalLabels:
         """Add the evidence that ``a`` and ``b`` are one person (``cost``: the match's
         distance; remote evidence ranks last). Returns the representative of both when the
         resolved labels unite them, None when the link is refused."""
-        if a == b:
-            return self.find(a)
-        link = (a, b) if a < b else (b, a)
-        old = self._cost.get(link)
-        if old is None or cost < old:
-            self._cost[link] = cost
-            ca, cb = self._comp(a), self._comp(b)
-            if ca != cb:
-                lo, hi = (ca, cb) if ca < cb else (cb, ca)
-                self._comps[lo].absorb(self._comps.pop(hi))
-                self._comp_of[hi] = lo
-            comp = self._comps[self._comp(a)]
-            if old is None:
-                comp.links.append(link)
-            comp.dirty = True
+        self.add_link(a, b, cost)
         ra, rb = self.find(a), self.find(b)
         return ra if ra == rb else None
+
+    def add_link(self, a: Key, b: Key, cost: float = REMOTE) -> None:
+        """:meth:`union` without resolving now (labels are resolved when next read).
+
+        A component whose links were all accepted is one set; a link that unites two such
+        components without a cannot-link conflict leaves every link accepted, so the sets
+        are merged directly instead of resolving the component again (the same result).
+        """
+        if a == b:
+            return
+        link = (a, b) if a < b else (b, a)
+        old = self._cost.get(link)
+        if old is not None and cost >= old:
+            return  # known at this cost or cheaper: nothing changes
+        self._cost[link] = cost
+        ca, cb = self._comp(a), self._comp(b)
+        comp_a, comp_b = self._comps[ca], self._comps[cb]
+        if old is None:
+            comp_a.links.append(link)
+        if ca == cb:
+            # all accepted before (one set): a cheaper or repeated link changes nothing
+            comp_a.dirty = comp_a.dirty or comp_a.refused > 0
+            return
+        clean = not (comp_a.dirty or comp_b.dirty or comp_a.refused or comp_b.refused)
+        set_a = self._sets.get(self._rep.get(a, a), [a]) if clean else []
+        set_b = self._sets.get(self._rep.get(b, b), [b]) if clean else []
+        lo, hi = (ca, cb) if ca < cb else (cb, ca)
+        self._comps[lo].absorb(self._comps.pop(hi))
+        self._comp_of[hi] = lo
+        merged = self._comps[lo]
+        if not clean or self._conflict(set_a, set_b):
+            return  # absorb() marked it dirty: resolve from the links when read
+        members = sorted(set_a + set_b)
+        rep = members[0]
+        for k in (set_a[0], set_b[0]):
+            self._sets.pop(k, None)
+        self._sets[rep] = members
+        for k in members:
+            self._rep[k] = rep
+        merged.dirty = False
 
     def _comp(self, key: Key) -> Key:
         """Id of ``key``'s evidence component (created on first use)."""

@@ -21,20 +21,20 @@ def test_permuted_deliveries_of_one_run_give_the_same_labels(
     """Record every piece of label evidence node 0 received or found in a plaza run (where
     cannot-link refuses unions), replay it in shuffled orders: identical labels."""
     calls: list[tuple] = []  # type: ignore[type-arg]
-    union, note = GlobalLabels.union, GlobalLabels.note_lifetime
+    link, note = GlobalLabels.add_link, GlobalLabels.note_lifetime
     watched: list[GlobalLabels] = []
 
-    def rec_union(self, a, b, cost=float("inf")):  # type: ignore[no-untyped-def]
+    def rec_link(self, a, b, cost=float("inf")):  # type: ignore[no-untyped-def]
         if self is watched[0]:
-            calls.append(("union", a, b, cost))
-        return union(self, a, b, cost)
+            calls.append(("link", a, b, cost))
+        return link(self, a, b, cost)
 
     def rec_note(self, key, first, last):  # type: ignore[no-untyped-def]
         if self is watched[0]:
             calls.append(("life", key, first, last))
         return note(self, key, first, last)
 
-    monkeypatch.setattr(GlobalLabels, "union", rec_union)
+    monkeypatch.setattr(GlobalLabels, "add_link", rec_link)
     monkeypatch.setattr(GlobalLabels, "note_lifetime", rec_note)
     sim = Simulation(load_scenario(PLAZA, ["duration=9"]))
     watched.append(sim.nodes[0].agent.labels)
@@ -50,6 +50,6 @@ def test_permuted_deliveries_of_one_run_give_the_same_labels(
         lab = GlobalLabels()
         for i in rng.permutation(len(calls)):
             kind, *args = calls[i]
-            (lab.union if kind == "union" else lab.note_lifetime)(*args)
+            (lab.add_link if kind == "link" else lab.note_lifetime)(*args)
         assert [lab.find(k) for k in keys] == expected
         assert lab.refused == final.refused
