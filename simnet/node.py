@@ -135,7 +135,7 @@ class SensorNode:
             # the estimated view only when a track is placed on the ground (its pose-error
             # stream draws by time index, so skipping frames does not change what it draws)
             self._log_ground(frame, t, out, view if view is not None else self.views.view(t))
-        if frame % self.period == 0:
+        if self.agent.batch_due(frame):
             self.agent.tick(frame, t)
 
     def _log(self, frame: int, t: float, obs: Observation, out: TrackFrame) -> None:

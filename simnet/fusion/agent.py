@@ -47,6 +47,7 @@ from simnet.fusion.messages import (
 )
 from simnet.fusion.positions import PositionParams, position_cost
 from simnet.network.base import Delivery, Network
+from simnet.network.csma import SharedMediumNetwork
 from trackers.association import match, time_gate, weighted_bin_distance
 from trackers.gallery import GallerySpec, cross_distance
 from trackers.orientation import binning_edges, s2t_ratio
@@ -145,6 +146,11 @@ class FusionAgent:
             cfg.max_walk_speed,
         )
         self.out = make_disseminator(cfg.dissemination, index, node_id, network)
+        self.jitter = cfg.batch_jitter
+        if self.jitter == "auto":
+            self.jitter = "random" if isinstance(network, SharedMediumNetwork) else "none"
+        self._window = 0  # the period (window of T frames) whose batch is due next
+        self._offset = self._draw_offset()
         self.det_ground_fn: DetectionGroundFn | None = None
         self.centre_id = node_id
         self.centre: FusionCentre | None = None
@@ -177,6 +183,35 @@ class FusionAgent:
         """End of the run: the fusion centre tracks whatever has arrived."""
         if self.centre is not None:
             self.centre.finish()
+
+    # --- batch timing (fusion.batch_jitter) ------------------------------------------------
+
+    def _draw_offset(self) -> int:
+        """Frame offset of the next batch within its period (0 without jitter)."""
+        if self.jitter == "none":
+            return 0
+        return int(self.rng.integers(0, self.cfg.period_frames))
+
+    def batch_due(self, frame: int) -> bool:
+        """Whether the node runs a batch (:meth:`tick`) at ``frame``.
+
+        Frames are grouped in periods ``[wT, (w+1)T)``; each period's batch runs at frame
+        ``wT + offset`` (``none``: offset 0, i.e. ``frame % T == 0`` as always; ``phase``: one
+        offset per node; ``random``: a new offset per period). A period whose batch frame was
+        missed (node down) is skipped.
+        """
+        T = self.cfg.period_frames
+        if self.jitter == "none":
+            return frame % T == 0
+        window = frame // T
+        if window > self._window:  # a period passed without its batch
+            self._window = window
+        if window < self._window or frame != window * T + self._offset:
+            return False
+        self._window = window + 1
+        if self.jitter == "random":
+            self._offset = self._draw_offset()
+        return True
 
     # --- own tracks -----------------------------------------------------------------------
 

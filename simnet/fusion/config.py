@@ -84,6 +84,14 @@ class FusionConfig(Section):
         "running one multi-camera tracker: the centralized bound; see fusion.central)",
     )
     period_frames: int = Field(10, gt=0, description="send and associate every T frames")
+    batch_jitter: Literal["auto", "none", "phase", "random"] = Field(
+        "auto",
+        description="when in each period of T frames a node runs its batch: none = at frames "
+        "that are multiples of T (every node at once); phase = at a per-node offset drawn "
+        "once, uniform in 0..T-1 frames; random = at an offset drawn anew for every period; "
+        "auto = random on a shared radio channel (network.medium.kind: shared), where "
+        "synchronised batches collide, else none. Offsets come from the node's fusion stream",
+    )
     precision: Literal["fp32", "fp16", "int8"] = Field(
         "fp16", description="feature precision on the wire (int8: one fp32 scale per vector)"
     )
