@@ -1,8 +1,9 @@
-# channel_rate_plaza_none — the no-communication baseline of channel_rate_plaza.yaml: 5 runs.
+# channel_rate_plaza_none — the no-communication baseline of channel_rate_plaza.yaml: 5 runs
+# of the 20 s plaza_overlap.
 name: channel_rate_plaza_none
-base: ../quickstart.yaml
+base: ../plaza_overlap.yaml
 set:
-  duration: 30
+  duration: 20
 grid:
   fusion.policy: [none]
 seeds: 5
