@@ -250,3 +250,13 @@ def test_a_frame_older_than_one_already_tracked_is_late() -> None:
     centre.add(_obs(1, 6, 1.1, [1], B[None]))
     centre.finish()
     assert (centre.stats.frames_late, centre.stats.frames_tracked) == (1, 2)
+
+
+def test_an_unknown_centre_node_is_an_input_error(tmp_path: Path) -> None:
+    from simnet.errors import InputError
+
+    path = tmp_path / "toy.yaml"
+    path.write_text(TOY)
+    with pytest.raises(InputError) as err:
+        load_scenario(path, ["fusion.central.node=cam_x"])
+    assert "fusion.central.node" in str(err.value) and "unknown node 'cam_x'" in str(err.value)
