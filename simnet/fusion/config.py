@@ -39,7 +39,7 @@ class CentralConfig(Section):
     identities with the section's association settings (``match_threshold``, ``gamma``,
     ``bin_distance``, ``bin_prior``, ``bins``/``edges``, ``min_track_features``,
     ``time_gating``); ground positions gate when the nodes track on the ground plane
-    (``position_gate``, ``position_accel``, ``max_walk_speed``).
+    (``central.gate``, ``position_accel``, ``max_walk_speed``).
     """
 
     node: str | None = Field(
@@ -64,6 +64,12 @@ class CentralConfig(Section):
     )
     max_coast_s: float = Field(
         3.0, gt=0, description="a ground tracklet unseen longer by every camera ends, s"
+    )
+    gate: float = Field(
+        30.0,
+        gt=0,
+        description="squared Mahalanobis gate of a ground continuation (wider than "
+        "position_gate: cameras' pose biases make a tracklet fed by several over-confident)",
     )
 
 
