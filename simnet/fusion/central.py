@@ -60,7 +60,7 @@ def centre_params(cfg: FusionConfig) -> MultiCameraParams:
         bin_prior=cfg.bin_prior,
         time_gating=cfg.time_gating,
         time_gate_s=cfg.time_gate_s,
-        gate=c.gate,
+        gate=cfg.position_gate if c.gate is None else c.gate,
         accel=cfg.position_accel,
         max_speed=cfg.max_walk_speed,
     )

@@ -39,7 +39,7 @@ class CentralConfig(Section):
     identities with the section's association settings (``match_threshold``, ``gamma``,
     ``bin_distance``, ``bin_prior``, ``bins``/``edges``, ``min_track_features``,
     ``time_gating``); ground positions gate when the nodes track on the ground plane
-    (``central.gate``, ``position_accel``, ``max_walk_speed``).
+    (``central.gate``, default ``position_gate``; ``position_accel``, ``max_walk_speed``).
     """
 
     node: str | None = Field(
@@ -65,11 +65,10 @@ class CentralConfig(Section):
     max_coast_s: float = Field(
         3.0, gt=0, description="a ground tracklet unseen longer by every camera ends, s"
     )
-    gate: float = Field(
-        30.0,
+    gate: float | None = Field(
+        None,
         gt=0,
-        description="squared Mahalanobis gate of a ground continuation (wider than "
-        "position_gate: cameras' pose biases make a tracklet fed by several over-confident)",
+        description="squared Mahalanobis gate of a ground continuation; null = position_gate",
     )
 
 
