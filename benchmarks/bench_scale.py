@@ -342,14 +342,19 @@ def run(quick: bool = False) -> dict[str, Any]:
     memory.sort(key=lambda m: m["sim_s"])
     points = [(m["sim_s"], m["peak_rss_mb"]) for m in memory]
     slope = growth_mb_per_s(points)
+    loop_points = [(m["sim_s"], m["peak_rss_loop_mb"]) for m in memory]
     drones = measure("drones", cfg["drones_s"], cfg["drones_n"])
     return {
         "mode": "quick" if quick else "full",
         "campus8": campus,
         "campus8_memory": {
             "peak_rss_mb": {f"{int(t)}s": r for t, r in points},
+            "peak_rss_loop_mb": {f"{int(t)}s": r for t, r in loop_points},
             "stages_s": {f"{int(m['sim_s'])}s": m["stages_s"] for m in memory},
             "growth_mb_per_sim_s": round(slope, 3),
+            # the loop alone (simulation and streamed tables) against the whole run (the
+            # metrics pass holds one camera's rows at a time)
+            "growth_loop_mb_per_sim_s": round(growth_mb_per_s(loop_points), 3),
             "extrapolated_1h_mb": round(points[-1][1] + slope * (3600 - points[-1][0]), 0),
         },
         "drones": drones,
