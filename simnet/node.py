@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from functools import partial
 
 import numpy as np
 
 from simnet.fusion.agent import FusionAgent
+from simnet.fusion.central import detections_on_ground
 from simnet.fusion.config import FusionConfig
 from simnet.ground_view import ViewSource, boxes_on_ground, shared_states
 from simnet.logs import RunLogs, boxes_columns
@@ -19,7 +21,7 @@ from simnet.world.base import WorldState
 from trackers.base import Tracker
 from trackers.ground_camera import CameraView, ViewAware
 from trackers.ground_sort import GroundTracker
-from trackers.types import TrackFrame
+from trackers.types import GallerySnapshot, TrackFrame
 
 
 @dataclass
@@ -86,8 +88,15 @@ class SensorNode:
             raise ValueError(f"sensor {self.id!r}: the tracker needs the camera's pose")
         if isinstance(tracker, GroundTracker):
             self.agent.ground_fn = self._ground_states
+            self.agent.det_ground_fn = partial(detections_on_ground, tracker)
+        self.agent.use_tracker_galleries(tracker.gallery_spec(), self._tracker_gallery)
         self.view_batch: ViewBatch | None = None  # set by the engine (cameras batched by time)
         self.batch_index = -1
+
+    def _tracker_gallery(self) -> GallerySnapshot:
+        """The tracker's own galleries, with the node's track ids."""
+        snap = self.tracker.gallery()
+        return replace(snap, track_ids=snap.track_ids + self.id_offset)
 
     def _ground_states(self) -> tuple[np.ndarray, np.ndarray]:
         """The tracker's live ground states as wire rows (absolute pose error included)."""
