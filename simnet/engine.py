@@ -313,7 +313,9 @@ class Simulation:
         files["tracks"] = self._spooled_tracks()
         order = ("truth", "detections", "tracks", "messages", "world", "platforms", "ground")
         return TableStore(
-            {"messages": self._messages()}, {n: files[n] for n in order if n in files}
+            {"messages": self._messages()},
+            {n: files[n] for n in order if n in files},
+            scratch=self.spool,
         )
 
     def _result(self, wall: float) -> RunResult:

@@ -12,6 +12,8 @@ import pyarrow as pa
 import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
+from simnet.table_split import CameraSplit
+
 CHUNK_ROWS = 1 << 16
 """Rows per buffer chunk (and per Parquet row group when a log streams to a file)."""
 
@@ -387,9 +389,16 @@ class TableStore(Mapping[str, pd.DataFrame]):
     held by the caller); :meth:`read` reads selected columns or one camera's rows.
     """
 
-    def __init__(self, memory: dict[str, pd.DataFrame], files: dict[str, Path]) -> None:
+    def __init__(
+        self,
+        memory: dict[str, pd.DataFrame],
+        files: dict[str, Path],
+        scratch: Path | None = None,
+    ) -> None:
         self.memory = dict(memory)
         self.files = dict(files)
+        self.scratch = None if scratch is None else Path(scratch)
+        self._splits: dict[str, CameraSplit] = {}
 
     def __getitem__(self, name: str) -> pd.DataFrame:
         if name in self.memory:
@@ -413,7 +422,26 @@ class TableStore(Mapping[str, pd.DataFrame]):
             return df if columns is None else df[columns]
         if camera is None:
             return pd.read_parquet(self.files[name], columns=columns)
-        return _camera_rows(self.files[name], columns, camera)
+        split = self._split(name)
+        if split is None:
+            return _camera_rows(self.files[name], columns, camera)
+        names = split.schema.names if columns is None else list(columns)
+        return split.read(camera, names).to_pandas()
+
+    def _split(self, name: str) -> CameraSplit | None:
+        """The table split by camera (made at the first camera read: one pass over the file
+        instead of one per camera); None without a scratch folder."""
+        path = self.files[name]
+        split = self._splits.get(name)
+        if split is not None and split.path == path:
+            return split
+        if split is not None:
+            split.remove()
+            del self._splits[name]
+        if self.scratch is None or not self.scratch.is_dir():
+            return None
+        split = self._splits[name] = CameraSplit(path, self.scratch)
+        return split
 
     def rows(self, name: str) -> int:
         """Number of rows of a table (file tables from their metadata)."""

@@ -12,8 +12,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pyarrow.parquet as pq
+import pytest
 
-from simnet.logs import ColumnLog, TableSink
+from simnet import table_split
+from simnet.logs import ColumnLog, TableSink, TableStore
 
 COLUMNS = {"camera": object, "frame": np.int64, "time": np.float64, "score": np.float64}
 
@@ -42,3 +44,30 @@ def test_streamed_file_equals_memory_log(tmp_path: Path) -> None:
     assert back.dtypes.to_dict() == ref.dtypes.to_dict()
     pd.testing.assert_frame_equal(back, ref)
     assert back["camera"].map(type).eq(str).all()
+
+
+def test_camera_reads_from_the_split_equal_filtering(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """One camera's rows read from the per-camera split (one pass over the file, several
+    passes when the cameras outnumber the open writers) equal filtering the whole file."""
+    log = ColumnLog(COLUMNS, TableSink(tmp_path / "t.parquet"), chunk_rows=7)
+    _fill(log, np.random.default_rng(1))
+    log.close()
+    scratch = tmp_path / "spool"
+    scratch.mkdir()
+    monkeypatch.setattr(table_split, "WRITERS", 2)
+    monkeypatch.setattr(table_split, "BATCH_ROWS", 5)
+    split_store = TableStore({}, {"t": tmp_path / "t.parquet"}, scratch=scratch)
+    plain_store = TableStore({}, {"t": tmp_path / "t.parquet"})
+    cameras = sorted(set(pd.read_parquet(tmp_path / "t.parquet")["camera"]))
+    assert len(cameras) > 3
+    for cam in [*cameras, "absent"]:
+        for columns in (None, ["frame", "score"], ["camera", "time"]):
+            got = split_store.read("t", columns, camera=cam)
+            ref = plain_store.read("t", columns, camera=cam)
+            pd.testing.assert_frame_equal(got, ref)
+    folder = split_store._splits["t"].folder
+    assert folder.parent == scratch and len(list(folder.iterdir())) == len(cameras)
+    split_store._splits["t"].remove()
+    assert not folder.exists()
