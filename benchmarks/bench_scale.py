@@ -205,6 +205,9 @@ def _instrument(sim: Any) -> dict[str, float]:
 
         return wrapper
 
+    batch = getattr(sim, "view_batch", None)  # the views of cameras batched by time
+    if batch is not None:
+        batch.view = timed("sensing", batch.view)
     for node in sim.nodes:
         node.sensor.observe = timed("sensing", node.sensor.observe)
         node.tracker.step = timed("tracker", node.tracker.step)
