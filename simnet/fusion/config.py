@@ -39,7 +39,7 @@ class CentralConfig(Section):
     identities with the section's association settings (``match_threshold``, ``gamma``,
     ``bin_distance``, ``bin_prior``, ``bins``/``edges``, ``min_track_features``,
     ``time_gating``); ground positions gate when the nodes track on the ground plane
-    (``position_gate``, ``position_accel``, ``max_walk_speed``).
+    (``central.gate``, default ``position_gate``; ``position_accel``, ``max_walk_speed``).
     """
 
     node: str | None = Field(
@@ -65,6 +65,11 @@ class CentralConfig(Section):
     max_coast_s: float = Field(
         3.0, gt=0, description="a ground tracklet unseen longer by every camera ends, s"
     )
+    gate: float | None = Field(
+        None,
+        gt=0,
+        description="squared Mahalanobis gate of a ground continuation; null = position_gate",
+    )
 
 
 class FusionConfig(Section):
@@ -84,6 +89,14 @@ class FusionConfig(Section):
         "running one multi-camera tracker: the centralized bound; see fusion.central)",
     )
     period_frames: int = Field(10, gt=0, description="send and associate every T frames")
+    batch_jitter: Literal["auto", "none", "phase", "random"] = Field(
+        "auto",
+        description="when in each period of T frames a node runs its batch: none = at frames "
+        "that are multiples of T (every node at once); phase = at a per-node offset drawn "
+        "once, uniform in 0..T-1 frames; random = at an offset drawn anew for every period; "
+        "auto = random on a shared radio channel (network.medium.kind: shared), where "
+        "synchronised batches collide, else none. Offsets come from the node's fusion stream",
+    )
     precision: Literal["fp32", "fp16", "int8"] = Field(
         "fp16", description="feature precision on the wire (int8: one fp32 scale per vector)"
     )
