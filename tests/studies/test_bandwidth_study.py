@@ -119,6 +119,8 @@ def test_shipped_study_plan_counts(tmp_path: Path) -> None:
     assert counts[("walkway3", "full")] == 15
     assert ("walkway3", "positions") not in counts
     assert counts[("plaza_overlap", "positions")] == 15
+    if "central" in POLICIES:
+        assert counts[("campus", "central")] == 10  # precision only: sent every frame
     tune = {(j.scenario, j.policy): j.n_runs for j in plan.tune}
     assert tune[("campus", "mean")] == 4 * 3 and ("campus", "none") not in tune
     assert set(plan.tuning_seeds).isdisjoint(plan.seeds) and len(plan.seeds) >= 5
@@ -208,4 +210,4 @@ def test_report_tables_on_a_hand_made_table() -> None:
     text = reach_markdown(reach).iloc[0]
     assert text["online IDF1"] == "not reached (0/5)"
     assert text["online IDF1 median"] == "not reached"
-    assert text["final IDF1"] == "120 [90, 150] (4/5)" and text["final IDF1 median"] == "118"
+    assert text["final IDF1"] == "120 [90.4, 150] (4/5)" and text["final IDF1 median"] == "118"
