@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pandas as pd
+import pytest
 from typer.testing import CliRunner
 
 from simnet.cli_study import study_app
@@ -19,6 +20,7 @@ from simnet.study import (
 )
 
 
+@pytest.mark.slow  # ~2-6 min on 2 cores: every Table I and Table II run of the quick study
 def test_study_paper_quick_writes_every_table_and_figure(data_root: Path, tmp_path: Path) -> None:
     out = tmp_path / "study"
     result = CliRunner().invoke(
