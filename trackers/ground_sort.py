@@ -71,7 +71,8 @@ def gated_assignment(
     n_det, n_trk = cost.shape
     pairs = np.zeros((0, 2), np.int64)
     if unmatched_cost is not None and n_det and n_trk:
-        u = np.broadcast_to(np.asarray(unmatched_cost, dtype=np.float64), (n_det,))
+        u = np.asarray(unmatched_cost, dtype=np.float64)
+        u = np.full(n_det, float(u)) if u.ndim == 0 else u
         gated = gated & (cost < u[:, None])
     if n_det and n_trk and gated.any():
         if gated.sum(1).max() == 1 and gated.sum(0).max() == 1:
@@ -238,10 +239,10 @@ class GroundSortTracker(GroundTracker):
     def _predict(self, dt: float) -> None:
         F, Q = ground_cv_matrices(float(dt), self.accel)
         self._x, self._P = kf_predict(self._x, self._P, F, Q)
-        self._since_update += self._in_view()
 
-    def _in_view(self) -> np.ndarray:
-        """``(k,)`` int: 1 where a track is surely in view, so that a miss counts.
+    def _in_view(self, sel: np.ndarray | None = None) -> np.ndarray:
+        """``(k,)`` int: 1 where a track (of ``sel``, a boolean mask; all by default) is
+        surely in view, so that a miss counts.
 
         The predicted position must project inside the image with its ``view_sigma``-std
         pixel ellipse (the position covariance through the projection's Jacobian) inside
@@ -252,18 +253,18 @@ class GroundSortTracker(GroundTracker):
         """
         assert self.view is not None
         v = self.view
-        k = len(self._x)
-        if k == 0:
+        x, P = (self._x, self._P) if sel is None else (self._x[sel], self._P[sel])
+        if len(x) == 0:
             return np.zeros(0, np.int64)
-        uv, J = project_ground_jacobian(v, self._x[:, :2])
-        p00, p01, p11 = self._P[:, 0, 0], self._P[:, 0, 1], self._P[:, 1, 1]
+        uv, J = project_ground_jacobian(v, x[:, :2])
+        p00, p01, p11 = P[:, 0, 0], P[:, 0, 1], P[:, 1, 1]
         a, b = J[:, :, 0], J[:, :, 1]  # (k, 2): d(u, v)/dx, d(u, v)/dy
         var = a * a * p00[:, None] + 2.0 * a * b * p01[:, None] + b * b * p11[:, None]
         with np.errstate(invalid="ignore"):
             s = self.view_sigma * np.sqrt(np.maximum(var, 0.0))
             inside = (uv[:, 0] - s[:, 0] >= 0) & (uv[:, 0] + s[:, 0] < v.width)
             inside &= (uv[:, 1] - s[:, 1] >= 0) & (uv[:, 1] + s[:, 1] < v.height - 1.0)
-        rng = np.hypot(self._x[:, 0] - v.position[0], self._x[:, 1] - v.position[1])
+        rng = np.hypot(x[:, 0] - v.position[0], x[:, 1] - v.position[1])
         return (inside & (rng <= self.max_range)).astype(np.int64)
 
     def _cost(self, z: np.ndarray, R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -347,6 +348,9 @@ class GroundSortTracker(GroundTracker):
         rows, z, R = self._measurements(detections)
         self._predict(dt)
         pairs, unmatched = self._match(detections, rows, z, R)
+        missed = np.ones(len(self._x), bool)
+        missed[pairs[:, 1]] = False
+        self._since_update[missed] += self._in_view(missed)  # matched ones are reset below
         boxes = detections.boxes[rows]
         det_of_track = np.full(len(self._x), -1, np.int64)
         if len(pairs):
