@@ -94,20 +94,35 @@ def gated_assignment(
 
 def _augmented_assignment(cost: np.ndarray, gated: np.ndarray, u: np.ndarray) -> np.ndarray:
     """Pairs ``(k, 2)`` of the cheapest assignment where detection ``i`` may instead take
-    its own "new track" column at cost ``u[i]`` (the gate already requires ``cost < u``)."""
-    n_trk = cost.shape[1]
-    active = np.flatnonzero(gated.any(axis=1))
-    c = cost[active]
-    g = gated[active]
+    its own "new track" column at cost ``u[i]`` (the gate already requires ``cost < u``).
+
+    A detection with a single allowed track that no other detection may take is paired
+    directly (cheaper than a birth, no competition); the rest — a union of whole connected
+    components of the gate graph — goes to the Hungarian algorithm.
+    """
+    row_deg, col_deg = gated.sum(axis=1), gated.sum(axis=0)
+    lone = (row_deg == 1) & (col_deg[np.argmax(gated, axis=1)] == 1)
+    direct = np.flatnonzero(lone)
+    direct_pairs = np.stack([direct, np.argmax(gated[direct], axis=1)], axis=1)
+    active = np.flatnonzero((row_deg > 0) & ~lone)
+    if len(active) == 0:
+        return direct_pairs
+    cols = np.flatnonzero(gated[active].any(axis=0))
+    c = cost[np.ix_(active, cols)]
+    g = gated[np.ix_(active, cols)]
+    n_trk = len(cols)
     big = float(np.where(g, c, 0.0).max() + u[active].max() + 1e6)
     m = len(active)
     aug = np.full((m, n_trk + m), big)
     aug[:, :n_trk] = np.where(g, c, big)
     aug[np.arange(m), n_trk + np.arange(m)] = u[active]
-    rows, cols = linear_sum_assignment(aug)
-    ok = cols < n_trk
-    ok[ok] &= g[rows[ok], cols[ok]]
-    return np.stack([active[rows[ok]], cols[ok]], axis=1)
+    r, k = linear_sum_assignment(aug)
+    ok = k < n_trk
+    ok[ok] &= g[r[ok], k[ok]]
+    solved = np.stack([active[r[ok]], cols[k[ok]]], axis=1)
+    return np.concatenate([direct_pairs, solved])[
+        np.argsort(np.concatenate([direct, active[r[ok]]]))
+    ]
 
 
 class GroundTracker(ViewAware, Tracker):

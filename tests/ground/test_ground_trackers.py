@@ -306,3 +306,25 @@ def test_a_miss_counts_only_where_the_track_is_surely_in_view() -> None:
         P[i, :2, :2] = s**2 * np.eye(2)
     trk._P = P
     assert trk._in_view().tolist() == [1, 0, 0, 1]
+
+
+def test_assignment_with_births_is_optimal_on_random_gates() -> None:
+    """The direct pairing of uncontested detections plus the Hungarian algorithm on the rest
+    reaches the optimum of the full augmented matrix (500 random sparse gates)."""
+    from scipy.optimize import linear_sum_assignment
+
+    rng = np.random.default_rng(3)
+    for _ in range(500):
+        n, k = rng.integers(1, 9, 2)
+        cost = rng.uniform(0.0, 10.0, (n, k))
+        u = rng.uniform(2.0, 10.0, n)
+        gated = (rng.random((n, k)) < 0.3) & (cost < u[:, None])
+        pairs, ud, _ = gated_assignment(cost, gated, u)
+        assert len(set(pairs[:, 0])) == len(pairs) and len(set(pairs[:, 1])) == len(pairs)
+        assert gated[pairs[:, 0], pairs[:, 1]].all()
+        got = cost[pairs[:, 0], pairs[:, 1]].sum() + u[ud].sum()
+        aug = np.full((n, k + n), 1e9)
+        aug[:, :k] = np.where(gated, cost, 1e9)
+        aug[np.arange(n), k + np.arange(n)] = u
+        r, c = linear_sum_assignment(aug)
+        assert got == pytest.approx(aug[r, c].sum(), abs=1e-9)
