@@ -192,7 +192,7 @@ def sweep_figure(summ, metric: str, png: Path) -> None:  # type: ignore[no-untyp
     import matplotlib.pyplot as plt
 
     pols = sorted(summ["fusion.policy"].unique())
-    fig, axes = plt.subplots(1, len(pols), figsize=(5 * len(pols), 3.8), sharey=True)
+    fig, axes = plt.subplots(1, len(pols), figsize=(5 * len(pols), 3.8))
     for ax, pol in zip(np.atleast_1d(axes), pols, strict=True):
         sp = summ[summ["fusion.policy"] == pol]
         for yaw, row in sp.groupby(YAW):
