@@ -10,8 +10,9 @@
 # ground-plane states over a full network, so association can gate by position
 # (`fusion.position_gating`).
 #
-# Questions: how close does position-gated association come to centralized sharing
-# (`--set fusion.policy=detections`)? What does the cheapest message, positions only
+# Questions: how close does position-gated association come to sharing every
+# detection (`--set fusion.policy=detections`) and to one fusion-centre tracker
+# (`--set fusion.policy=central`)? What does the cheapest message, positions only
 # (`--set fusion.policy=positions`), buy? How does pose error change it
 # (scenarios/sweeps/pose_error.yaml)?
 #

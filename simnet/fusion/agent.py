@@ -10,7 +10,7 @@ track (:func:`representation`) and in when messages go out:
   (:class:`DetectionMessage`) to all neighbours; receivers build orientation galleries
   keyed by the sender's track ids and associate them like received galleries every
   ``period_frames`` frames (not centralized: no node tracks over all cameras);
-- ``central`` (the centralized bound): every frame a node sends its detections
+- ``central`` (the centralized reference): every frame a node sends its detections
   (:class:`ObservationMessage`) to the fusion centre node, which runs one multi-camera
   tracker over all of them (:mod:`simnet.fusion.central`); nodes do not associate;
 - ``positions``: gallery messages without features, carrying each track's ground-plane

@@ -86,7 +86,7 @@ class FusionConfig(Section):
         "rebuild orientation galleries per sender track: not centralized) | full | mean | "
         "random | orientation gallery | positions (ground-plane states only, no features: "
         "needs ground-frame trackers) | central (every detection to one fusion centre "
-        "running one multi-camera tracker: the centralized bound; see fusion.central)",
+        "running one multi-camera tracker: the centralized reference; see fusion.central)",
     )
     period_frames: int = Field(10, gt=0, description="send and associate every T frames")
     batch_jitter: Literal["auto", "none", "phase", "random"] = Field(

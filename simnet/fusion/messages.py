@@ -18,7 +18,7 @@ Gallery message (kind 1)::
                 each vector D values: fp32 (4 B), fp16 (2 B) or int8 (1 B, with one f32
                 scale per vector stored before the int8 block)
 
-Detection message (kind 2, the centralized baseline)::
+Detection message (kind 2, the ``detections`` policy: every detection to the neighbours)::
 
     prefix | sender u16 | frame u32 | time f64 | n u16 | dim D u16 | precision u8
            | pad u8 | n_aliases u16                                          (24 bytes)
@@ -297,7 +297,7 @@ class FeatureBlock:
 
 @dataclass(frozen=True)
 class DetectionMessage:
-    """One frame's detections of a node, with their features (the centralized baseline).
+    """One frame's detections of a node, with their features (the ``detections`` policy).
 
     Attributes
     ----------

@@ -8,7 +8,7 @@ end-of-run labels every sharing policy gives far more multi-camera identity than
 few points of no sharing on this non-overlapping walkway: matches are made late, after the
 people have left the views. The tests assert only the first finding, as a statement over
 five seeds with 95 % intervals, plus two properties that hold on any seed:
-orientation galleries cost a small fraction of the centralized detections' bytes, and the
+orientation galleries cost a small fraction of the `detections` policy's bytes, and the
 policy does not change single-camera tracking.
 """
 
