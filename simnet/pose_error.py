@@ -148,6 +148,35 @@ def pose_sigmas(cfg: PoseErrorConfig, dt: float | None = None) -> np.ndarray:
     return np.array([h, h, v, *(att * inc(cfg.attitude_tau))])
 
 
+class _Growable:
+    """Rows appended in amortised O(1) (capacity doubles), read as one ``(n, c)`` view.
+
+    An error history is extended a frame at a time over a run; ``np.concatenate`` per
+    extension copied the whole history each time (quadratic in run length).
+    """
+
+    def __init__(self, c: int) -> None:
+        self._data = np.zeros((16, c))
+        self._n = 0
+
+    def __len__(self) -> int:
+        return self._n
+
+    def view(self) -> np.ndarray:
+        """The rows so far, ``(n, c)`` (a view: valid until the next ``extend``)."""
+        return self._data[: self._n]
+
+    def extend(self, rows: np.ndarray) -> None:
+        """Append ``rows`` ``(m, c)``."""
+        need = self._n + len(rows)
+        if need > len(self._data):
+            grown = np.zeros((max(need, 2 * len(self._data)), self._data.shape[1]))
+            grown[: self._n] = self._data[: self._n]
+            self._data = grown
+        self._data[self._n : need] = rows
+        self._n = need
+
+
 class GaussMarkovKnots:
     """A first-order Gauss–Markov process on knots, linearly interpolated in between.
 
@@ -173,27 +202,32 @@ class GaussMarkovKnots:
         self.step = float(step)
         self.phi = math.exp(-self.step / tau)
         self.rng = rng
-        self._knots = np.zeros((0, len(self.sigma)))
+        self._buf = _Growable(len(self.sigma))
+
+    @property
+    def _knots(self) -> np.ndarray:
+        return self._buf.view()
 
     def _extend(self, j: int) -> None:
-        n_old = len(self._knots)
+        n_old = len(self._buf)
         z = self.rng.standard_normal((j + 1 - n_old, len(self.sigma)))
         out = np.empty_like(z)
-        prev = self._knots[-1] if n_old else None
+        prev = self._buf.view()[-1] if n_old else None
         drive = self.sigma * math.sqrt(1.0 - self.phi**2)
         for i in range(len(z)):
             prev = self.sigma * z[i] if prev is None else self.phi * prev + drive * z[i]
             out[i] = prev
-        self._knots = np.concatenate([self._knots, out])
+        self._buf.extend(out)
 
     def value(self, t: float) -> np.ndarray:
         """The process at ``t >= 0`` s, ``(c,)``."""
         u = max(t, 0.0) / self.step
         j = math.floor(u)
-        if j + 1 >= len(self._knots):
+        if j + 1 >= len(self._buf):
             self._extend(j + 1)
         f = u - j
-        return (1.0 - f) * self._knots[j] + f * self._knots[j + 1]
+        knots = self._buf.view()
+        return (1.0 - f) * knots[j] + f * knots[j + 1]
 
 
 class PoseErrorProcess:
@@ -218,7 +252,7 @@ class PoseErrorProcess:
         att = np.radians([cfg.yaw_sigma, cfg.pitch_sigma, cfg.roll_sigma])
         white_att = att if cfg.attitude_tau == 0 else np.zeros(3)
         self._white = np.array([cfg.gnss_sigma, cfg.gnss_sigma, cfg.gnss_sigma_z, *white_att])
-        self._total = np.zeros((0, 6))
+        self._total = _Growable(6)
         self._white_rng: np.random.Generator | None = None
         self._bias: GaussMarkovKnots | None = None
         self._att: GaussMarkovKnots | None = None
@@ -250,7 +284,7 @@ class PoseErrorProcess:
                 out[i, :3] += self._bias.value(t)
             if self._att is not None:
                 out[i, 3:] += self._att.value(t)
-        self._total = np.concatenate([self._total, out])
+        self._total.extend(out)
 
     def error(self, t: float) -> np.ndarray:
         """Error ``(6,)`` (x, y, z m; yaw, pitch, roll rad) held at camera time ``t`` s."""
@@ -259,4 +293,4 @@ class PoseErrorProcess:
         k = max(0, math.floor(t / self._dt + 1e-9))
         if k >= len(self._total):
             self._extend(k)
-        return self._total[k]
+        return self._total.view()[k]
