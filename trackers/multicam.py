@@ -54,6 +54,7 @@ from trackers.gallery import (
     min_bin_distance,
 )
 from trackers.geometry import iou_matrix
+from trackers.ground_sort import CHI2_99_2DOF
 from trackers.kalman import ground_update, inv2
 from trackers.orientation import s2t_ratio
 from trackers.types import Detections
@@ -82,7 +83,7 @@ class MultiCameraParams:
     bin_prior: float = 2.0
     time_gating: bool = False
     time_gate_s: float = 0.5
-    gate: float = 9.2103
+    gate: float = CHI2_99_2DOF
     accel: float = 0.5
     init_speed: float = 1.5
     max_speed: float = 2.5

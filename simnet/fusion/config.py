@@ -13,6 +13,7 @@ from simnet.fusion.dissemination import (
     DisseminationConfig,
     dissemination_from,
 )
+from trackers.ground_sort import CHI2_99_2DOF
 from trackers.orientation import KMEANS_EDGES
 
 Policy = Literal[
@@ -173,7 +174,7 @@ class FusionConfig(Section):
         0.5, ge=0, description="weight of the position term d²/gate in the association cost"
     )
     position_gate: float = Field(
-        9.2103, gt=0, description="squared Mahalanobis gate of two tracks' positions"
+        CHI2_99_2DOF, gt=0, description="squared Mahalanobis gate of two tracks' positions"
     )
     position_accel: float = Field(
         0.5, gt=0, description="white acceleration of the prediction to a common time, m/s²"

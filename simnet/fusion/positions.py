@@ -30,6 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from trackers.ground_sort import CHI2_99_2DOF
 from trackers.kalman import inv2
 
 
@@ -37,7 +38,7 @@ from trackers.kalman import inv2
 class PositionParams:
     """The fusion section's position settings (see the module docstring)."""
 
-    gate: float = 9.2103
+    gate: float = CHI2_99_2DOF
     weight: float = 0.5
     accel: float = 0.5
     vel_sigma: float = 0.5
