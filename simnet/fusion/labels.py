@@ -16,12 +16,14 @@ tracks of one node in one set is refused. The representative of a set is its sma
 The labels are therefore a function of the evidence set alone (links with their lowest
 cost, lifetimes): the same evidence in any order of arrival gives the same labels, also
 when unions are refused. A component is resolved again, lazily, whenever a link is added
-to it or a lifetime change makes two of its same-node keys co-exist.
+to it whose union conflicts, or a lifetime change makes two keys of one set co-exist; the
+other cases update the sets directly (see :meth:`GlobalLabels.add_link`).
 """
 
 from __future__ import annotations
 
 import math
+from bisect import bisect_left, insort
 
 ID_STRIDE = 1_000_000  # global_id = node_index * ID_STRIDE + local track id
 
@@ -45,24 +47,56 @@ def _overlap(a: tuple[float, float] | None, b: tuple[float, float] | None) -> bo
     return a is not None and b is not None and min(a[1], b[1]) >= max(a[0], b[0])
 
 
-class _Component:
-    """A connected component of the evidence graph: its keys (by node) and links."""
+Entry = tuple[float, Link]  # (cost, link): the canonical order of a component's links
+FIRST: Entry = (-math.inf, ((-1, -1), (-1, -1)))  # before every entry: resolve it all
 
-    __slots__ = ("by_node", "dirty", "keys", "links", "refused")
+
+def _clash(
+    small: dict[int, list[tuple[float, float]]], large: dict[int, list[tuple[float, float]]]
+) -> bool:
+    """Do two sets' lifetimes (node -> intervals) hold co-existing tracks of one node?"""
+    for node, spans in small.items():
+        other = large.get(node)
+        if other:
+            for a in spans:
+                for b in other:
+                    if min(a[1], b[1]) >= max(a[0], b[0]):
+                        return True
+    return False
+
+
+class _Component:
+    """A connected component of the evidence graph: its keys (by node), its links in
+    canonical order, which of them the last resolution refused, and ``start``: None when
+    the sets are resolved, else the first entry from which they must be decided again
+    (the decisions before it stand)."""
+
+    __slots__ = ("by_node", "entries", "keys", "refused", "start")
 
     def __init__(self, key: Key) -> None:
         self.keys: list[Key] = [key]
         self.by_node: dict[int, list[Key]] = {key[0]: [key]}
-        self.links: list[Link] = []
-        self.dirty = False  # a single key is resolved: it is its own set
-        self.refused = 0
+        self.entries: list[Entry] = []  # sorted
+        self.refused: set[Link] = set()
+        self.start: Entry | None = None  # a single key is resolved: it is its own set
 
     def absorb(self, other: _Component) -> None:
+        """Take ``other``'s keys, links and refusals (the links stay sorted)."""
         self.keys += other.keys
         for node, keys in other.by_node.items():
             self.by_node.setdefault(node, []).extend(keys)
-        self.links += other.links
-        self.dirty = True
+        if len(other.entries) <= 8:
+            for entry in other.entries:
+                insort(self.entries, entry)
+        else:
+            self.entries = sorted(self.entries + other.entries)  # two runs: a linear merge
+        self.refused |= other.refused
+        self.redo(other.start)
+
+    def redo(self, entry: Entry | None) -> None:
+        """Decide the links again from ``entry`` on (None: no change)."""
+        if entry is not None and (self.start is None or entry < self.start):
+            self.start = entry
 
 
 class GlobalLabels:
@@ -88,13 +122,24 @@ class GlobalLabels:
         if key not in self._comp_of:
             return
         comp = self._comps[self._comp(key)]
-        if comp.dirty:
+        if comp.start == FIRST:
             return
+        # Lifetimes only grow, so cannot-links only appear. One between keys of different
+        # current sets changes nothing: the sets at every point of the canonical order are
+        # finer than the current ones (also while a later part awaits resolution), so no
+        # accepted union joined the two keys, and refused unions stay refused. One inside a
+        # set invalidates it.
+        rep = self._rep.get(key, key)
         for other in comp.by_node.get(key[0], ()):
-            if other != key and _overlap(new, self._life.get(other)) != _overlap(
-                old, self._life.get(other)
+            if other == key:
+                continue
+            life = self._life.get(other)
+            if (
+                _overlap(new, life)
+                and not _overlap(old, life)
+                and (comp.start is not None or self._rep.get(other, other) == rep)
             ):
-                comp.dirty = True  # a cannot-link appeared: decide the component again
+                comp.start = FIRST  # decide the component again from its first link
                 return
 
     def union(self, a: Key, b: Key, cost: float = REMOTE) -> Key | None:
@@ -106,11 +151,21 @@ class GlobalLabels:
         return ra if ra == rb else None
 
     def add_link(self, a: Key, b: Key, cost: float = REMOTE) -> None:
-        """:meth:`union` without resolving now (labels are resolved when next read).
+        """Add a link; the labels follow at once, or when next read if the component must
+        be resolved again.
 
-        A component whose links were all accepted is one set; a link that unites two such
-        components without a cannot-link conflict leaves every link accepted, so the sets
-        are merged directly instead of resolving the component again (the same result).
+        Incremental rules, for a component (or two) resolved before the link:
+
+        - If the union of the current sets of ``a`` and ``b`` has no cannot-link conflict,
+          the resolution with the link is the current one with those two sets merged,
+          wherever the link falls in the order. By induction over the ordered links: every
+          set of the new run lies inside a set of that merged partition, which is
+          conflict-free, so a link accepted before is accepted again and the new one is
+          too; a link refused before met sets that are, in the new run, supersets of the
+          two that conflicted, so it is refused again.
+        - Otherwise the component is decided again when next read, from the link's place
+          in the order on: the links before it are decided as before (so the sets there
+          are the unions of the earlier links that were not refused).
         """
         if a == b:
             return
@@ -120,30 +175,27 @@ class GlobalLabels:
             return  # known at this cost or cheaper: nothing changes
         self._cost[link] = cost
         ca, cb = self._comp(a), self._comp(b)
-        comp_a, comp_b = self._comps[ca], self._comps[cb]
-        if old is None:
-            comp_a.links.append(link)
-        if ca == cb:
-            # all accepted before (one set): a cheaper or repeated link changes nothing
-            comp_a.dirty = comp_a.dirty or comp_a.refused > 0
+        comp = self._comps[ca]
+        if old is not None:  # a cheaper cost moves the link earlier in the order
+            del comp.entries[bisect_left(comp.entries, (old, link))]
+        insort(comp.entries, (cost, link))
+        if ca != cb:
+            lo, hi = (ca, cb) if ca < cb else (cb, ca)
+            self._comps[lo].absorb(self._comps.pop(hi))
+            self._comp_of[hi] = lo
+            comp = self._comps[lo]
+        comp.refused.discard(link)
+        if comp.start is not None:
+            comp.redo((cost, link))
             return
-        clean = not (comp_a.dirty or comp_b.dirty or comp_a.refused or comp_b.refused)
-        set_a = self._sets.get(self._rep.get(a, a), [a]) if clean else []
-        set_b = self._sets.get(self._rep.get(b, b), [b]) if clean else []
-        lo, hi = (ca, cb) if ca < cb else (cb, ca)
-        self._comps[lo].absorb(self._comps.pop(hi))
-        self._comp_of[hi] = lo
-        merged = self._comps[lo]
-        if not clean or self._conflict(set_a, set_b):
-            return  # absorb() marked it dirty: resolve from the links when read
-        members = sorted(set_a + set_b)
-        rep = members[0]
-        for k in (set_a[0], set_b[0]):
-            self._sets.pop(k, None)
-        self._sets[rep] = members
-        for k in members:
-            self._rep[k] = rep
-        merged.dirty = False
+        rep_a, rep_b = self._rep.get(a, a), self._rep.get(b, b)
+        if rep_a == rep_b:
+            return  # already one set: the link changes nothing
+        set_a, set_b = self._sets.get(rep_a, [a]), self._sets.get(rep_b, [b])
+        if self._conflict(set_a, set_b):
+            comp.redo((cost, link))
+        else:
+            self._store(sorted(set_a + set_b), drop=(rep_a, rep_b))
 
     def _comp(self, key: Key) -> Key:
         """Id of ``key``'s evidence component (created on first use)."""
@@ -161,47 +213,91 @@ class GlobalLabels:
 
     # --- resolution -----------------------------------------------------------------------
 
+    def _store(self, members: list[Key], drop: tuple[Key, ...] = ()) -> None:
+        """Record one resolved set (``members`` sorted); ``drop``: representatives it ends."""
+        for k in drop:
+            self._sets.pop(k, None)
+        rep = members[0]
+        self._sets[rep] = members
+        for k in members:
+            self._rep[k] = rep
+
     def _resolve(self, comp: _Component) -> None:
-        """Apply the component's links in canonical order, refusing cannot-link unions."""
+        """Decide the component's links in canonical order from ``comp.start`` on, refusing
+        cannot-link unions; the links before it are replayed as decided, without checks."""
+        entries, refused = comp.entries, comp.refused
+        start = bisect_left(entries, comp.start) if comp.start is not None else len(entries)
         parent = {k: k for k in comp.keys}
-        sets = {k: [k] for k in comp.keys}
 
         def root(k: Key) -> Key:
-            while parent[k] != k:
-                k = parent[k]
-            return k
+            r = k
+            while parent[r] != r:
+                r = parent[r]
+            while parent[k] != r:
+                parent[k], k = r, parent[k]
+            return r
 
-        cost = self._cost
-        comp.links.sort(key=lambda link: (cost[link], link))
-        comp.refused = 0
-        for a, b in comp.links:
+        for _, (a, b) in entries[:start]:
+            if (a, b) not in refused:
+                ra, rb = root(a), root(b)
+                if ra != rb:
+                    parent[max(ra, rb)] = min(ra, rb)
+        sets: dict[Key, list[Key]] = {}
+        for k in comp.keys:
+            sets.setdefault(root(k), []).append(k)
+        # per set: node -> the lifetimes of its keys there, so that a conflict check costs
+        # the smaller set's size (merged small into large)
+        life = self._life
+        lives: dict[Key, dict[int, list[tuple[float, float]]]] = {}
+        for r, members in sets.items():
+            by_node: dict[int, list[tuple[float, float]]] = {}
+            for k in members:
+                if k in life:
+                    by_node.setdefault(k[0], []).append(life[k])
+            lives[r] = by_node
+        for _, (a, b) in entries[start:]:
             ra, rb = root(a), root(b)
             if ra == rb:
+                refused.discard((a, b))
                 continue
-            if self._conflict(sets[ra], sets[rb]):
-                comp.refused += 1
+            la, lb = lives[ra], lives[rb]
+            if len(la) > len(lb):
+                la, lb = lb, la
+            if _clash(la, lb):
+                refused.add((a, b))
                 continue
+            refused.discard((a, b))
             lo, hi = (ra, rb) if ra < rb else (rb, ra)
             parent[hi] = lo
             sets[lo] += sets.pop(hi)
-        for rep, members in sets.items():
+            for node, spans in la.items():
+                lb.setdefault(node, []).extend(spans)
+            lives[lo] = lb
+            del lives[hi]
+        for members in sets.values():
             members.sort()
-            self._sets[rep] = members
-            for k in members:
-                self._rep[k] = rep
-                if k != rep:
-                    self._sets.pop(k, None)
-        comp.dirty = False
+            self._store(members)
+            for k in members[1:]:
+                self._sets.pop(k, None)
+        comp.start = None
 
     def _conflict(self, set_a: list[Key], set_b: list[Key]) -> bool:
         """Would uniting the two sets join two co-existing tracks of one node?"""
         life = self._life
+        if len(set_a) > len(set_b):
+            set_a, set_b = set_b, set_a
+        by_node: dict[int, list[tuple[float, float]]] = {}
         for ka in set_a:
             la = life.get(ka)
-            if la is None:
-                continue
-            for kb in set_b:
-                if kb[0] == ka[0] and _overlap(la, life.get(kb)):
+            if la is not None:
+                by_node.setdefault(ka[0], []).append(la)
+        if not by_node:
+            return False
+        for kb in set_b:
+            lives = by_node.get(kb[0])
+            if lives:
+                lb = life.get(kb)
+                if lb is not None and any(_overlap(la, lb) for la in lives):
                     return True
         return False
 
@@ -217,7 +313,7 @@ class GlobalLabels:
         if key not in self._comp_of:
             return key
         comp = self._comps[self._comp(key)]
-        if comp.dirty:
+        if comp.start is not None:
             self._resolve(comp)
         return self._rep.get(key, key)
 
@@ -235,9 +331,9 @@ class GlobalLabels:
         """Links refused by cannot-link in the current resolution."""
         total = 0
         for comp in self._comps.values():
-            if comp.dirty:
+            if comp.start is not None:
                 self._resolve(comp)
-            total += comp.refused
+            total += len(comp.refused)
         return total
 
     def snapshot(self) -> dict[Key, Key]:

@@ -53,3 +53,68 @@ def test_permuted_deliveries_of_one_run_give_the_same_labels(
             (lab.add_link if kind == "link" else lab.note_lifetime)(*args)
         assert [lab.find(k) for k in keys] == expected
         assert lab.refused == final.refused
+
+
+def _reference(
+    links: dict[tuple, float], life: dict[tuple, tuple[float, float]]
+) -> dict[tuple, tuple]:
+    """The canonical resolution written out from its definition: every link in the order
+    (cost, smaller key, larger key), refused when the two sets would hold co-existing
+    tracks of one node (final lifetimes)."""
+    sets: dict[tuple, list[tuple]] = {}
+    rep: dict[tuple, tuple] = {}
+    for a, b in links:
+        for k in (a, b):
+            rep.setdefault(k, k)
+            sets.setdefault(k, [k])
+
+    def clash(sa: list[tuple], sb: list[tuple]) -> bool:
+        return any(
+            x[0] == y[0]
+            and x in life
+            and y in life
+            and min(life[x][1], life[y][1]) >= max(life[x][0], life[y][0])
+            for x in sa
+            for y in sb
+        )
+
+    for a, b in sorted(links, key=lambda link: (links[link], link)):
+        ra, rb = rep[a], rep[b]
+        if ra == rb or clash(sets[ra], sets[rb]):
+            continue
+        lo, hi = min(ra, rb), max(ra, rb)
+        sets[lo] += sets.pop(hi)
+        for k in sets[lo]:
+            rep[k] = lo
+    return rep
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_incremental_labels_equal_the_canonical_resolution(seed: int) -> None:
+    """Random evidence (3 nodes, few tracks, repeated links at new costs, remote links,
+    lifetimes that grow while links arrive), read back after every step: the incremental
+    labels equal the brute-force canonical resolution of the evidence so far."""
+    rng = np.random.default_rng(seed)
+    lab = GlobalLabels()
+    links: dict[tuple, float] = {}
+    life: dict[tuple, tuple[float, float]] = {}
+    keys = [(n, t) for n in range(3) for t in range(5)]
+    for _ in range(60):
+        if rng.random() < 0.4:
+            k = keys[rng.integers(len(keys))]
+            t0 = float(rng.integers(0, 20))
+            first, last = t0, t0 + float(rng.integers(0, 4))
+            lab.note_lifetime(k, first, last)
+            old = life.get(k)
+            life[k] = (first, last) if old is None else (min(old[0], first), max(old[1], last))
+        else:
+            i, j = rng.choice(len(keys), 2, replace=False)
+            a, b = min(keys[i], keys[j]), max(keys[i], keys[j])
+            cost = float("inf") if rng.random() < 0.3 else float(rng.integers(0, 8))
+            lab.add_link(a, b, cost)
+            links[(a, b)] = min(cost, links.get((a, b), float("inf")))
+        if rng.random() < 0.5:
+            ref = _reference(links, life)
+            assert {k: lab.find(k) for k in ref} == ref
+    ref = _reference(links, life)
+    assert {k: lab.find(k) for k in ref} == ref
