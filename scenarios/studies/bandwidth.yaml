@@ -1,7 +1,7 @@
 # bandwidth — the accuracy-vs-bandwidth study: how much multi-camera identity does each byte buy,
 # at operating points chosen on tuning seeds, reported on disjoint test seeds?
 #
-#     simnet study bandwidth --out study-bandwidth            # full: about 2.7 h on 2 cores
+#     simnet study bandwidth --out study-bandwidth            # full: about 1.3 h on 2 cores
 #     simnet study bandwidth --out study-quick --quick        # smoke run (reduced grid)
 #     simnet study bandwidth --out study-bandwidth --from-store   # report only, seconds
 #
@@ -16,21 +16,21 @@ fallback_reference: detections # every detection's feature to every node (until 
 fraction: 0.95
 seeds: [1, 2, 3, 4, 5]         # test seeds
 tuning:
-  seeds: [101, 102, 103]       # disjoint from the test seeds
+  seeds: [101, 102]            # disjoint from the test seeds
   metric: multicam_online_idf1
   params:
-    default: {fusion.match_threshold: [0.3, 0.5, 0.7, 0.9]}
-    positions: {fusion.match_threshold: [0.1, 0.2, 0.3, 0.5]}   # position term lies in [0, 0.5]
+    default: {fusion.match_threshold: [0.4, 0.6, 0.8]}
+    positions: {fusion.match_threshold: [0.1, 0.3, 0.5]}   # position term lies in [0, 0.5]
 axes:
   bins: {key: fusion.bins, values: [2, 6, 8]}          # the paper's range of L, and its L = 6
-  random_bins: {key: fusion.bins, values: [2, 6]}      # the paper's random 2-bin control, and 6
-  precision: {key: fusion.precision, values: [fp16, int8]}  # fp32 doubles fp16's bytes for ~no gain
-  period: {key: fusion.period_frames, values: [50, 100, 200]}
+  random_bins: {key: fusion.bins, values: [2]}         # the paper's random 2-bin control
+  precision: {key: fusion.precision, values: [int8]}   # fp16 doubles the feature bytes
+  period: {key: fusion.period_frames, values: [50, 200]}
 policies:                      # policy: the axes it is swept over
   none: []
   central: [precision]         # sends every frame's detections: the period does not apply
   detections: [precision, period]
-  full: [period]               # fp16; the costliest policy to simulate, ~10x orientation's bytes
+  full: []                     # fp16 at the scenario's period; the costliest policy to simulate
   mean: [precision, period]
   random: [random_bins, precision, period]
   orientation: [bins, precision, period]
@@ -41,11 +41,12 @@ scenarios:
     skip: [positions]          # image-plane trackers: no ground states to share
   campus:
     file: ../campus.yaml
-    set: {duration: 200}       # shortened from 300 s so the full study fits 3 h
+    set: {duration: 200}       # shortened from 300 s so the study fits
     skip: [positions]
   plaza_overlap:
     file: ../plaza_overlap.yaml
-    axes: {period: [5, 10, 20]}   # 5 fps: 1, 2 and 4 s between batches
+    set: {duration: 60}           # shortened from 90 s so the study fits
+    axes: {period: [5, 20]}       # 5 fps: 1 and 4 s between batches
     quick_set: {duration: 30}     # 40 walkers, 5 cameras: the costliest scenario per second
 quick:
   scenarios: [walkway3, plaza_overlap]   # walkway3 at its full 240 s, plaza_overlap at 30 s

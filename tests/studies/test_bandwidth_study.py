@@ -112,17 +112,19 @@ def test_tiny_study_end_to_end(tmp_path: Path) -> None:
 def test_shipped_study_plan_counts(tmp_path: Path) -> None:
     plan = study_plan(DEFAULT_STUDY, tmp_path)
     counts = {(j.scenario, j.policy): j.n_runs for j in plan.test}
-    # orientation: 3 bins x 2 precisions x 3 periods x 5 seeds; random: 2 x 2 x 3 x 5
-    assert counts[("walkway3", "orientation")] == 90
-    assert counts[("walkway3", "random")] == 60
+    # orientation: 3 bins x 1 precision x 2 periods x 5 seeds; random: 1 x 1 x 2 x 5
+    assert counts[("walkway3", "orientation")] == 30
+    assert counts[("walkway3", "random")] == 10
     assert counts[("walkway3", "none")] == 5
-    assert counts[("walkway3", "full")] == 15
+    assert counts[("walkway3", "full")] == 5
     assert ("walkway3", "positions") not in counts
-    assert counts[("plaza_overlap", "positions")] == 15
+    assert counts[("plaza_overlap", "positions")] == 10
+    plaza = next(j for j in plan.test if j.scenario == "plaza_overlap")
+    assert plaza.sweep["set"]["duration"] == 60
     if "central" in POLICIES:
-        assert counts[("campus", "central")] == 10  # precision only: sent every frame
+        assert counts[("campus", "central")] == 5  # no period: sent every frame
     tune = {(j.scenario, j.policy): j.n_runs for j in plan.tune}
-    assert tune[("campus", "mean")] == 4 * 3 and ("campus", "none") not in tune
+    assert tune[("campus", "mean")] == 3 * 2 and ("campus", "none") not in tune
     assert set(plan.tuning_seeds).isdisjoint(plan.seeds) and len(plan.seeds) >= 5
     expected_ref = "central" if "central" in POLICIES else "detections"
     assert plan.reference == expected_ref
