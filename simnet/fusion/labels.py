@@ -47,13 +47,28 @@ def _overlap(a: tuple[float, float] | None, b: tuple[float, float] | None) -> bo
     return a is not None and b is not None and min(a[1], b[1]) >= max(a[0], b[0])
 
 
-Entry = tuple[float, Link]  # (cost, link): the canonical order of a component's links
-FIRST: Entry = (-math.inf, ((-1, -1), (-1, -1)))  # before every entry: resolve it all
+# Inside, a key is its global id (node * ID_STRIDE + track): ordered as the key tuples are
+# (for tracks in [-ID_STRIDE/2, ID_STRIDE/2), -1 included), and cheaper to hash and compare
+# than tuples on the hot paths.
+_HALF = ID_STRIDE // 2
 
 
-def _clash(
-    small: dict[int, list[tuple[float, float]]], large: dict[int, list[tuple[float, float]]]
-) -> bool:
+def _key(g: int) -> Key:
+    """Inverse of ``node * ID_STRIDE + track`` for tracks in [-_HALF, _HALF)."""
+    node = (g + _HALF) // ID_STRIDE
+    return node, g - node * ID_STRIDE
+
+
+def _node(g: int) -> int:
+    return (g + _HALF) // ID_STRIDE
+
+
+Span = tuple[float, float]
+Entry = tuple[float, int, int]  # (cost, smaller id, larger id): the canonical link order
+FIRST: Entry = (-math.inf, -1, -1)  # before every entry: resolve it all
+
+
+def _clash(small: dict[int, list[Span]], large: dict[int, list[Span]]) -> bool:
     """Do two sets' lifetimes (node -> intervals) hold co-existing tracks of one node?"""
     for node, spans in small.items():
         other = large.get(node)
@@ -73,11 +88,11 @@ class _Component:
 
     __slots__ = ("by_node", "entries", "keys", "refused", "start")
 
-    def __init__(self, key: Key) -> None:
-        self.keys: list[Key] = [key]
-        self.by_node: dict[int, list[Key]] = {key[0]: [key]}
+    def __init__(self, key: int) -> None:
+        self.keys: list[int] = [key]
+        self.by_node: dict[int, list[int]] = {_node(key): [key]}
         self.entries: list[Entry] = []  # sorted
-        self.refused: set[Link] = set()
+        self.refused: set[tuple[int, int]] = set()
         self.start: Entry | None = None  # a single key is resolved: it is its own set
 
     def absorb(self, other: _Component) -> None:
@@ -103,25 +118,26 @@ class GlobalLabels:
     """Order-independent labels with cannot-link (see the module docstring)."""
 
     def __init__(self) -> None:
-        self._life: dict[Key, tuple[float, float]] = {}
-        self._cost: dict[Link, float] = {}
-        self._comp_of: dict[Key, Key] = {}  # key -> its component's id (union-find)
-        self._comps: dict[Key, _Component] = {}
-        self._rep: dict[Key, Key] = {}
-        self._sets: dict[Key, list[Key]] = {}
+        self._life: dict[int, Span] = {}
+        self._cost: dict[tuple[int, int], float] = {}
+        self._comp_of: dict[int, int] = {}  # key -> its component's id (union-find)
+        self._comps: dict[int, _Component] = {}
+        self._rep: dict[int, int] = {}
+        self._sets: dict[int, list[int]] = {}
 
     # --- evidence -------------------------------------------------------------------------
 
     def note_lifetime(self, key: Key, first: float, last: float) -> None:
         """Record (or extend) the time interval, s, during which track ``key`` was seen."""
-        old = self._life.get(key)
+        g = key[0] * ID_STRIDE + key[1]
+        old = self._life.get(g)
         new = (first, last) if old is None else (min(old[0], first), max(old[1], last))
         if new == old:
             return
-        self._life[key] = new
-        if key not in self._comp_of:
+        self._life[g] = new
+        if g not in self._comp_of:
             return
-        comp = self._comps[self._comp(key)]
+        comp = self._comps[self._comp(g)]
         if comp.start == FIRST:
             return
         # Lifetimes only grow, so cannot-links only appear. One between keys of different
@@ -129,9 +145,9 @@ class GlobalLabels:
         # finer than the current ones (also while a later part awaits resolution), so no
         # accepted union joined the two keys, and refused unions stay refused. One inside a
         # set invalidates it.
-        rep = self._rep.get(key, key)
+        rep = self._rep.get(g, g)
         for other in comp.by_node.get(key[0], ()):
-            if other == key:
+            if other == g:
                 continue
             life = self._life.get(other)
             if (
@@ -167,18 +183,22 @@ class GlobalLabels:
           in the order on: the links before it are decided as before (so the sets there
           are the unions of the earlier links that were not refused).
         """
-        if a == b:
+        ga, gb = a[0] * ID_STRIDE + a[1], b[0] * ID_STRIDE + b[1]
+        if ga == gb:
             return
-        link = (a, b) if a < b else (b, a)
+        if ga > gb:
+            ga, gb = gb, ga
+        link = (ga, gb)
         old = self._cost.get(link)
         if old is not None and cost >= old:
             return  # known at this cost or cheaper: nothing changes
         self._cost[link] = cost
-        ca, cb = self._comp(a), self._comp(b)
+        ca, cb = self._comp(ga), self._comp(gb)
         comp = self._comps[ca]
+        entry = (cost, ga, gb)
         if old is not None:  # a cheaper cost moves the link earlier in the order
-            del comp.entries[bisect_left(comp.entries, (old, link))]
-        insort(comp.entries, (cost, link))
+            del comp.entries[bisect_left(comp.entries, (old, ga, gb))]
+        insort(comp.entries, entry)
         if ca != cb:
             lo, hi = (ca, cb) if ca < cb else (cb, ca)
             self._comps[lo].absorb(self._comps.pop(hi))
@@ -186,18 +206,18 @@ class GlobalLabels:
             comp = self._comps[lo]
         comp.refused.discard(link)
         if comp.start is not None:
-            comp.redo((cost, link))
+            comp.redo(entry)
             return
-        rep_a, rep_b = self._rep.get(a, a), self._rep.get(b, b)
+        rep_a, rep_b = self._rep.get(ga, ga), self._rep.get(gb, gb)
         if rep_a == rep_b:
             return  # already one set: the link changes nothing
-        set_a, set_b = self._sets.get(rep_a, [a]), self._sets.get(rep_b, [b])
+        set_a, set_b = self._sets.get(rep_a, [ga]), self._sets.get(rep_b, [gb])
         if self._conflict(set_a, set_b):
-            comp.redo((cost, link))
+            comp.redo(entry)
         else:
             self._store(sorted(set_a + set_b), drop=(rep_a, rep_b))
 
-    def _comp(self, key: Key) -> Key:
+    def _comp(self, key: int) -> int:
         """Id of ``key``'s evidence component (created on first use)."""
         parent = self._comp_of
         if key not in parent:
@@ -213,7 +233,7 @@ class GlobalLabels:
 
     # --- resolution -----------------------------------------------------------------------
 
-    def _store(self, members: list[Key], drop: tuple[Key, ...] = ()) -> None:
+    def _store(self, members: list[int], drop: tuple[int, ...] = ()) -> None:
         """Record one resolved set (``members`` sorted); ``drop``: representatives it ends."""
         for k in drop:
             self._sets.pop(k, None)
@@ -229,7 +249,7 @@ class GlobalLabels:
         start = bisect_left(entries, comp.start) if comp.start is not None else len(entries)
         parent = {k: k for k in comp.keys}
 
-        def root(k: Key) -> Key:
+        def root(k: int) -> int:
             r = k
             while parent[r] != r:
                 r = parent[r]
@@ -237,25 +257,29 @@ class GlobalLabels:
                 parent[k], k = r, parent[k]
             return r
 
-        for _, (a, b) in entries[:start]:
+        for _, a, b in entries[:start]:
             if (a, b) not in refused:
                 ra, rb = root(a), root(b)
                 if ra != rb:
-                    parent[max(ra, rb)] = min(ra, rb)
-        sets: dict[Key, list[Key]] = {}
+                    if ra < rb:
+                        parent[rb] = ra
+                    else:
+                        parent[ra] = rb
+        sets: dict[int, list[int]] = {}
         for k in comp.keys:
             sets.setdefault(root(k), []).append(k)
         # per set: node -> the lifetimes of its keys there, so that a conflict check costs
         # the smaller set's size (merged small into large)
         life = self._life
-        lives: dict[Key, dict[int, list[tuple[float, float]]]] = {}
+        lives: dict[int, dict[int, list[Span]]] = {}
         for r, members in sets.items():
-            by_node: dict[int, list[tuple[float, float]]] = {}
+            by_node: dict[int, list[Span]] = {}
             for k in members:
-                if k in life:
-                    by_node.setdefault(k[0], []).append(life[k])
+                span = life.get(k)
+                if span is not None:
+                    by_node.setdefault(_node(k), []).append(span)
             lives[r] = by_node
-        for _, (a, b) in entries[start:]:
+        for _, a, b in entries[start:]:
             ra, rb = root(a), root(b)
             if ra == rb:
                 refused.discard((a, b))
@@ -269,7 +293,11 @@ class GlobalLabels:
             refused.discard((a, b))
             lo, hi = (ra, rb) if ra < rb else (rb, ra)
             parent[hi] = lo
-            sets[lo] += sets.pop(hi)
+            big, small = sets[lo], sets.pop(hi)
+            if len(big) < len(small):
+                big, small = small, big
+            big += small
+            sets[lo] = big
             for node, spans in la.items():
                 lb.setdefault(node, []).extend(spans)
             lives[lo] = lb
@@ -281,20 +309,20 @@ class GlobalLabels:
                 self._sets.pop(k, None)
         comp.start = None
 
-    def _conflict(self, set_a: list[Key], set_b: list[Key]) -> bool:
+    def _conflict(self, set_a: list[int], set_b: list[int]) -> bool:
         """Would uniting the two sets join two co-existing tracks of one node?"""
         life = self._life
         if len(set_a) > len(set_b):
             set_a, set_b = set_b, set_a
-        by_node: dict[int, list[tuple[float, float]]] = {}
+        by_node: dict[int, list[Span]] = {}
         for ka in set_a:
             la = life.get(ka)
             if la is not None:
-                by_node.setdefault(ka[0], []).append(la)
+                by_node.setdefault(_node(ka), []).append(la)
         if not by_node:
             return False
         for kb in set_b:
-            lives = by_node.get(kb[0])
+            lives = by_node.get(_node(kb))
             if lives:
                 lb = life.get(kb)
                 if lb is not None and any(_overlap(la, lb) for la in lives):
@@ -304,27 +332,33 @@ class GlobalLabels:
     def conflict(self, a: Key, b: Key) -> bool:
         """Would uniting the current sets of ``a`` and ``b`` join two co-existing tracks
         of one node?"""
-        return self._conflict(self.members(a), self.members(b))
+        return self._conflict(self._members(a), self._members(b))
 
     # --- queries --------------------------------------------------------------------------
 
-    def find(self, key: Key) -> Key:
-        """Representative of ``key`` (itself if never linked)."""
-        if key not in self._comp_of:
-            return key
-        comp = self._comps[self._comp(key)]
+    def _find(self, g: int) -> int:
+        if g not in self._comp_of:
+            return g
+        comp = self._comps[self._comp(g)]
         if comp.start is not None:
             self._resolve(comp)
-        return self._rep.get(key, key)
+        return self._rep.get(g, g)
+
+    def _members(self, key: Key) -> list[int]:
+        g = key[0] * ID_STRIDE + key[1]
+        return self._sets.get(self._find(g), [g])
+
+    def find(self, key: Key) -> Key:
+        """Representative of ``key`` (itself if never linked)."""
+        return _key(self._find(key[0] * ID_STRIDE + key[1]))
 
     def members(self, key: Key) -> list[Key]:
         """Every key in the set of ``key``, sorted."""
-        rep = self.find(key)
-        return list(self._sets.get(rep, [key]))
+        return [_key(g) for g in self._members(key)]
 
     def global_id(self, node: int, track: int) -> int:
         """The integer global id of a node's local track."""
-        return key_to_global(self.find((node, track)))
+        return self._find(node * ID_STRIDE + track)
 
     @property
     def refused(self) -> int:
@@ -338,4 +372,4 @@ class GlobalLabels:
 
     def snapshot(self) -> dict[Key, Key]:
         """Representative of every key with evidence (for comparisons in tests)."""
-        return {k: self.find(k) for k in self._comp_of}
+        return {_key(g): _key(self._find(g)) for g in self._comp_of}
