@@ -150,13 +150,18 @@ def bandwidth_cmd(
         return
     from simnet.cli_tune import _executor
     from simnet.study_bandwidth import run_study
+    from simnet.sweep.executors import SharedExecutor
 
     check(out, BANDWIDTH_STUDY)
-    report = run_study(
-        study, out, lambda: _executor(workers, address, True)[0], quick=quick, tuned_file=tuned,
-        reference=reference, log=lambda msg: typer.echo(msg, err=True),
-        progress=None if quiet else _executor(workers, address, quiet)[1],
-    )  # fmt: skip
+    shared = SharedExecutor(_executor(workers, address, True)[0])  # one cluster, every sweep
+    try:
+        report = run_study(
+            study, out, lambda: shared, quick=quick, tuned_file=tuned,
+            reference=reference, log=lambda msg: typer.echo(msg, err=True),
+            progress=None if quiet else _executor(workers, address, quiet)[1],
+        )  # fmt: skip
+    finally:
+        shared.shutdown()
     typer.echo(f"wrote {report}")
 
 

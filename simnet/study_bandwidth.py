@@ -163,7 +163,8 @@ def run_study(
     out : Path
         The study folder (created; an earlier one is continued).
     make_executor : callable
-        Returns a fresh, unstarted sweep executor (one per sweep).
+        Returns the executor of the next sweep: a fresh, unstarted one, or the same
+        :class:`~simnet.sweep.executors.SharedExecutor` for all (one cluster for the study).
     quick : bool
         The study file's ``quick`` subset.
     tuned_file : Path, optional

@@ -261,6 +261,44 @@ class DaskExecutor(Executor):
                 self._cluster = None
 
 
+class SharedExecutor(Executor):
+    """One executor kept started across several sweeps (a study's tuning and test sweeps):
+    each sweep's ``with executor:`` starts it the first time and leaves it running;
+    :meth:`shutdown` releases it. Saves a cluster start and stop per sweep.
+
+    Parameters
+    ----------
+    inner : Executor
+        The executor shared (unstarted).
+    """
+
+    def __init__(self, inner: Executor) -> None:
+        self.inner = inner
+        self.description = inner.description
+        self.started = False
+
+    def start(self) -> None:
+        if not self.started:
+            self.inner.start()
+            self.started = True
+            self.slots = self.inner.slots
+
+    def close(self) -> None:
+        """End of one sweep: the driver has drained its tasks; the executor stays up."""
+
+    def shutdown(self) -> None:
+        """Release the inner executor (idempotent)."""
+        if self.started:
+            self.started = False
+            self.inner.close()
+
+    def submit(self, spec: TaskSpec) -> None:
+        self.inner.submit(spec)
+
+    def completed(self) -> Iterator[tuple[TaskSpec, dict[str, Any]]]:
+        return self.inner.completed()
+
+
 def choose_executor(workers: int | None, address: str | None) -> tuple[Executor, str | None]:
     """The executor for ``--workers`` / ``--address``, and a notice to print (or None).
 

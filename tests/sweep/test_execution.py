@@ -18,8 +18,9 @@ import pytest
 import simnet.runner
 from simnet.cli import main
 from simnet.sweep.driver import MIN_WINDOW, run_sweep
-from simnet.sweep.executors import Executor, TaskSpec
+from simnet.sweep.executors import DaskExecutor, Executor, SharedExecutor, TaskSpec
 from simnet.sweep.expand import expand_sweep
+from simnet.sweep.export import export_results
 from simnet.sweep.store import ResultStore
 from tests.sweep.conftest import PYTHON, QUICKSTART, env_with_repo, write
 
@@ -222,3 +223,47 @@ def test_the_driver_keeps_a_bounded_window_and_records_every_run(tmp_path: Path)
         assert len(store.finished()) == 30
     again = run_sweep(plan, tmp_path / "out", _FakeExecutor())
     assert (again.ok, again.skipped) == (0, 30)
+
+
+class _CountingExecutor(_FakeExecutor):
+    def __init__(self) -> None:
+        super().__init__()
+        self.starts = self.closes = 0
+
+    def start(self) -> None:
+        self.starts += 1
+
+    def close(self) -> None:
+        self.closes += 1
+
+
+def test_a_shared_executor_starts_once_for_several_sweeps(tmp_path: Path) -> None:
+    inner = _CountingExecutor()
+    shared = SharedExecutor(inner)
+    for i, seeds in enumerate((3, 5)):
+        plan = expand_sweep(write(tmp_path / f"s{i}.yaml", f"base: {QUICKSTART}\nseeds: {seeds}\n"))
+        report = run_sweep(plan, tmp_path / f"out{i}", shared)
+        assert report.ok == seeds
+    assert (inner.starts, inner.closes) == (1, 0)
+    shared.shutdown()
+    shared.shutdown()
+    assert (inner.starts, inner.closes) == (1, 1)
+
+
+def test_two_sweeps_on_one_dask_cluster_give_the_serial_tables(
+    serial_reference: Path, small_sweep_file: Path, tmp_path: Path
+) -> None:
+    """The study's way: one LocalCluster kept up across sweeps; every sweep completes and
+    exports the same tables as the serial reference."""
+    shared = SharedExecutor(DaskExecutor(workers=2))
+    try:
+        for name in ("first", "second"):
+            report = run_sweep(expand_sweep(small_sweep_file), tmp_path / name, shared)
+            assert (report.ok, report.failed) == (4, 0)
+            export_results(tmp_path / name)
+    finally:
+        shared.shutdown()
+    for name in ("first", "second"):
+        for export in EXPORTS:
+            got = (tmp_path / name / export).read_bytes()
+            assert got == (serial_reference / export).read_bytes(), (name, export)
