@@ -124,7 +124,7 @@ def test_shipped_study_plan_counts(tmp_path: Path) -> None:
     if "central" in POLICIES:
         assert counts[("campus", "central")] == 5  # no period: sent every frame
     tune = {(j.scenario, j.policy): j.n_runs for j in plan.tune}
-    assert tune[("campus", "mean")] == 3 * 2 and ("campus", "none") not in tune
+    assert tune[("campus", "mean")] == 5 * 2 and ("campus", "none") not in tune
     assert set(plan.tuning_seeds).isdisjoint(plan.seeds) and len(plan.seeds) >= 5
     expected_ref = "central" if "central" in POLICIES else "detections"
     assert plan.reference == expected_ref
