@@ -1,7 +1,7 @@
 # bandwidth — the accuracy-vs-bandwidth study: how much multi-camera identity does each byte buy,
 # at operating points chosen on tuning seeds, reported on disjoint test seeds?
 #
-#     simnet study bandwidth --out study-bandwidth            # full: about 1.5 h on 2 cores
+#     simnet study bandwidth --out study-bandwidth            # full: about 1.4 h on 2 cores
 #     simnet study bandwidth --out study-quick --quick        # smoke run (reduced grid)
 #     simnet study bandwidth --out study-bandwidth --from-store   # report only, seconds
 #
@@ -22,7 +22,7 @@ tuning:
     default: {fusion.match_threshold: [0.2, 0.3, 0.4, 0.6, 0.8]}
     positions: {fusion.match_threshold: [0.1, 0.3, 0.5]}   # position term lies in [0, 0.5]
 axes:
-  bins: {key: fusion.bins, values: [2, 6, 8]}          # the paper's range of L, and its L = 6
+  bins: {key: fusion.bins, values: [2, 6]}             # the paper's 2 bins and its L = 6
   random_bins: {key: fusion.bins, values: [2]}         # the paper's random 2-bin control
   precision: {key: fusion.precision, values: [int8]}   # fp16 doubles the feature bytes
   period: {key: fusion.period_frames, values: [50, 200]}

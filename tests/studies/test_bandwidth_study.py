@@ -112,8 +112,8 @@ def test_tiny_study_end_to_end(tmp_path: Path) -> None:
 def test_shipped_study_plan_counts(tmp_path: Path) -> None:
     plan = study_plan(DEFAULT_STUDY, tmp_path)
     counts = {(j.scenario, j.policy): j.n_runs for j in plan.test}
-    # orientation: 3 bins x 1 precision x 2 periods x 5 seeds; random: 1 x 1 x 2 x 5
-    assert counts[("walkway3", "orientation")] == 30
+    # orientation: 2 bins x 1 precision x 2 periods x 5 seeds; random: 1 x 1 x 2 x 5
+    assert counts[("walkway3", "orientation")] == 20
     assert counts[("walkway3", "random")] == 10
     assert counts[("walkway3", "none")] == 5
     assert counts[("walkway3", "full")] == 5
@@ -131,7 +131,7 @@ def test_shipped_study_plan_counts(tmp_path: Path) -> None:
     quick = study_plan(DEFAULT_STUDY, tmp_path, quick=True)
     assert set(quick.scenarios) == {"walkway3", "plaza_overlap"}
     orientation = next(j for j in quick.test if j.policy == "orientation")
-    assert orientation.sweep["grid"] == {"fusion.bins": [2, 8], "fusion.precision": ["int8"],
+    assert orientation.sweep["grid"] == {"fusion.bins": [2, 6], "fusion.precision": ["int8"],
                                          "fusion.period_frames": [50, 200]}  # fmt: skip
     assert "duration" not in orientation.sweep["set"]  # walkway3 keeps its own 240 s
     tune = next(j for j in quick.tune if j.policy == "mean")
