@@ -1,7 +1,7 @@
 # bandwidth — the accuracy-vs-bandwidth study: how much multi-camera identity does each byte buy,
 # at operating points chosen on tuning seeds, reported on disjoint test seeds?
 #
-#     simnet study bandwidth --out study-bandwidth            # full: about 1.4 h on 2 cores
+#     simnet study bandwidth --out study-bandwidth            # full: about 1.3 h on 2 cores
 #     simnet study bandwidth --out study-quick --quick        # smoke run (reduced grid)
 #     simnet study bandwidth --out study-bandwidth --from-store   # report only, seconds
 #
@@ -45,6 +45,8 @@ scenarios:
     skip: [positions]
   plaza_overlap:
     file: ../plaza_overlap.yaml
+    skip: [full]                  # full galleries: > 15 min per 60 s run here (every stored
+                                  # feature against every other, 40 walkers x 5 cameras)
     set: {duration: 60}           # shortened from 90 s so the study fits
     axes: {period: [5, 20]}       # 5 fps: 1 and 4 s between batches
     quick_set: {duration: 30}     # 40 walkers, 5 cameras: the costliest scenario per second
