@@ -55,7 +55,8 @@ fusion:
   precision: fp16
   bins: 6
   time_gating: true         # views do not overlap
-  match_threshold: 0.6
+  match_threshold: 0.2      # chosen on tuning seeds 101-102 (simnet study bandwidth; 0.2-0.8 tried):
+                            # no threshold beat no sharing online here; the tie goes to the lowest
   bin_distance: weighted
   refresh_every: 15
   cache_ttl_s: 120

@@ -49,7 +49,7 @@ fusion:
   precision: fp16
   bins: 6
   time_gating: true
-  match_threshold: 0.6
+  match_threshold: 0.6      # chosen on tuning seeds 101-102 (simnet study bandwidth; 0.2-0.8 tried)
   bin_distance: weighted
   refresh_every: 15
   cache_ttl_s: 120
