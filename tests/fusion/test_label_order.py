@@ -92,13 +92,13 @@ def _reference(
 @pytest.mark.parametrize("seed", range(40))
 def test_incremental_labels_equal_the_canonical_resolution(seed: int) -> None:
     """Random evidence (3 nodes, few tracks, repeated links at new costs, remote links,
-    lifetimes that grow while links arrive, track id -1 included), read back after every step: the incremental
-    labels equal the brute-force canonical resolution of the evidence so far."""
+    lifetimes that grow while links arrive, track id -1 included), read back after every
+    step: the incremental labels equal the brute-force canonical resolution so far."""
     rng = np.random.default_rng(seed)
     lab = GlobalLabels()
     links: dict[tuple, float] = {}
     life: dict[tuple, tuple[float, float]] = {}
-    keys = [(n, t) for n in range(3) for t in range(-1, 4)]  # -1: an unassigned track id
+    keys = [(n, t) for n in range(3) for t in range(-1, 4)]  # -1: unassigned track id
     for _ in range(60):
         if rng.random() < 0.4:
             k = keys[rng.integers(len(keys))]
