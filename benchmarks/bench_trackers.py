@@ -7,7 +7,12 @@ Figures (``run() -> dict``):
   128-D appearance and keypoints), best of ``repeats`` runs; ``None`` without the data;
 - ``rbpf_over_sort``: the ratio of their per-frame times (goal <= 2);
 - ``rbpf_ms_per_frame``: mean per-frame time of ``rbpf`` (pos-ori, 20 particles) on
-  synthetic scenes of 10, 50 and 100 walkers (goal < 15 ms at 100);
+  synthetic scenes of 10, 50 and 100 walkers (:func:`synthetic_scene`, 150 timed frames
+  after 50 untimed warm-up frames, best of ``repeats`` runs; goal < 15 ms at 100);
+- ``sort_ms_per_frame_synthetic``: the same for the project's SORT (``make_tracker("sort")``)
+  on the *same* frames with the same warm-up, its runs alternated with RBPF's;
+- ``rbpf_over_sort_by_targets``: their ratio at 10, 50 and 100 walkers, from one run of
+  this benchmark (issue 19 goal: <= 2 at each);
 - ``rbpf_hypotheses``: mean number of distinct stored hypotheses in those runs;
 - ``ground_sort_ms_per_frame`` / ``image_sort_ms_per_frame`` / ``ground_over_image_sort``:
   per-frame time of the ground-plane SORT (back-projection through the pose included) and
@@ -107,17 +112,42 @@ def _keypoints(boxes: np.ndarray, s2t: np.ndarray) -> np.ndarray:
     return kps
 
 
-def _rbpf_cost(n_targets: int, n_frames: int = 150, warmup: int = 50) -> tuple[float, float]:
-    frames = synthetic_scene(n_targets, n_frames + warmup, np.random.default_rng(n_targets))
-    tracker = make_tracker("pos-ori", rng=np.random.default_rng(0))
+def _timed_steps(
+    name: str, frames: list[Detections], warmup: int, dt: float = 1 / 30
+) -> tuple[float, float]:
+    """One run of tracker ``name`` (rng seeded 0): mean ms per frame over ``frames[warmup:]``
+    after ``warmup`` untimed frames, and the mean number of stored hypotheses (RBPF; 0
+    otherwise) over the timed frames."""
+    tracker = make_tracker(name, rng=np.random.default_rng(0))
     for dets in frames[:warmup]:
-        tracker.step(dets, 1 / 30)
+        tracker.step(dets, dt)
     hyp = 0
-    start = time.perf_counter()
+    elapsed = 0.0
     for dets in frames[warmup:]:
-        tracker.step(dets, 1 / 30)
-        hyp += tracker.n_hypotheses
-    return 1000.0 * (time.perf_counter() - start) / n_frames, hyp / n_frames
+        start = time.perf_counter()
+        tracker.step(dets, dt)
+        elapsed += time.perf_counter() - start
+        hyp += getattr(tracker, "n_hypotheses", 0)
+    n = len(frames) - warmup
+    return 1000.0 * elapsed / n, hyp / n
+
+
+def _rbpf_cost(
+    n_targets: int, n_frames: int = 150, warmup: int = 50, repeats: int = 3
+) -> tuple[float, float, float]:
+    """RBPF (pos-ori) and SORT on the same synthetic frames of ``n_targets`` walkers.
+
+    Returns the best-of-``repeats`` ms per frame of RBPF and of SORT (same frames, same
+    warm-up, runs alternated so both see the same machine load) and RBPF's mean number of
+    hypotheses.
+    """
+    frames = synthetic_scene(n_targets, n_frames + warmup, np.random.default_rng(n_targets))
+    rbpf, sort, hyp = np.inf, np.inf, 0.0
+    for _ in range(repeats):
+        ms, hyp = _timed_steps("pos-ori", frames, warmup)
+        rbpf = min(rbpf, ms)
+        sort = min(sort, _timed_steps("sort", frames, warmup)[0])
+    return rbpf, sort, hyp
 
 
 def ground_scene(
@@ -192,9 +222,11 @@ def run(repeats: int = 3) -> dict:
         out["pets_fps"] = {n: len(frames) / s for n, s in seconds.items()}
         out["pets_ms_per_frame"] = {n: 1000 * s / len(frames) for n, s in seconds.items()}
         out["rbpf_over_sort"] = seconds["rbpf"] / seconds["sort"]
-    cost = {n: _rbpf_cost(n) for n in (10, 50, 100)}
+    cost = {n: _rbpf_cost(n, repeats=repeats) for n in (10, 50, 100)}
     out["rbpf_ms_per_frame"] = {n: c[0] for n, c in cost.items()}
-    out["rbpf_hypotheses"] = {n: c[1] for n, c in cost.items()}
+    out["sort_ms_per_frame_synthetic"] = {n: c[1] for n, c in cost.items()}
+    out["rbpf_over_sort_by_targets"] = {n: c[0] / c[1] for n, c in cost.items()}
+    out["rbpf_hypotheses"] = {n: c[2] for n, c in cost.items()}
     sort = {n: _sort_cost(n) for n in (10, 50, 100)}
     out["ground_sort_ms_per_frame"] = {n: c[0] for n, c in sort.items()}
     out["image_sort_ms_per_frame"] = {n: c[1] for n, c in sort.items()}
