@@ -7,8 +7,9 @@ uniform, from a softmax over its candidate tracks still free plus a "birth" opti
 
 A frame's choices are laid out as :class:`Options` (each detection's candidate slots, a
 birth last, options on the leading axis). All particles and detections are drawn in one
-vectorized step as if no track were taken; only from the first detection where an earlier
-draw took one of its options are detections redrawn one at a time with those masked, which
+vectorized step as if no track were taken. Only detections sharing a candidate slot with an
+earlier one can see a track taken; they are redrawn with the taken tracks masked, in
+dependency levels (:func:`draw_levels`) — all the detections of a level at once — which
 gives exactly the sequential draws.
 """
 
@@ -130,9 +131,11 @@ def sample_options(
     Notes
     -----
     All detections are first drawn at once as if no track were taken. A detection none of
-    whose options (in any particle) was taken by an earlier one keeps that draw, exactly;
-    from the first detection where that fails, the detections are redrawn one at a time
-    with the taken tracks masked (only where some particle is affected).
+    whose options (in any particle) was taken by an earlier one keeps that draw, exactly.
+    The others are redrawn with the taken tracks masked, level by level of
+    :func:`draw_levels`: a level's draws depend only on lower levels, so one vectorized
+    redraw per level (of its positions where some particle is affected) gives the same
+    numbers as redrawing one detection at a time in draw order.
     """
     n_opt, n_d, n_h = opts.logit.shape
     n_t = opts.possible.shape[1]
@@ -150,24 +153,20 @@ def sample_options(
     total = cdf[-1]  # (a view; redraws below overwrite it)
     if check_zero:
         _no_zero_pick(cdf, pick)
-    chosen = write[pick + offset]  # (N, n_p): drawn track, or -1 for a birth
-    first = _first_conflict(opts.possible, rows_h, opts.order, chosen)
-    if first < n_d:
-        prow = np.arange(n_p)
+    level = draw_levels(opts.slot, n_t)
+    n_levels = int(np.maximum.reduce(level)) + 1
+    if n_levels > 1:
         read = opts.slot.T.copy()  # (K, N) penalty row read by each option: row n_t is
         read[read < 0] = n_t  # never set, for padding and birth
         penalty = np.zeros((n_t + 2, n_p))  # 0 or -inf per (track, particle)
-        penalty[chosen[:first], prow] = -np.inf
-        for i in range(first, n_d):
-            masked = penalty[read[:, i]]  # (K, n_p)
-            if np.count_nonzero(masked):
-                t, c, k = _draw((lg_all[:, i] + masked)[:, None], u[i : i + 1])
-                if check_zero:
-                    _no_zero_pick(c, k)
-                top[i], total[i], pick[i] = t[0], c[-1, 0], k[0]
-            if i + 1 < n_d:
-                penalty[write[pick[i] + n_opt * i], prow] = -np.inf
-        chosen = write[pick + offset]
+        prow = np.arange(n_p)
+        for lev in range(n_levels):
+            at = (level == lev).nonzero()[0]
+            if lev:
+                _redraw(lg_all, u, penalty[read[:, at]], at, (top, total, pick), check_zero)
+            if lev + 1 < n_levels:
+                penalty[write[pick[at] + offset[at]], prow] = -np.inf
+    chosen = write[pick + offset]  # (N, n_p): drawn track, or -1 for a birth
     at_pick = pick * (n_d * n_p) + _flat_index(n_d, n_p)
     lp = lg_all.reshape(-1)[at_pick] - top - np.log(total)  # (N, n_p)
     assign = np.empty((n_p, n_d), np.int64)
@@ -175,46 +174,75 @@ def sample_options(
     return assign, np.add.reduce(lp, axis=0), pick
 
 
-def _first_conflict(
-    possible: np.ndarray, rows_h: np.ndarray, order: np.ndarray, chosen: np.ndarray
-) -> int:
-    """First draw position where, in some particle, a track drawn earlier is an option.
+def draw_levels(slot: np.ndarray, n_t: int) -> np.ndarray:
+    """Dependency level of each draw position, for drawing positions level by level.
 
-    ``possible (H, T, N)`` candidate pairs, ``chosen (N, n_p)`` the drawn track per draw
-    position (``-1`` for a birth); ``N`` if there is no such position.
+    A draw at position ``i`` depends on the draws at earlier positions that share one of
+    its candidate slots (they may take it). Level 0: no such position; level ``l``: one
+    more than the highest level of the earlier positions sharing a slot with it. Positions
+    of one level share no slot, so, once all lower levels are drawn, each sees exactly the
+    tracks that the earlier positions took from its own options.
 
-    For each (hypothesis, track) the earliest position any of its particles drew it is
-    found with one scatter-min; a candidate pair (h, t, detection at position i) is a
-    conflict when that earliest position is before i. O(N n_p + H T N) instead of the
-    O(N² n_p) of comparing every pair of positions in every particle.
+    Parameters
+    ----------
+    slot : ndarray, shape (N, K), int64
+        Options of each draw position (:attr:`Options.slot`: slots, padding ``n_t``, birth
+        ``-1``).
+    n_t : int
+        Number of slots.
+
+    Returns
+    -------
+    ndarray, shape (N,), int64
     """
-    n_h, n_t, n_d = possible.shape
-    if n_d < 2:
-        return n_d
-    drew = chosen >= 0
-    first = np.full((n_h, n_t), n_d, np.int64)
-    pos, part = drew.nonzero()
-    np.minimum.at(first, (rows_h[part], chosen[pos, part]), pos)
-    h, t, j = possible.nonzero()
-    at = np.empty(n_d, np.int64)
-    at[order] = np.arange(n_d)
-    i = at[j]
-    hit = first[h, t] < i
-    return int(i[hit].min()) if np.count_nonzero(hit) else n_d
+    n_d = len(slot)
+    level = np.zeros(n_d, np.int64)
+    pos, col = ((slot >= 0) & (slot < n_t)).nonzero()
+    if len(pos) < 2:
+        return level
+    held = slot[pos, col]
+    srt = (held * n_d + pos).argsort(kind="stable")  # by slot, then position
+    t, i = held[srt], pos[srt]
+    chain = t[1:] == t[:-1]  # consecutive holders of one slot: earlier -> later
+    src, dst = i[:-1][chain], i[1:][chain]
+    while len(src):
+        step = level[src] + 1
+        late = step > level[dst]
+        if not np.count_nonzero(late):
+            break
+        np.maximum.at(level, dst[late], step[late])
+    return level
+
+
+def _redraw(
+    lg_all: np.ndarray,
+    u: np.ndarray,
+    masked: np.ndarray,
+    at: np.ndarray,
+    out: tuple[np.ndarray, np.ndarray, np.ndarray],
+    check_zero: bool,
+) -> None:
+    """Redraw positions ``at (m,)`` whose options some particle has seen taken, in place.
+
+    ``masked (K, m, n_p)`` holds 0 or ``-inf`` per option and particle; ``out`` is the
+    ``(top, total, pick)`` of :func:`sample_options`, each ``(N, n_p)``. A position with
+    nothing masked keeps its draw (a redraw would give the same numbers).
+    """
+    need = np.logical_or.reduce(masked != 0, axis=(0, 2)).nonzero()[0]
+    if not len(need):
+        return
+    sel = at[need]
+    t, c, k = _draw(lg_all[:, sel] + masked[:, need], u[sel])
+    if check_zero:
+        _no_zero_pick(c, k)
+    top, total, pick = out
+    top[sel], total[sel], pick[sel] = t, c[-1], k
 
 
 @lru_cache(maxsize=64)
 def _flat_index(n: int, m: int) -> np.ndarray:
     """``arange(n * m).reshape(n, m)`` (read-only, cached)."""
     out = np.arange(n * m).reshape(n, m)
-    out.setflags(write=False)
-    return out
-
-
-@lru_cache(maxsize=64)
-def _earlier(n: int) -> np.ndarray:
-    """``(n, n)`` bool, ``[i', i]`` true where ``i' < i`` (read-only, cached)."""
-    out = np.arange(n)[:, None] < np.arange(n)
     out.setflags(write=False)
     return out
 

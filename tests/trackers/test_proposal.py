@@ -10,6 +10,7 @@ from hypothesis import strategies as st
 
 from trackers.proposal import (
     branch,
+    draw_levels,
     effective_sample_size,
     normalized_weights,
     option_slots,
@@ -173,25 +174,17 @@ def test_option_slots_layout() -> None:
     assert slot.tolist() == [[0, 2, -1], [3, 3, -1], [0, 1, -1]]
 
 
-def test_first_conflict_equals_pairwise_definition() -> None:
-    """The scatter-min search against the definition: the first draw position i where, in
-    some particle, a track drawn at an earlier position is a candidate of detection order[i]."""
-    from trackers.proposal import _first_conflict
-
+def test_draw_levels_follow_shared_slots() -> None:
+    """Levels against the definition: 0 without an earlier position sharing a real slot,
+    else one more than the highest level of those positions."""
     rng = np.random.default_rng(12)
-    for _ in range(500):
-        n_h, n_t, n_d, n_p = (int(v) for v in rng.integers(1, [4, 7, 8, 6]))
-        possible = rng.random((n_h, n_t, n_d)) < rng.uniform(0.05, 0.9)
-        rows_h = rng.integers(0, n_h, n_p)
-        order = rng.permutation(n_d)
-        chosen = rng.integers(-1, n_t, (n_d, n_p))
-        expected = n_d
+    for _ in range(300):
+        n_t, n_d = (int(v) for v in rng.integers(1, [7, 9]))
+        cand = rng.random((n_t, n_d)) < rng.uniform(0.05, 0.7)
+        slot = option_slots(cand, n_t)
+        real = [set(row[(row >= 0) & (row < n_t)].tolist()) for row in slot]
+        expected: list[int] = []
         for i in range(n_d):
-            if any(
-                chosen[k, p] >= 0 and possible[rows_h[p], chosen[k, p], order[i]]
-                for k in range(i)
-                for p in range(n_p)
-            ):
-                expected = i
-                break
-        assert _first_conflict(possible, rows_h, order, chosen) == expected
+            before = [expected[k] + 1 for k in range(i) if real[k] & real[i]]
+            expected.append(max(before, default=0))
+        assert draw_levels(slot, n_t).tolist() == expected
