@@ -107,6 +107,33 @@ class MotionModel:
         d2 = terms[..., 0] + terms[..., 1] + terms[..., 2] + terms[..., 3]
         return d2, log_s[:, 0] + log_s[:, 1] + log_s[:, 2] + log_s[:, 3]
 
+    def gated_innovations(
+        self, pool: TrackPool, z: np.ndarray, gate: float
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`innovations` computed in full only near the gate.
+
+        Returns the same ``log|S| (R,)`` and, for every pair with ``d² <= gate²``, the same
+        ``d² (R, N)`` bit for bit; other pairs get a value ``> gate²`` (``inf`` for most).
+        The terms ``Δ_i² / S_ii`` are non-negative, so a pair whose horizontal term alone
+        exceeds ``gate²`` is beyond the gate: only that term is computed for all pairs, the
+        other three for the pairs it lets through.
+        """
+        n = max(pool.n, 1)
+        x, P = pool.x[:n], pool.P[:n]
+        s = P.reshape(n, 36)[:, _S_DIAG] + self.measurement_var(x[:, 5:6])  # diag S
+        inv = 1.0 / s
+        centre = x[:, CV_MEASURED]  # (R, 4)
+        diff_x = z[:, 0] - centre[:, 0:1]  # (R, N)
+        d2 = diff_x * inv[:, 0:1] * diff_x
+        r, j = (d2 <= gate * gate).nonzero()
+        near = d2[r, j]
+        d2.fill(np.inf)
+        diff = z[j] - centre[r]  # (k, 4)
+        terms = diff * inv[r] * diff
+        d2[r, j] = near + terms[:, 1] + terms[:, 2] + terms[:, 3]
+        log_s = np.log(s)
+        return d2, log_s[:, 0] + log_s[:, 1] + log_s[:, 2] + log_s[:, 3]
+
 
 @dataclass(frozen=True)
 class PairScores:
@@ -178,7 +205,7 @@ class AssociationModel:
         position = self.use_position or not appearance  # no features: position alone
         alive = ref >= 0
         if position:
-            d2, logdet = motion.innovations(pool, z)  # per pool row
+            d2, logdet = motion.gated_innovations(pool, z, self.gate)  # per pool row
             ok_row = d2 <= self.gate**2
             possible = ok_row[np.maximum(ref, 0)] & alive[..., None]  # (H, C, N)
         else:
@@ -193,22 +220,21 @@ class AssociationModel:
         row = np.maximum(opt_row, 0)
         det = order[:, None]
         if position:
-            valid = (opt_row >= 0) & ok_row[row, det]
-            d2_ld = d2 + logdet[:, None]  # d² + log|S|
+            d2_opt = d2[row, det]  # (K, N, H); > gate² where not valid
+            valid = (opt_row >= 0) & (d2_opt <= self.gate**2)
+            d2_ld = d2_opt + logdet[row]  # d² + log|S|
             log_var_b = np.log(2.0 * motion.measurement_var(z[order, 3:4]))  # a birth's S = 2R
             # birth d² + log|S|, (N, 1) in draw order
             d2_ld_b = self.birth_distance**2 + (
                 log_var_b[:, 0:1] + log_var_b[:, 1:2] + log_var_b[:, 2:3] + log_var_b[:, 3:4]
             )
-            per_row = np.empty((2, *d2.shape))  # proposal logit, target log-factor
             if self.spatial_score == "gaussian":
-                np.multiply(-0.5 * self.beta, d2_ld, out=per_row[0])
+                logit = np.multiply(-0.5 * self.beta, d2_ld)
                 birth_logit = (-0.5 * self.beta) * d2_ld_b
             else:  # the paper's softmin over the Mahalanobis distance
-                np.multiply(-self.beta, np.sqrt(d2), out=per_row[0])
+                logit = np.multiply(-self.beta, np.sqrt(d2_opt))
                 birth_logit = np.full((n_det, 1), -self.beta * self.birth_distance)
-            np.subtract(np.log(self.p_detect), 0.5 * (d2_ld + 4 * _LOG_2PI), out=per_row[1])
-            logit, loglik = per_row[:, row, det]
+            loglik = np.subtract(np.log(self.p_detect), 0.5 * (d2_ld + 4 * _LOG_2PI))
             birth_ll = np.log(self.birth_prior) - 0.5 * (d2_ld_b + 4 * _LOG_2PI)
         else:
             valid = opt_row >= 0

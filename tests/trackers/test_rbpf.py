@@ -162,6 +162,12 @@ def test_innovations_and_appearance_distances_match_direct_formulas() -> None:
     z_pred, S = kf_project(pool.x[rows], pool.P[rows], CV_H, R)
     np.testing.assert_allclose(d2, mahalanobis_sq(z, z_pred, S), rtol=1e-10)
     np.testing.assert_allclose(logdet, np.linalg.slogdet(S)[1], rtol=1e-12)
+    for gate in (0.5, 2.0, 8.0, 1e3):  # gated: the same bits inside the gate
+        d2_g, logdet_g = motion.gated_innovations(pool, z, gate)
+        inside = d2 <= gate**2
+        np.testing.assert_array_equal(d2_g[inside], d2[inside])
+        assert (d2_g[~inside] > gate**2).all()
+        np.testing.assert_array_equal(logdet_g, logdet)
     feats = rng.normal(size=(3, 6)).astype(np.float32)
     pairs = rng.random((4, 3)) < 0.7
     dist = closest_bin_distance(pool, feats, pairs, 0.7)
