@@ -59,10 +59,12 @@ def option_slots(cand: np.ndarray, n_t: int) -> np.ndarray:
     n_cand = np.add.reduce(cand, axis=0)
     width = int(np.maximum.reduce(n_cand, initial=0))
     col = np.empty((cand.shape[1], width + 1), np.int64)
-    if width:
-        first = (~cand).argsort(axis=0, kind="stable")[:width].T  # candidates first
-        col[:, :width] = np.where(np.arange(width) < n_cand[:, None], first, n_t)
+    col[:, :width] = n_t
     col[:, width] = -1
+    if width:
+        det, t = cand.T.nonzero()  # by detection, slots ascending
+        start = np.add.accumulate(n_cand) - n_cand  # first pair of each detection
+        col[det, np.arange(len(det)) - start[det]] = t
     return col
 
 
