@@ -252,10 +252,21 @@ def _flat_index(n: int, m: int) -> np.ndarray:
 def _draw(lg: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Inverse-CDF draws from softmax over the first axis of ``lg (K, M, n_p)`` with
     uniforms ``u (M, n_p)``: the maxima ``(M, n_p)``, the CDFs of ``exp(lg - max)``
-    ``(K, M, n_p)`` and the drawn options ``(M, n_p)``."""
+    ``(K, M, n_p)`` and the drawn options ``(M, n_p)``.
+
+    The numbers of ``add.accumulate(exp(lg - max))`` and of the first option whose CDF
+    reaches ``u`` times the total, computed with ``exp`` only where ``lg`` is finite
+    (``exp(-inf) = 0``), the running sum one option at a time (a strided accumulate is
+    slower), and the first option as the count of options below (the CDF is
+    non-decreasing).
+    """
     top = np.maximum.reduce(lg, axis=0)
-    cdf = np.add.accumulate(np.exp(lg - top), axis=0)
-    pick = (cdf >= u * cdf[-1]).argmax(axis=0)
+    shifted = lg - top
+    cdf = np.zeros(lg.shape)
+    np.exp(shifted, out=cdf, where=shifted > -np.inf)
+    for k in range(1, len(cdf)):
+        np.add(cdf[k - 1], cdf[k], out=cdf[k])
+    pick = np.add.reduce(cdf < u * cdf[-1], axis=0)
     return top, cdf, pick
 
 
