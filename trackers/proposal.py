@@ -20,6 +20,9 @@ from functools import lru_cache
 
 import numpy as np
 
+_SMALL_DRAW = 256  # draws of at most this many (position, particle) columns: plain exp and
+# accumulate (fewer calls); beyond, exp on finite logits and a running sum per option
+
 
 @dataclass(frozen=True)
 class Options:
@@ -147,33 +150,96 @@ def sample_options(
         return np.full((n_p, 0), -1, np.int64), np.zeros(n_p), np.zeros((0, n_p), np.int64)
     u = rng.random((n_d, n_p))  # row i: one uniform per particle for detection order[i]
     lg_all = opts.logit[:, :, rows_h]  # (K, N, n_p)
-    # Penalty rows: a drawn track sets its own; a birth sets the last one (-1, never read).
-    write = opts.slot.reshape(-1)
+    write = opts.slot.reshape(-1)  # flat option slots: -1 a birth, n_t padding
     offset = n_opt * np.arange(n_d)[:, None]
     check_zero = np.count_nonzero(u) < u.size
     top, cdf, pick = _draw(lg_all, u)
     total = cdf[-1]  # (a view; redraws below overwrite it)
     if check_zero:
         _no_zero_pick(cdf, pick)
-    level = draw_levels(opts.slot, n_t)
-    n_levels = int(np.maximum.reduce(level)) + 1
-    if n_levels > 1:
-        read = opts.slot.T.copy()  # (K, N) penalty row read by each option: row n_t is
-        read[read < 0] = n_t  # never set, for padding and birth
-        penalty = np.zeros((n_t + 2, n_p))  # 0 or -inf per (track, particle)
-        prow = np.arange(n_p)
-        for lev in range(n_levels):
-            at = (level == lev).nonzero()[0]
-            if lev:
-                _redraw(lg_all, u, penalty[read[:, at]], at, (top, total, pick), check_zero)
-            if lev + 1 < n_levels:
-                penalty[write[pick[at] + offset[at]], prow] = -np.inf
+    src_pos, src_col, dst_pos = _slot_chains(opts.slot, n_t)
+    if _any_taken(src_pos, src_col, pick):
+        level = _levels(src_pos, dst_pos, n_d)
+        _redraw_levels(opts.slot, n_t, level, lg_all, u, (top, total, pick), check_zero)
     chosen = write[pick + offset]  # (N, n_p): drawn track, or -1 for a birth
     at_pick = pick * (n_d * n_p) + _flat_index(n_d, n_p)
     lp = lg_all.reshape(-1)[at_pick] - top - np.log(total)  # (N, n_p)
     assign = np.empty((n_p, n_d), np.int64)
     assign[:, opts.order] = chosen.T
     return assign, np.add.reduce(lp, axis=0), pick
+
+
+def _slot_chains(slot: np.ndarray, n_t: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Consecutive holders of each slot among the draw positions' options.
+
+    ``slot (N, K)`` as in :attr:`Options.slot`. Returns, for each pair of consecutive
+    positions offering one slot (position ``src_pos`` at column ``src_col`` of ``slot``,
+    then ``dst_pos > src_pos``), the three ``(E,)`` int64 arrays.
+    """
+    pos, col = ((slot >= 0) & (slot < n_t)).nonzero()
+    held = slot[pos, col]
+    srt = (held * len(slot) + pos).argsort(kind="stable")  # by slot, then position
+    held, pos, col = held[srt], pos[srt], col[srt]
+    chain = (held[1:] == held[:-1]).nonzero()[0]
+    return pos[chain], col[chain], pos[chain + 1]
+
+
+def _any_taken(src_pos: np.ndarray, src_col: np.ndarray, pick: np.ndarray) -> bool:
+    """Whether, in some particle, a track drawn at one position is an option of a later one
+    (a draw ``pick (N, n_p)`` took a slot at a chain source of :func:`_slot_chains`).
+
+    If not, the draws made as if no track were taken are already the sequential draws.
+    """
+    if not len(src_pos):
+        return False
+    return bool(np.count_nonzero(pick[src_pos] == src_col[:, None]))
+
+
+def _levels(src: np.ndarray, dst: np.ndarray, n_d: int) -> np.ndarray:
+    """Longest-path levels ``(N,)`` of positions under the edges ``src -> dst`` (``E,``)."""
+    level = np.zeros(n_d, np.int64)
+    if not len(src):
+        return level
+    srt = dst.argsort(kind="stable")
+    src, dst = src[srt], dst[srt]
+    first = np.concatenate(([0], (dst[1:] != dst[:-1]).nonzero()[0] + 1))
+    dst = dst[first]
+    while True:
+        step = np.maximum.reduceat(level[src] + 1, first)
+        if not np.count_nonzero(step > level[dst]):
+            return level
+        np.maximum(level[dst], step, out=step)
+        level[dst] = step
+
+
+def _redraw_levels(
+    slot: np.ndarray,
+    n_t: int,
+    level: np.ndarray,
+    lg_all: np.ndarray,
+    u: np.ndarray,
+    out: tuple[np.ndarray, np.ndarray, np.ndarray],
+    check_zero: bool,
+) -> None:
+    """Redraw, level by level (:func:`draw_levels`), the positions whose options earlier
+    draws took, with those masked; updates ``out = (top, total, pick)`` (each
+    ``(N, n_p)``) in place. ``slot (N, K)`` as in :attr:`Options.slot`, ``level (N,)``,
+    ``lg_all (K, N, n_p)`` the logits per particle, ``u (N, n_p)`` the uniforms."""
+    n_opt, _, n_p = lg_all.shape
+    by_level = level.argsort(kind="stable")
+    ends = np.add.accumulate(np.bincount(level)).tolist()
+    read = slot.T.copy()  # (K, N) penalty row read by each option: row n_t is
+    read[read < 0] = n_t  # never set, for padding and birth
+    write = slot.reshape(-1)  # row set by a draw: its slot, -1 (last row) for a birth
+    penalty = np.zeros((n_t + 2, n_p))  # 0 or -inf per (track, particle)
+    prow = np.arange(n_p)
+    pick = out[2]
+    for lev, (start, end) in enumerate(zip([0, *ends[:-1]], ends, strict=True)):
+        at = by_level[start:end]
+        if lev:
+            _redraw(lg_all, u, penalty[read[:, at]], at, out, check_zero)
+        if end < ends[-1]:
+            penalty[write[pick[at] + n_opt * at[:, None]], prow] = -np.inf
 
 
 def draw_levels(slot: np.ndarray, n_t: int) -> np.ndarray:
@@ -197,23 +263,8 @@ def draw_levels(slot: np.ndarray, n_t: int) -> np.ndarray:
     -------
     ndarray, shape (N,), int64
     """
-    n_d = len(slot)
-    level = np.zeros(n_d, np.int64)
-    pos, col = ((slot >= 0) & (slot < n_t)).nonzero()
-    if len(pos) < 2:
-        return level
-    held = slot[pos, col]
-    srt = (held * n_d + pos).argsort(kind="stable")  # by slot, then position
-    t, i = held[srt], pos[srt]
-    chain = t[1:] == t[:-1]  # consecutive holders of one slot: earlier -> later
-    src, dst = i[:-1][chain], i[1:][chain]
-    while len(src):
-        step = level[src] + 1
-        late = step > level[dst]
-        if not np.count_nonzero(late):
-            break
-        np.maximum.at(level, dst[late], step[late])
-    return level
+    src_pos, _, dst_pos = _slot_chains(slot, n_t)
+    return _levels(src_pos, dst_pos, len(slot))
 
 
 def _redraw(
@@ -230,10 +281,15 @@ def _redraw(
     ``(top, total, pick)`` of :func:`sample_options`, each ``(N, n_p)``. A position with
     nothing masked keeps its draw (a redraw would give the same numbers).
     """
-    need = np.logical_or.reduce(masked != 0, axis=(0, 2)).nonzero()[0]
-    if not len(need):
-        return
-    sel = at[need]
+    if len(at) == 1:  # (the common case in small scenes, in fewer steps)
+        if not np.count_nonzero(masked):
+            return
+        sel, need = at, slice(None)
+    else:
+        need = np.logical_or.reduce(masked != 0, axis=(0, 2)).nonzero()[0]
+        if not len(need):
+            return
+        sel = at[need]
     t, c, k = _draw(lg_all[:, sel] + masked[:, need], u[sel])
     if check_zero:
         _no_zero_pick(c, k)
@@ -256,16 +312,19 @@ def _draw(lg: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.nda
 
     The numbers of ``add.accumulate(exp(lg - max))`` and of the first option whose CDF
     reaches ``u`` times the total, computed with ``exp`` only where ``lg`` is finite
-    (``exp(-inf) = 0``), the running sum one option at a time (a strided accumulate is
-    slower), and the first option as the count of options below (the CDF is
-    non-decreasing).
+    (``exp(-inf) = 0``) and the running sum one option at a time (a strided accumulate is
+    slower) beyond ``_SMALL_DRAW`` columns, and the first option as the count of options
+    below (the CDF is non-decreasing).
     """
     top = np.maximum.reduce(lg, axis=0)
     shifted = lg - top
-    cdf = np.zeros(lg.shape)
-    np.exp(shifted, out=cdf, where=shifted > -np.inf)
-    for k in range(1, len(cdf)):
-        np.add(cdf[k - 1], cdf[k], out=cdf[k])
+    if shifted[0].size <= _SMALL_DRAW:
+        cdf = np.add.accumulate(np.exp(shifted), axis=0)
+    else:
+        cdf = np.zeros(lg.shape)
+        np.exp(shifted, out=cdf, where=shifted > -np.inf)
+        for k in range(1, len(cdf)):
+            np.add(cdf[k - 1], cdf[k], out=cdf[k])
     pick = np.add.reduce(cdf < u * cdf[-1], axis=0)
     return top, cdf, pick
 
