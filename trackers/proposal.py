@@ -20,6 +20,7 @@ from functools import lru_cache
 
 import numpy as np
 
+_SEQUENTIAL = 12  # redraw at most this many positions one at a time, more by levels
 _SMALL_DRAW = 256  # draws of at most this many (position, particle) columns: plain exp and
 # accumulate (fewer calls); beyond, exp on finite logits and a running sum per option
 
@@ -158,9 +159,17 @@ def sample_options(
     if check_zero:
         _no_zero_pick(cdf, pick)
     src_pos, src_col, dst_pos = _slot_chains(opts.slot, n_t)
-    if _any_taken(src_pos, src_col, pick):
-        level = _levels(src_pos, dst_pos, n_d)
-        _redraw_levels(opts.slot, n_t, level, lg_all, u, (top, total, pick), check_zero)
+    first = _first_taken(src_pos, src_col, dst_pos, pick, n_d)
+    if first < n_d:
+        involved = np.zeros(n_d, bool)  # positions sharing a slot with another, from first
+        involved[src_pos] = involved[dst_pos] = True
+        involved = involved[first:].nonzero()[0] + first
+        out = (top, total, pick)
+        if len(involved) <= _SEQUENTIAL:
+            _redraw_sequential(opts.slot, n_t, first, involved, lg_all, u, out, check_zero)
+        else:
+            level = _levels(src_pos, dst_pos, n_d)
+            _redraw_levels(opts.slot, n_t, level, lg_all, u, out, check_zero)
     chosen = write[pick + offset]  # (N, n_p): drawn track, or -1 for a birth
     at_pick = pick * (n_d * n_p) + _flat_index(n_d, n_p)
     lp = lg_all.reshape(-1)[at_pick] - top - np.log(total)  # (N, n_p)
@@ -184,15 +193,50 @@ def _slot_chains(slot: np.ndarray, n_t: int) -> tuple[np.ndarray, np.ndarray, np
     return pos[chain], col[chain], pos[chain + 1]
 
 
-def _any_taken(src_pos: np.ndarray, src_col: np.ndarray, pick: np.ndarray) -> bool:
-    """Whether, in some particle, a track drawn at one position is an option of a later one
-    (a draw ``pick (N, n_p)`` took a slot at a chain source of :func:`_slot_chains`).
+def _first_taken(
+    src_pos: np.ndarray, src_col: np.ndarray, dst_pos: np.ndarray, pick: np.ndarray, n_d: int
+) -> int:
+    """First draw position where, in some particle, a track drawn earlier is an option
+    (``n_d`` if none): the next holder of a slot some draw ``pick (N, n_p)`` took at a
+    chain source of :func:`_slot_chains`.
 
-    If not, the draws made as if no track were taken are already the sequential draws.
+    Before it, the draws made as if no track were taken are already the sequential ones.
     """
     if not len(src_pos):
-        return False
-    return bool(np.count_nonzero(pick[src_pos] == src_col[:, None]))
+        return n_d
+    taken = np.logical_or.reduce(pick[src_pos] == src_col[:, None], axis=1)
+    return int(np.minimum.reduce(dst_pos[taken], initial=n_d))
+
+
+def _redraw_sequential(
+    slot: np.ndarray,
+    n_t: int,
+    first: int,
+    positions: np.ndarray,
+    lg_all: np.ndarray,
+    u: np.ndarray,
+    out: tuple[np.ndarray, np.ndarray, np.ndarray],
+    check_zero: bool,
+) -> None:
+    """:func:`_redraw_levels` one position at a time, for few positions: the positions
+    ``positions (m,)`` (ascending, from ``first``) that share a slot with another, in draw
+    order; the draws before ``first`` are final."""
+    n_opt, _, n_p = lg_all.shape
+    read = slot.T.copy()  # (K, N) penalty row read by each option: row n_t is
+    read[read < 0] = n_t  # never set, for padding and birth
+    write = slot.reshape(-1)  # row set by a draw: its slot, -1 (last row) for a birth
+    top, total, pick = out
+    penalty = np.zeros((n_t + 2, n_p))  # 0 or -inf per (track, particle)
+    prow = np.arange(n_p)
+    penalty[write[pick[:first] + n_opt * np.arange(first)[:, None]], prow] = -np.inf
+    for i in positions.tolist():
+        masked = penalty[read[:, i]]  # (K, n_p)
+        if np.count_nonzero(masked):
+            t, c, k = _draw((lg_all[:, i] + masked)[:, None], u[i : i + 1])
+            if check_zero:
+                _no_zero_pick(c, k)
+            top[i], total[i], pick[i] = t[0], c[-1, 0], k[0]
+        penalty[write[pick[i] + n_opt * i], prow] = -np.inf
 
 
 def _levels(src: np.ndarray, dst: np.ndarray, n_d: int) -> np.ndarray:

@@ -5,9 +5,11 @@ from __future__ import annotations
 import itertools
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from trackers import proposal
 from trackers.proposal import (
     branch,
     draw_levels,
@@ -141,6 +143,25 @@ def test_draws_equal_one_at_a_time_sequential_sampling(n_t, n_d, seed) -> None:
     for p in range(9):
         ref = _sequential_probability(logits[rows[p]], birth[rows[p]], order, assign[p])
         assert np.isclose(np.exp(log_q[p]), ref, rtol=1e-9)
+
+
+@pytest.mark.parametrize("sequential", [0, 10**9])
+def test_redraws_by_levels_and_one_at_a_time_agree(monkeypatch, sequential) -> None:
+    """Both redraw paths (dependency levels, or one position at a time) against the
+    reference, on scenes with chains of shared candidates."""
+    monkeypatch.setattr(proposal, "_SEQUENTIAL", sequential)
+    rng = np.random.default_rng(3)
+    for _ in range(60):
+        n_t, n_d = (int(v) for v in rng.integers(1, [9, 12]))
+        logits = rng.normal(size=(4, n_t, n_d)) * 2
+        logits[rng.random(logits.shape) < rng.uniform(0.3, 0.8)] = -np.inf
+        birth = rng.normal(size=(4, n_d))
+        rows = rng.integers(0, 4, 12)
+        order = rng.permutation(n_d)
+        seed = int(rng.integers(2**31))
+        assign, _ = sample_assignments(logits, birth, order, np.random.default_rng(seed), rows)
+        u = np.random.default_rng(seed).random((n_d, 12))
+        np.testing.assert_array_equal(assign, _reference_draws(logits, birth, order, rows, u))
 
 
 class _ZeroUniforms:
