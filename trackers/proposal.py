@@ -8,9 +8,8 @@ uniform, from a softmax over its candidate tracks still free plus a "birth" opti
 A frame's choices are laid out as :class:`Options` (each detection's candidate slots, a
 birth last, options on the leading axis). All particles and detections are drawn in one
 vectorized step as if no track were taken. Only detections sharing a candidate slot with an
-earlier one can see a track taken; they are redrawn with the taken tracks masked, in
-dependency levels (:func:`draw_levels`) — all the detections of a level at once — which
-gives exactly the sequential draws.
+earlier one can see a track taken; they are redrawn with the taken tracks masked
+(:mod:`trackers.draws`), which gives exactly the sequential draws.
 """
 
 from __future__ import annotations
@@ -20,9 +19,7 @@ from functools import lru_cache
 
 import numpy as np
 
-_SEQUENTIAL = 12  # redraw at most this many positions one at a time, more by levels
-_SMALL_DRAW = 256  # draws of at most this many (position, particle) columns: plain exp and
-# accumulate (fewer calls); beyond, exp on finite logits and a running sum per option
+from trackers.draws import draw, no_zero_pick, resolve_taken
 
 
 @dataclass(frozen=True)
@@ -138,10 +135,8 @@ def sample_options(
     -----
     All detections are first drawn at once as if no track were taken. A detection none of
     whose options (in any particle) was taken by an earlier one keeps that draw, exactly.
-    The others are redrawn with the taken tracks masked, level by level of
-    :func:`draw_levels`: a level's draws depend only on lower levels, so one vectorized
-    redraw per level (of its positions where some particle is affected) gives the same
-    numbers as redrawing one detection at a time in draw order.
+    The others are redrawn with the taken tracks masked (:func:`trackers.draws.resolve_taken`),
+    which gives the same numbers as redrawing one detection at a time in draw order.
     """
     n_opt, n_d, n_h = opts.logit.shape
     n_t = opts.possible.shape[1]
@@ -154,22 +149,11 @@ def sample_options(
     write = opts.slot.reshape(-1)  # flat option slots: -1 a birth, n_t padding
     offset = n_opt * np.arange(n_d)[:, None]
     check_zero = np.count_nonzero(u) < u.size
-    top, cdf, pick = _draw(lg_all, u)
+    top, cdf, pick = draw(lg_all, u)
     total = cdf[-1]  # (a view; redraws below overwrite it)
     if check_zero:
-        _no_zero_pick(cdf, pick)
-    src_pos, src_col, dst_pos = _slot_chains(opts.slot, n_t)
-    first = _first_taken(src_pos, src_col, dst_pos, pick, n_d)
-    if first < n_d:
-        involved = np.zeros(n_d, bool)  # positions sharing a slot with another, from first
-        involved[src_pos] = involved[dst_pos] = True
-        involved = involved[first:].nonzero()[0] + first
-        out = (top, total, pick)
-        if len(involved) <= _SEQUENTIAL:
-            _redraw_sequential(opts.slot, n_t, first, involved, lg_all, u, out, check_zero)
-        else:
-            level = _levels(src_pos, dst_pos, n_d)
-            _redraw_levels(opts.slot, n_t, level, lg_all, u, out, check_zero)
+        no_zero_pick(cdf, pick)
+    resolve_taken(opts.slot, n_t, lg_all, u, (top, total, pick), check_zero)
     chosen = write[pick + offset]  # (N, n_p): drawn track, or -1 for a birth
     at_pick = pick * (n_d * n_p) + _flat_index(n_d, n_p)
     lp = lg_all.reshape(-1)[at_pick] - top - np.log(total)  # (N, n_p)
@@ -178,207 +162,12 @@ def sample_options(
     return assign, np.add.reduce(lp, axis=0), pick
 
 
-def _slot_chains(slot: np.ndarray, n_t: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Consecutive holders of each slot among the draw positions' options.
-
-    ``slot (N, K)`` as in :attr:`Options.slot`. Returns, for each pair of consecutive
-    positions offering one slot (position ``src_pos`` at column ``src_col`` of ``slot``,
-    then ``dst_pos > src_pos``), the three ``(E,)`` int64 arrays.
-    """
-    pos, col = ((slot >= 0) & (slot < n_t)).nonzero()
-    held = slot[pos, col]
-    srt = (held * len(slot) + pos).argsort(kind="stable")  # by slot, then position
-    held, pos, col = held[srt], pos[srt], col[srt]
-    chain = (held[1:] == held[:-1]).nonzero()[0]
-    return pos[chain], col[chain], pos[chain + 1]
-
-
-def _first_taken(
-    src_pos: np.ndarray, src_col: np.ndarray, dst_pos: np.ndarray, pick: np.ndarray, n_d: int
-) -> int:
-    """First draw position where, in some particle, a track drawn earlier is an option
-    (``n_d`` if none): the next holder of a slot some draw ``pick (N, n_p)`` took at a
-    chain source of :func:`_slot_chains`.
-
-    Before it, the draws made as if no track were taken are already the sequential ones.
-    """
-    if not len(src_pos):
-        return n_d
-    taken = np.logical_or.reduce(pick[src_pos] == src_col[:, None], axis=1)
-    return int(np.minimum.reduce(dst_pos[taken], initial=n_d))
-
-
-def _redraw_sequential(
-    slot: np.ndarray,
-    n_t: int,
-    first: int,
-    positions: np.ndarray,
-    lg_all: np.ndarray,
-    u: np.ndarray,
-    out: tuple[np.ndarray, np.ndarray, np.ndarray],
-    check_zero: bool,
-) -> None:
-    """:func:`_redraw_levels` one position at a time, for few positions: the positions
-    ``positions (m,)`` (ascending, from ``first``) that share a slot with another, in draw
-    order; the draws before ``first`` are final."""
-    n_opt, _, n_p = lg_all.shape
-    read = slot.T.copy()  # (K, N) penalty row read by each option: row n_t is
-    read[read < 0] = n_t  # never set, for padding and birth
-    write = slot.reshape(-1)  # row set by a draw: its slot, -1 (last row) for a birth
-    top, total, pick = out
-    penalty = np.zeros((n_t + 2, n_p))  # 0 or -inf per (track, particle)
-    prow = np.arange(n_p)
-    penalty[write[pick[:first] + n_opt * np.arange(first)[:, None]], prow] = -np.inf
-    for i in positions.tolist():
-        masked = penalty[read[:, i]]  # (K, n_p)
-        if np.count_nonzero(masked):
-            t, c, k = _draw((lg_all[:, i] + masked)[:, None], u[i : i + 1])
-            if check_zero:
-                _no_zero_pick(c, k)
-            top[i], total[i], pick[i] = t[0], c[-1, 0], k[0]
-        penalty[write[pick[i] + n_opt * i], prow] = -np.inf
-
-
-def _levels(src: np.ndarray, dst: np.ndarray, n_d: int) -> np.ndarray:
-    """Longest-path levels ``(N,)`` of positions under the edges ``src -> dst`` (``E,``)."""
-    level = np.zeros(n_d, np.int64)
-    if not len(src):
-        return level
-    srt = dst.argsort(kind="stable")
-    src, dst = src[srt], dst[srt]
-    first = np.concatenate(([0], (dst[1:] != dst[:-1]).nonzero()[0] + 1))
-    dst = dst[first]
-    while True:
-        step = np.maximum.reduceat(level[src] + 1, first)
-        if not np.count_nonzero(step > level[dst]):
-            return level
-        np.maximum(level[dst], step, out=step)
-        level[dst] = step
-
-
-def _redraw_levels(
-    slot: np.ndarray,
-    n_t: int,
-    level: np.ndarray,
-    lg_all: np.ndarray,
-    u: np.ndarray,
-    out: tuple[np.ndarray, np.ndarray, np.ndarray],
-    check_zero: bool,
-) -> None:
-    """Redraw, level by level (:func:`draw_levels`), the positions whose options earlier
-    draws took, with those masked; updates ``out = (top, total, pick)`` (each
-    ``(N, n_p)``) in place. ``slot (N, K)`` as in :attr:`Options.slot`, ``level (N,)``,
-    ``lg_all (K, N, n_p)`` the logits per particle, ``u (N, n_p)`` the uniforms."""
-    n_opt, _, n_p = lg_all.shape
-    by_level = level.argsort(kind="stable")
-    ends = np.add.accumulate(np.bincount(level)).tolist()
-    read = slot.T.copy()  # (K, N) penalty row read by each option: row n_t is
-    read[read < 0] = n_t  # never set, for padding and birth
-    write = slot.reshape(-1)  # row set by a draw: its slot, -1 (last row) for a birth
-    penalty = np.zeros((n_t + 2, n_p))  # 0 or -inf per (track, particle)
-    prow = np.arange(n_p)
-    pick = out[2]
-    for lev, (start, end) in enumerate(zip([0, *ends[:-1]], ends, strict=True)):
-        at = by_level[start:end]
-        if lev:
-            _redraw(lg_all, u, penalty[read[:, at]], at, out, check_zero)
-        if end < ends[-1]:
-            penalty[write[pick[at] + n_opt * at[:, None]], prow] = -np.inf
-
-
-def draw_levels(slot: np.ndarray, n_t: int) -> np.ndarray:
-    """Dependency level of each draw position, for drawing positions level by level.
-
-    A draw at position ``i`` depends on the draws at earlier positions that share one of
-    its candidate slots (they may take it). Level 0: no such position; level ``l``: one
-    more than the highest level of the earlier positions sharing a slot with it. Positions
-    of one level share no slot, so, once all lower levels are drawn, each sees exactly the
-    tracks that the earlier positions took from its own options.
-
-    Parameters
-    ----------
-    slot : ndarray, shape (N, K), int64
-        Options of each draw position (:attr:`Options.slot`: slots, padding ``n_t``, birth
-        ``-1``).
-    n_t : int
-        Number of slots.
-
-    Returns
-    -------
-    ndarray, shape (N,), int64
-    """
-    src_pos, _, dst_pos = _slot_chains(slot, n_t)
-    return _levels(src_pos, dst_pos, len(slot))
-
-
-def _redraw(
-    lg_all: np.ndarray,
-    u: np.ndarray,
-    masked: np.ndarray,
-    at: np.ndarray,
-    out: tuple[np.ndarray, np.ndarray, np.ndarray],
-    check_zero: bool,
-) -> None:
-    """Redraw positions ``at (m,)`` whose options some particle has seen taken, in place.
-
-    ``masked (K, m, n_p)`` holds 0 or ``-inf`` per option and particle; ``out`` is the
-    ``(top, total, pick)`` of :func:`sample_options`, each ``(N, n_p)``. A position with
-    nothing masked keeps its draw (a redraw would give the same numbers).
-    """
-    if len(at) == 1:  # (the common case in small scenes, in fewer steps)
-        if not np.count_nonzero(masked):
-            return
-        sel, need = at, slice(None)
-    else:
-        need = np.logical_or.reduce(masked != 0, axis=(0, 2)).nonzero()[0]
-        if not len(need):
-            return
-        sel = at[need]
-    t, c, k = _draw(lg_all[:, sel] + masked[:, need], u[sel])
-    if check_zero:
-        _no_zero_pick(c, k)
-    top, total, pick = out
-    top[sel], total[sel], pick[sel] = t, c[-1], k
-
-
 @lru_cache(maxsize=64)
 def _flat_index(n: int, m: int) -> np.ndarray:
     """``arange(n * m).reshape(n, m)`` (read-only, cached)."""
     out = np.arange(n * m).reshape(n, m)
     out.setflags(write=False)
     return out
-
-
-def _draw(lg: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Inverse-CDF draws from softmax over the first axis of ``lg (K, M, n_p)`` with
-    uniforms ``u (M, n_p)``: the maxima ``(M, n_p)``, the CDFs of ``exp(lg - max)``
-    ``(K, M, n_p)`` and the drawn options ``(M, n_p)``.
-
-    The numbers of ``add.accumulate(exp(lg - max))`` and of the first option whose CDF
-    reaches ``u`` times the total, computed with ``exp`` only where ``lg`` is finite
-    (``exp(-inf) = 0``) and the running sum one option at a time (a strided accumulate is
-    slower) beyond ``_SMALL_DRAW`` columns, and the first option as the count of options
-    below (the CDF is non-decreasing).
-    """
-    top = np.maximum.reduce(lg, axis=0)
-    shifted = lg - top
-    if shifted[0].size <= _SMALL_DRAW:
-        cdf = np.add.accumulate(np.exp(shifted), axis=0)
-    else:
-        cdf = np.zeros(lg.shape)
-        np.exp(shifted, out=cdf, where=shifted > -np.inf)
-        for k in range(1, len(cdf)):
-            np.add(cdf[k - 1], cdf[k], out=cdf[k])
-    pick = np.add.reduce(cdf < u * cdf[-1], axis=0)
-    return top, cdf, pick
-
-
-def _no_zero_pick(cdf: np.ndarray, pick: np.ndarray) -> None:
-    """With ``u = 0`` the first option is drawn even at zero probability: draw the last
-    option (the birth) instead, in place."""
-    n_opt, m, n_p = cdf.shape
-    zero = cdf[pick, np.arange(m)[:, None], np.arange(n_p)] == 0
-    pick[zero] = n_opt - 1
 
 
 def normalized_weights(log_w: np.ndarray) -> np.ndarray:

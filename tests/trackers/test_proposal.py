@@ -9,10 +9,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from trackers import proposal
+from trackers import draws
+from trackers.draws import draw_levels
 from trackers.proposal import (
     branch,
-    draw_levels,
     effective_sample_size,
     normalized_weights,
     option_slots,
@@ -149,7 +149,7 @@ def test_draws_equal_one_at_a_time_sequential_sampling(n_t, n_d, seed) -> None:
 def test_redraws_by_levels_and_one_at_a_time_agree(monkeypatch, sequential) -> None:
     """Both redraw paths (dependency levels, or one position at a time) against the
     reference, on scenes with chains of shared candidates."""
-    monkeypatch.setattr(proposal, "_SEQUENTIAL", sequential)
+    monkeypatch.setattr(draws, "_SEQUENTIAL", sequential)
     rng = np.random.default_rng(3)
     for _ in range(60):
         n_t, n_d = (int(v) for v in rng.integers(1, [9, 12]))
