@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from trackers.arrays import nonzero
+
 _SEQUENTIAL = 12  # redraw at most this many positions one at a time, more by levels
 _SMALL_DRAW = 256  # draws of at most this many (position, particle) columns: plain exp and
 # accumulate (fewer calls); beyond, exp on finite logits and a running sum per option
@@ -104,7 +106,7 @@ def _slot_chains(slot: np.ndarray, n_t: int) -> tuple[np.ndarray, np.ndarray, np
     positions offering one slot (position ``src_pos`` at column ``src_col`` of ``slot``,
     then ``dst_pos > src_pos``), the three ``(E,)`` int64 arrays.
     """
-    pos, col = ((slot >= 0) & (slot < n_t)).nonzero()
+    pos, col = nonzero((slot >= 0) & (slot < n_t))
     held = slot[pos, col]
     srt = (held * len(slot) + pos).argsort(kind="stable")  # by slot, then position
     held, pos, col = held[srt], pos[srt], col[srt]

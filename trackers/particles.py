@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from trackers.arrays import nonzero
 from trackers.gallery import GallerySpec, running_mean_rows
 
 _ROW_FIELDS: tuple[str, ...] = ("x", "P", "label", "hits", "since", "gal", "gal_n", "bin_sq")
@@ -243,6 +244,6 @@ class ParticleTracks:
             self.ref = np.concatenate([self.ref, np.full((len(self.ref), extra), -1)], axis=1)
             alive = self.ref >= 0
         order = alive.argsort(axis=1, kind="stable")  # free slots first
-        hypothesis, det = births.nonzero()
+        hypothesis, det = nonzero(births)
         rank = births.cumsum(axis=1)[hypothesis, det] - 1
         return hypothesis, order[hypothesis, rank]

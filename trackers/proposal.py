@@ -19,6 +19,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from trackers.arrays import nonzero
 from trackers.draws import draw, no_zero_pick, resolve_taken
 
 
@@ -63,7 +64,7 @@ def option_slots(cand: np.ndarray, n_t: int) -> np.ndarray:
     col[:, :width] = n_t
     col[:, width] = -1
     if width:
-        det, t = cand.T.nonzero()  # by detection, slots ascending
+        det, t = nonzero(cand.T)  # by detection, slots ascending
         start = np.add.accumulate(n_cand) - n_cand  # first pair of each detection
         col[det, np.arange(len(det)) - start[det]] = t
     return col

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from trackers.arrays import nonzero
 from trackers.kalman import (
     CV_MEASURED,
     cv_measurement_noise,
@@ -125,7 +126,7 @@ class MotionModel:
         centre = x[:, CV_MEASURED]  # (R, 4)
         diff_x = z[:, 0] - centre[:, 0:1]  # (R, N)
         d2 = diff_x * inv[:, 0:1] * diff_x
-        r, j = (d2 <= gate * gate).nonzero()
+        r, j = nonzero(d2 <= gate * gate)
         near = d2[r, j]
         d2.fill(np.inf)
         diff = z[j] - centre[r]  # (k, 4)
@@ -288,7 +289,7 @@ class AssociationModel:
         """
         need = np.zeros((max(pool.n, 1), len(feats)), bool)  # (pool row, detection) pairs
         if not self.use_position:
-            i = valid.nonzero()[1]
+            i = nonzero(valid)[1]
             need[row[valid], det[i, 0]] = True
             dist = closest_bin_distance(pool, feats, need, self.birth_appearance)
             return (-self.gamma) * dist[row, det], -self.gamma * self.birth_appearance
@@ -296,7 +297,7 @@ class AssociationModel:
         multi = valid & (n_cand > 1)
         if not np.count_nonzero(multi):  # no detection has two candidates: all factors 1
             return 0.0, 0.0
-        i = multi.nonzero()[1]
+        i = nonzero(multi)[1]
         need[row[multi], det[i, 0]] = True
         dist = closest_bin_distance(pool, feats, need, self.birth_appearance)
         score = np.where(multi, (-self.gamma) * dist[row, det], -np.inf)
@@ -328,7 +329,7 @@ def closest_bin_distance(
     """
     out = np.empty(pairs.shape)
     out.fill(np.inf)
-    r, j = pairs.nonzero()
+    r, j = nonzero(pairs)
     if len(r) == 0:
         return out
     bins = pool.bins(r)  # (k, L, D)
