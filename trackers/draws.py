@@ -26,23 +26,22 @@ def draw(lg: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndar
     uniforms ``u (M, n_p)``: the maxima ``(M, n_p)``, the CDFs of ``exp(lg - max)``
     ``(K, M, n_p)`` and the drawn options ``(M, n_p)``.
 
-    The numbers of ``add.accumulate(exp(lg - max))`` and of the first option whose CDF
-    reaches ``u`` times the total, computed with ``exp`` only where ``lg`` is finite
-    (``exp(-inf) = 0``) and the running sum one option at a time (a strided accumulate is
-    slower) beyond ``_SMALL_DRAW`` columns, and the first option as the count of options
-    below (the CDF is non-decreasing).
+    Beyond ``_SMALL_DRAW`` columns, the same numbers in fewer element operations: ``exp``
+    only where ``lg`` is finite (``exp(-inf) = 0``), the running sum one option at a time
+    (a strided accumulate is slower), and the first option reaching ``u`` times the total
+    as the count of options below it (the CDF is non-decreasing; a strided ``argmax`` is
+    slower).
     """
     top = np.maximum.reduce(lg, axis=0)
     shifted = lg - top
     if shifted[0].size <= _SMALL_DRAW:
         cdf = np.add.accumulate(np.exp(shifted), axis=0)
-    else:
-        cdf = np.zeros(lg.shape)
-        np.exp(shifted, out=cdf, where=shifted > -np.inf)
-        for k in range(1, len(cdf)):
-            np.add(cdf[k - 1], cdf[k], out=cdf[k])
-    pick = np.add.reduce(cdf < u * cdf[-1], axis=0)
-    return top, cdf, pick
+        return top, cdf, (cdf >= u * cdf[-1]).argmax(axis=0)
+    cdf = np.zeros(lg.shape)
+    np.exp(shifted, out=cdf, where=shifted > -np.inf)
+    for k in range(1, len(cdf)):
+        np.add(cdf[k - 1], cdf[k], out=cdf[k])
+    return top, cdf, np.add.reduce(cdf < u * cdf[-1], axis=0)
 
 
 def no_zero_pick(cdf: np.ndarray, pick: np.ndarray) -> None:
@@ -153,10 +152,12 @@ def _redraw_sequential(
     for i in positions.tolist():
         masked = penalty[read[:, i]]  # (K, n_p)
         if np.count_nonzero(masked):
-            t, c, k = draw((lg_all[:, i] + masked)[:, None], u[i : i + 1])
-            if check_zero:
-                no_zero_pick(c, k)
-            top[i], total[i], pick[i] = t[0], c[-1, 0], k[0]
+            lg = lg_all[:, i] + masked
+            if np.count_nonzero(lg != lg_all[:, i]):  # some possible option was taken
+                t, c, k = draw(lg[:, None], u[i : i + 1])
+                if check_zero:
+                    no_zero_pick(c, k)
+                top[i], total[i], pick[i] = t[0], c[-1, 0], k[0]
         penalty[write[pick[i] + n_opt * i], prow] = -np.inf
 
 
@@ -240,22 +241,20 @@ def _redraw(
     out: tuple[np.ndarray, np.ndarray, np.ndarray],
     check_zero: bool,
 ) -> None:
-    """Redraw positions ``at (m,)`` whose options some particle has seen taken, in place.
+    """Redraw positions ``at (m,)`` where some particle has seen a possible option taken,
+    in place.
 
     ``masked (K, m, n_p)`` holds 0 or ``-inf`` per option and particle; ``out`` is the
-    ``(top, total, pick)`` of :func:`sample_options`, each ``(N, n_p)``. A position with
-    nothing masked keeps its draw (a redraw would give the same numbers).
+    ``(top, total, pick)`` of :func:`resolve_taken`, each ``(N, n_p)``. A position where
+    no particle lost a finite option keeps its draw (a redraw would give the same numbers).
     """
-    if len(at) == 1:  # (the common case in small scenes, in fewer steps)
-        if not np.count_nonzero(masked):
-            return
-        sel, need = at, slice(None)
-    else:
-        need = np.logical_or.reduce(masked != 0, axis=(0, 2)).nonzero()[0]
-        if not len(need):
-            return
-        sel = at[need]
-    t, c, k = draw(lg_all[:, sel] + masked[:, need], u[sel])
+    lg = lg_all[:, at]
+    lg_masked = lg + masked
+    need = np.logical_or.reduce(lg_masked != lg, axis=(0, 2)).nonzero()[0]
+    if not len(need):
+        return
+    sel = at[need]
+    t, c, k = draw(lg_masked[:, need], u[sel])
     if check_zero:
         no_zero_pick(c, k)
     top, total, pick = out

@@ -26,6 +26,7 @@ from trackers.proposal import Options, option_slots
 
 _LOG_2PI = float(np.log(2.0 * np.pi))
 _S_DIAG = CV_MEASURED * 7  # flat (i, i) entries of the 6×6 P picked by C
+_GATE_FIRST = 2048  # (pool row, detection) pairs from which gating comes before scoring
 
 
 @dataclass(frozen=True)
@@ -117,9 +118,12 @@ class MotionModel:
         ``d² (R, N)`` bit for bit; other pairs get a value ``> gate²`` (``inf`` for most).
         The terms ``Δ_i² / S_ii`` are non-negative, so a pair whose horizontal term alone
         exceeds ``gate²`` is beyond the gate: only that term is computed for all pairs, the
-        other three for the pairs it lets through.
+        other three for the pairs it lets through. Below ``_GATE_FIRST`` pairs, the dense
+        :meth:`innovations` (fewer steps).
         """
         n = max(pool.n, 1)
+        if n * len(z) < _GATE_FIRST:
+            return self.innovations(pool, z)
         x, P = pool.x[:n], pool.P[:n]
         s = P.reshape(n, 36)[:, _S_DIAG] + self.measurement_var(x[:, 5:6])  # diag S
         inv = 1.0 / s

@@ -140,7 +140,8 @@ def test_pool_compaction_does_not_change_the_output(monkeypatch) -> None:
         np.testing.assert_array_equal(a.det_index, b.det_index)
 
 
-def test_innovations_and_appearance_distances_match_direct_formulas() -> None:
+def test_innovations_and_appearance_distances_match_direct_formulas(monkeypatch) -> None:
+    from trackers import rbpf_model
     from trackers.gallery import GallerySpec, min_bin_distance
     from trackers.kalman import CV_H, cv_measurement_noise, kf_project, mahalanobis_sq
     from trackers.particles import TrackPool
@@ -162,6 +163,7 @@ def test_innovations_and_appearance_distances_match_direct_formulas() -> None:
     z_pred, S = kf_project(pool.x[rows], pool.P[rows], CV_H, R)
     np.testing.assert_allclose(d2, mahalanobis_sq(z, z_pred, S), rtol=1e-10)
     np.testing.assert_allclose(logdet, np.linalg.slogdet(S)[1], rtol=1e-12)
+    monkeypatch.setattr(rbpf_model, "_GATE_FIRST", 0)  # the gated path even for 4 x 3 pairs
     for gate in (0.5, 2.0, 8.0, 1e3):  # gated: the same bits inside the gate
         d2_g, logdet_g = motion.gated_innovations(pool, z, gate)
         inside = d2 <= gate**2
