@@ -7,9 +7,9 @@ uniform, from a softmax over its candidate tracks still free plus a "birth" opti
 
 A frame's choices are laid out as :class:`Options` (each detection's candidate slots, a
 birth last, options on the leading axis). All particles and detections are drawn in one
-vectorized step as if no track were taken; only from the first detection where an earlier
-draw took one of its options are detections redrawn one at a time with those masked, which
-gives exactly the sequential draws.
+vectorized step as if no track were taken. Only detections sharing a candidate slot with an
+earlier one can see a track taken; they are redrawn with the taken tracks masked
+(:mod:`trackers.draws`), which gives exactly the sequential draws.
 """
 
 from __future__ import annotations
@@ -18,6 +18,9 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
+
+from trackers.arrays import nonzero
+from trackers.draws import draw, no_zero_pick, resolve_taken
 
 
 @dataclass(frozen=True)
@@ -58,10 +61,12 @@ def option_slots(cand: np.ndarray, n_t: int) -> np.ndarray:
     n_cand = np.add.reduce(cand, axis=0)
     width = int(np.maximum.reduce(n_cand, initial=0))
     col = np.empty((cand.shape[1], width + 1), np.int64)
-    if width:
-        first = (~cand).argsort(axis=0, kind="stable")[:width].T  # candidates first
-        col[:, :width] = np.where(np.arange(width) < n_cand[:, None], first, n_t)
+    col[:, :width] = n_t
     col[:, width] = -1
+    if width:
+        det, t = nonzero(cand.T)  # by detection, slots ascending
+        start = np.add.accumulate(n_cand) - n_cand  # first pair of each detection
+        col[det, np.arange(len(det)) - start[det]] = t
     return col
 
 
@@ -130,9 +135,9 @@ def sample_options(
     Notes
     -----
     All detections are first drawn at once as if no track were taken. A detection none of
-    whose options (in any particle) was taken by an earlier one keeps that draw, exactly;
-    from the first detection where that fails, the detections are redrawn one at a time
-    with the taken tracks masked (only where some particle is affected).
+    whose options (in any particle) was taken by an earlier one keeps that draw, exactly.
+    The others are redrawn with the taken tracks masked (:func:`trackers.draws.resolve_taken`),
+    which gives the same numbers as redrawing one detection at a time in draw order.
     """
     n_opt, n_d, n_h = opts.logit.shape
     n_t = opts.possible.shape[1]
@@ -142,65 +147,20 @@ def sample_options(
         return np.full((n_p, 0), -1, np.int64), np.zeros(n_p), np.zeros((0, n_p), np.int64)
     u = rng.random((n_d, n_p))  # row i: one uniform per particle for detection order[i]
     lg_all = opts.logit[:, :, rows_h]  # (K, N, n_p)
-    # Penalty rows: a drawn track sets its own; a birth sets the last one (-1, never read).
-    write = opts.slot.reshape(-1)
+    write = opts.slot.reshape(-1)  # flat option slots: -1 a birth, n_t padding
     offset = n_opt * np.arange(n_d)[:, None]
     check_zero = np.count_nonzero(u) < u.size
-    top, cdf, pick = _draw(lg_all, u)
+    top, cdf, pick = draw(lg_all, u)
     total = cdf[-1]  # (a view; redraws below overwrite it)
     if check_zero:
-        _no_zero_pick(cdf, pick)
+        no_zero_pick(cdf, pick)
+    resolve_taken(opts.slot, n_t, lg_all, u, (top, total, pick), check_zero)
     chosen = write[pick + offset]  # (N, n_p): drawn track, or -1 for a birth
-    first = _first_conflict(opts.possible, rows_h, opts.order, chosen)
-    if first < n_d:
-        prow = np.arange(n_p)
-        read = opts.slot.T.copy()  # (K, N) penalty row read by each option: row n_t is
-        read[read < 0] = n_t  # never set, for padding and birth
-        penalty = np.zeros((n_t + 2, n_p))  # 0 or -inf per (track, particle)
-        penalty[chosen[:first], prow] = -np.inf
-        for i in range(first, n_d):
-            masked = penalty[read[:, i]]  # (K, n_p)
-            if np.count_nonzero(masked):
-                t, c, k = _draw((lg_all[:, i] + masked)[:, None], u[i : i + 1])
-                if check_zero:
-                    _no_zero_pick(c, k)
-                top[i], total[i], pick[i] = t[0], c[-1, 0], k[0]
-            if i + 1 < n_d:
-                penalty[write[pick[i] + n_opt * i], prow] = -np.inf
-        chosen = write[pick + offset]
     at_pick = pick * (n_d * n_p) + _flat_index(n_d, n_p)
     lp = lg_all.reshape(-1)[at_pick] - top - np.log(total)  # (N, n_p)
     assign = np.empty((n_p, n_d), np.int64)
     assign[:, opts.order] = chosen.T
     return assign, np.add.reduce(lp, axis=0), pick
-
-
-def _first_conflict(
-    possible: np.ndarray, rows_h: np.ndarray, order: np.ndarray, chosen: np.ndarray
-) -> int:
-    """First draw position where, in some particle, a track drawn earlier is an option.
-
-    ``possible (H, T, N)`` candidate pairs, ``chosen (N, n_p)`` the drawn track per draw
-    position (``-1`` for a birth); ``N`` if there is no such position.
-
-    For each (hypothesis, track) the earliest position any of its particles drew it is
-    found with one scatter-min; a candidate pair (h, t, detection at position i) is a
-    conflict when that earliest position is before i. O(N n_p + H T N) instead of the
-    O(N² n_p) of comparing every pair of positions in every particle.
-    """
-    n_h, n_t, n_d = possible.shape
-    if n_d < 2:
-        return n_d
-    drew = chosen >= 0
-    first = np.full((n_h, n_t), n_d, np.int64)
-    pos, part = drew.nonzero()
-    np.minimum.at(first, (rows_h[part], chosen[pos, part]), pos)
-    h, t, j = possible.nonzero()
-    at = np.empty(n_d, np.int64)
-    at[order] = np.arange(n_d)
-    i = at[j]
-    hit = first[h, t] < i
-    return int(i[hit].min()) if np.count_nonzero(hit) else n_d
 
 
 @lru_cache(maxsize=64)
@@ -209,32 +169,6 @@ def _flat_index(n: int, m: int) -> np.ndarray:
     out = np.arange(n * m).reshape(n, m)
     out.setflags(write=False)
     return out
-
-
-@lru_cache(maxsize=64)
-def _earlier(n: int) -> np.ndarray:
-    """``(n, n)`` bool, ``[i', i]`` true where ``i' < i`` (read-only, cached)."""
-    out = np.arange(n)[:, None] < np.arange(n)
-    out.setflags(write=False)
-    return out
-
-
-def _draw(lg: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Inverse-CDF draws from softmax over the first axis of ``lg (K, M, n_p)`` with
-    uniforms ``u (M, n_p)``: the maxima ``(M, n_p)``, the CDFs of ``exp(lg - max)``
-    ``(K, M, n_p)`` and the drawn options ``(M, n_p)``."""
-    top = np.maximum.reduce(lg, axis=0)
-    cdf = np.add.accumulate(np.exp(lg - top), axis=0)
-    pick = (cdf >= u * cdf[-1]).argmax(axis=0)
-    return top, cdf, pick
-
-
-def _no_zero_pick(cdf: np.ndarray, pick: np.ndarray) -> None:
-    """With ``u = 0`` the first option is drawn even at zero probability: draw the last
-    option (the birth) instead, in place."""
-    n_opt, m, n_p = cdf.shape
-    zero = cdf[pick, np.arange(m)[:, None], np.arange(n_p)] == 0
-    pick[zero] = n_opt - 1
 
 
 def normalized_weights(log_w: np.ndarray) -> np.ndarray:

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from trackers.arrays import nonzero
 from trackers.kalman import (
     CV_MEASURED,
     cv_measurement_noise,
@@ -25,6 +26,7 @@ from trackers.proposal import Options, option_slots
 
 _LOG_2PI = float(np.log(2.0 * np.pi))
 _S_DIAG = CV_MEASURED * 7  # flat (i, i) entries of the 6×6 P picked by C
+_GATE_FIRST = 2048  # (pool row, detection) pairs from which gating comes before scoring
 
 
 @dataclass(frozen=True)
@@ -107,6 +109,36 @@ class MotionModel:
         d2 = terms[..., 0] + terms[..., 1] + terms[..., 2] + terms[..., 3]
         return d2, log_s[:, 0] + log_s[:, 1] + log_s[:, 2] + log_s[:, 3]
 
+    def gated_innovations(
+        self, pool: TrackPool, z: np.ndarray, gate: float
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`innovations` computed in full only near the gate.
+
+        Returns the same ``log|S| (R,)`` and, for every pair with ``d² <= gate²``, the same
+        ``d² (R, N)`` bit for bit; other pairs get a value ``> gate²`` (``inf`` for most).
+        The terms ``Δ_i² / S_ii`` are non-negative, so a pair whose horizontal term alone
+        exceeds ``gate²`` is beyond the gate: only that term is computed for all pairs, the
+        other three for the pairs it lets through. Below ``_GATE_FIRST`` pairs, the dense
+        :meth:`innovations` (fewer steps).
+        """
+        n = max(pool.n, 1)
+        if n * len(z) < _GATE_FIRST:
+            return self.innovations(pool, z)
+        x, P = pool.x[:n], pool.P[:n]
+        s = P.reshape(n, 36)[:, _S_DIAG] + self.measurement_var(x[:, 5:6])  # diag S
+        inv = 1.0 / s
+        centre = x[:, CV_MEASURED]  # (R, 4)
+        diff_x = z[:, 0] - centre[:, 0:1]  # (R, N)
+        d2 = diff_x * inv[:, 0:1] * diff_x
+        r, j = nonzero(d2 <= gate * gate)
+        near = d2[r, j]
+        d2.fill(np.inf)
+        diff = z[j] - centre[r]  # (k, 4)
+        terms = diff * inv[r] * diff
+        d2[r, j] = near + terms[:, 1] + terms[:, 2] + terms[:, 3]
+        log_s = np.log(s)
+        return d2, log_s[:, 0] + log_s[:, 1] + log_s[:, 2] + log_s[:, 3]
+
 
 @dataclass(frozen=True)
 class PairScores:
@@ -178,7 +210,7 @@ class AssociationModel:
         position = self.use_position or not appearance  # no features: position alone
         alive = ref >= 0
         if position:
-            d2, logdet = motion.innovations(pool, z)  # per pool row
+            d2, logdet = motion.gated_innovations(pool, z, self.gate)  # per pool row
             ok_row = d2 <= self.gate**2
             possible = ok_row[np.maximum(ref, 0)] & alive[..., None]  # (H, C, N)
         else:
@@ -193,22 +225,21 @@ class AssociationModel:
         row = np.maximum(opt_row, 0)
         det = order[:, None]
         if position:
-            valid = (opt_row >= 0) & ok_row[row, det]
-            d2_ld = d2 + logdet[:, None]  # d² + log|S|
+            d2_opt = d2[row, det]  # (K, N, H); > gate² where not valid
+            valid = (opt_row >= 0) & (d2_opt <= self.gate**2)
+            d2_ld = d2_opt + logdet[row]  # d² + log|S|
             log_var_b = np.log(2.0 * motion.measurement_var(z[order, 3:4]))  # a birth's S = 2R
             # birth d² + log|S|, (N, 1) in draw order
             d2_ld_b = self.birth_distance**2 + (
                 log_var_b[:, 0:1] + log_var_b[:, 1:2] + log_var_b[:, 2:3] + log_var_b[:, 3:4]
             )
-            per_row = np.empty((2, *d2.shape))  # proposal logit, target log-factor
             if self.spatial_score == "gaussian":
-                np.multiply(-0.5 * self.beta, d2_ld, out=per_row[0])
+                logit = np.multiply(-0.5 * self.beta, d2_ld)
                 birth_logit = (-0.5 * self.beta) * d2_ld_b
             else:  # the paper's softmin over the Mahalanobis distance
-                np.multiply(-self.beta, np.sqrt(d2), out=per_row[0])
+                logit = np.multiply(-self.beta, np.sqrt(d2_opt))
                 birth_logit = np.full((n_det, 1), -self.beta * self.birth_distance)
-            np.subtract(np.log(self.p_detect), 0.5 * (d2_ld + 4 * _LOG_2PI), out=per_row[1])
-            logit, loglik = per_row[:, row, det]
+            loglik = np.subtract(np.log(self.p_detect), 0.5 * (d2_ld + 4 * _LOG_2PI))
             birth_ll = np.log(self.birth_prior) - 0.5 * (d2_ld_b + 4 * _LOG_2PI)
         else:
             valid = opt_row >= 0
@@ -262,7 +293,7 @@ class AssociationModel:
         """
         need = np.zeros((max(pool.n, 1), len(feats)), bool)  # (pool row, detection) pairs
         if not self.use_position:
-            i = valid.nonzero()[1]
+            i = nonzero(valid)[1]
             need[row[valid], det[i, 0]] = True
             dist = closest_bin_distance(pool, feats, need, self.birth_appearance)
             return (-self.gamma) * dist[row, det], -self.gamma * self.birth_appearance
@@ -270,7 +301,7 @@ class AssociationModel:
         multi = valid & (n_cand > 1)
         if not np.count_nonzero(multi):  # no detection has two candidates: all factors 1
             return 0.0, 0.0
-        i = multi.nonzero()[1]
+        i = nonzero(multi)[1]
         need[row[multi], det[i, 0]] = True
         dist = closest_bin_distance(pool, feats, need, self.birth_appearance)
         score = np.where(multi, (-self.gamma) * dist[row, det], -np.inf)
@@ -302,7 +333,7 @@ def closest_bin_distance(
     """
     out = np.empty(pairs.shape)
     out.fill(np.inf)
-    r, j = pairs.nonzero()
+    r, j = nonzero(pairs)
     if len(r) == 0:
         return out
     bins = pool.bins(r)  # (k, L, D)

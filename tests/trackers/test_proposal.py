@@ -5,9 +5,12 @@ from __future__ import annotations
 import itertools
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from trackers import draws
+from trackers.draws import draw_levels
 from trackers.proposal import (
     branch,
     effective_sample_size,
@@ -142,6 +145,25 @@ def test_draws_equal_one_at_a_time_sequential_sampling(n_t, n_d, seed) -> None:
         assert np.isclose(np.exp(log_q[p]), ref, rtol=1e-9)
 
 
+@pytest.mark.parametrize("sequential", [0, 10**9])
+def test_redraws_by_levels_and_one_at_a_time_agree(monkeypatch, sequential) -> None:
+    """Both redraw paths (dependency levels, or one position at a time) against the
+    reference, on scenes with chains of shared candidates."""
+    monkeypatch.setattr(draws, "_SEQUENTIAL", sequential)
+    rng = np.random.default_rng(3)
+    for _ in range(60):
+        n_t, n_d = (int(v) for v in rng.integers(1, [9, 12]))
+        logits = rng.normal(size=(4, n_t, n_d)) * 2
+        logits[rng.random(logits.shape) < rng.uniform(0.3, 0.8)] = -np.inf
+        birth = rng.normal(size=(4, n_d))
+        rows = rng.integers(0, 4, 12)
+        order = rng.permutation(n_d)
+        seed = int(rng.integers(2**31))
+        assign, _ = sample_assignments(logits, birth, order, np.random.default_rng(seed), rows)
+        u = np.random.default_rng(seed).random((n_d, 12))
+        np.testing.assert_array_equal(assign, _reference_draws(logits, birth, order, rows, u))
+
+
 class _ZeroUniforms:
     """A stand-in generator whose uniforms are all exactly 0."""
 
@@ -173,25 +195,17 @@ def test_option_slots_layout() -> None:
     assert slot.tolist() == [[0, 2, -1], [3, 3, -1], [0, 1, -1]]
 
 
-def test_first_conflict_equals_pairwise_definition() -> None:
-    """The scatter-min search against the definition: the first draw position i where, in
-    some particle, a track drawn at an earlier position is a candidate of detection order[i]."""
-    from trackers.proposal import _first_conflict
-
+def test_draw_levels_follow_shared_slots() -> None:
+    """Levels against the definition: 0 without an earlier position sharing a real slot,
+    else one more than the highest level of those positions."""
     rng = np.random.default_rng(12)
-    for _ in range(500):
-        n_h, n_t, n_d, n_p = (int(v) for v in rng.integers(1, [4, 7, 8, 6]))
-        possible = rng.random((n_h, n_t, n_d)) < rng.uniform(0.05, 0.9)
-        rows_h = rng.integers(0, n_h, n_p)
-        order = rng.permutation(n_d)
-        chosen = rng.integers(-1, n_t, (n_d, n_p))
-        expected = n_d
+    for _ in range(300):
+        n_t, n_d = (int(v) for v in rng.integers(1, [7, 9]))
+        cand = rng.random((n_t, n_d)) < rng.uniform(0.05, 0.7)
+        slot = option_slots(cand, n_t)
+        real = [set(row[(row >= 0) & (row < n_t)].tolist()) for row in slot]
+        expected: list[int] = []
         for i in range(n_d):
-            if any(
-                chosen[k, p] >= 0 and possible[rows_h[p], chosen[k, p], order[i]]
-                for k in range(i)
-                for p in range(n_p)
-            ):
-                expected = i
-                break
-        assert _first_conflict(possible, rows_h, order, chosen) == expected
+            before = [expected[k] + 1 for k in range(i) if real[k] & real[i]]
+            expected.append(max(before, default=0))
+        assert draw_levels(slot, n_t).tolist() == expected
