@@ -106,6 +106,8 @@ def _ci(values: np.ndarray, column: str, scale: float = 1.0, digits: int = 1) ->
     mean, lo, hi = mean_ci(np.asarray(values, dtype=np.float64), unit=unit_bounded(column))
     if not np.isfinite(mean):
         return ""
+    if column == AGREE:
+        lo = max(lo, 0.0)  # a time: the t interval is cut at zero
     return f"{scale * mean:.{digits}f} [{scale * lo:.{digits}f}, {scale * hi:.{digits}f}]"
 
 
@@ -129,13 +131,16 @@ def setting_row(part: pd.DataFrame) -> dict[str, Any]:
 
 
 def own_setting_table(table: pd.DataFrame, own: dict[str, dict[str, Any]]) -> pd.DataFrame:
-    """Every (scenario, policy) at the scenario's own values of its swept keys."""
+    """Every (scenario, policy) at the scenario's own values of its swept keys; a key whose
+    own value was not swept for that policy (fp16 where only int8 ran) does not select."""
     records = []
     for (scenario, policy), part in table.groupby(["scenario", POLICY], sort=False):
         keep = np.ones(len(part), dtype=bool)
         for key, value in own[scenario].items():
             if key in part and part[key].notna().any():
-                keep &= (part[key] == value).to_numpy()
+                match = (part[key] == value).to_numpy()
+                if match.any():
+                    keep &= match
         if keep.any():
             sel = part[keep]
             records.append({"scenario": scenario, "policy": policy,
@@ -288,8 +293,9 @@ def report_text(
         "",
         "IDF1, IDP, IDR in %, mean [95 % CI over seeds, logit-bounded]; agreement: time from "
         "a person's first sighting by a later camera to that camera's online label matching "
-        "the earlier camera's final one (s, over the pairs that agreed), and the share of "
-        "pairs that never agreed.",
+        "the earlier camera's final one (s, over the pairs that agreed; the interval cut at "
+        "zero), and the share of pairs that never agreed. A key whose own value the study "
+        "did not sweep (a scenario's fp16 where only int8 ran) is taken at the swept value.",
         "",
         markdown_table(own, index=False, digits=1) if len(own) else "(no run at the own setting)",
         "",

@@ -385,17 +385,18 @@ def multicam_summary(multi: pd.DataFrame) -> pd.DataFrame:
             row[label] = _mean_ci_text(part[col], 100.0, unit=True) if col in part else ""
         row["bytes_per_node_s"] = round(float(part["bytes_per_node_s"].mean()), 1)
         if "agreement_s" in part:
-            row["agreement s"] = _mean_ci_text(part["agreement_s"], 1.0, unit=False)
+            row["agreement s"] = _mean_ci_text(part["agreement_s"], 1.0, unit=False, floor=0.0)
         records.append(row)
     return pd.DataFrame(records)
 
 
-def _mean_ci_text(values: pd.Series, scale: float, unit: bool) -> str:
+def _mean_ci_text(values: pd.Series, scale: float, unit: bool, floor: float = -np.inf) -> str:
     from analysis.stats import mean_ci
 
     mean, lo, hi = mean_ci(values.to_numpy(np.float64), unit=unit)
     if not np.isfinite(mean):
         return ""
+    lo = max(lo, floor)  # a time: the t-interval is cut at zero
     if len(values.dropna()) < 2:
         return f"{scale * mean:.1f}"
     return f"{scale * mean:.1f} [{scale * lo:.1f}, {scale * hi:.1f}]"

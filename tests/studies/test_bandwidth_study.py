@@ -198,6 +198,9 @@ def test_report_tables_on_a_hand_made_table() -> None:
     table = pd.DataFrame(rows)
     own = own_setting_table(table, {"w": {"fusion.bins": 6}})
     assert list(own["setting"]) == ["bins=6"] and own["seeds"].iloc[0] == 2
+    assert own["agreement s"].iloc[0] == "3.0 [0.0, 15.7]"  # 3 ± 12.706 · 1, cut at zero
+    unswept = own_setting_table(table, {"w": {"fusion.bins": 8}})  # own value never swept
+    assert unswept["seeds"].iloc[0] == 4  # the key does not select: both settings
     assert own["online IDF1"].iloc[0].startswith("71.5 [")  # mean of 0.71 and 0.72
     assert own["B/node/s"].iloc[0] == 300.0 and own["never agreed %"].iloc[0] == 25.0
     best = best_setting_table(table)

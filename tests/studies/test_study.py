@@ -97,5 +97,5 @@ def test_multicam_summary_bounded_intervals_and_counts() -> None:
                     .replace("]", "").split())  # fmt: skip
     assert mean == 98.5 and lo < mean < hi <= 100.0  # a symmetric t-interval would pass 100
     assert row["IDP"].startswith("100.0 [")  # every seed at 1: clipped, never above 100
-    # seconds are not bounded: the plain t-interval 2 ± 4.303 · 1 / √3
-    assert row["agreement s"] == "2.0 [-0.5, 4.5]"
+    # seconds: the t-interval 2 ± 4.303 · 1 / √3 = [-0.48, 4.48], cut at zero
+    assert row["agreement s"] == "2.0 [0.0, 4.5]"
