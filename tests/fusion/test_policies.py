@@ -1,10 +1,10 @@
 """Sharing policies on the three-camera walkway (non-overlapping views), calibrated looks.
 
-What the study finds with the calibrated ``pets-cnn`` appearance (seeds 1–5): with the
-end-of-run labels every sharing policy gives far more multi-camera identity than no sharing
-(final IDF1 ≈ 0.36 without, 0.50–0.65 with), while the ordering among ``mean``,
-``orientation`` and ``detections`` is not stable (at the scenario's shipped match threshold
-``mean`` leads). As held frame by frame (``multicam_online``) the policies are all within a
+What the studies find with the calibrated ``pets-cnn`` appearance (test seeds 1–5, the
+match threshold 0.6 chosen on tuning seeds 101–102): with the end-of-run labels every sharing
+policy gives clearly more multi-camera identity than no sharing (final IDF1 ≈ 0.36 without,
+0.45–0.48 with), while the ordering among ``mean``, ``orientation`` and ``detections`` is not
+stable (their intervals overlap; with RBPF per node orientation leads mean). As held frame by frame (``multicam_online``) the policies are all within a
 few points of no sharing on this non-overlapping walkway: matches are made late, after the
 people have left the views. The tests assert only the first finding, as a statement over
 five seeds with 95 % intervals, plus two properties that hold on any seed:
