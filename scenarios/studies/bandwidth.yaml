@@ -1,7 +1,7 @@
 # bandwidth — the accuracy-vs-bandwidth study: how much multi-camera identity does each byte buy,
 # at operating points chosen on tuning seeds, reported on disjoint test seeds?
 #
-#     simnet study bandwidth --out study-bandwidth            # full: about 1.3 h on 2 cores
+#     simnet study bandwidth --out study-bandwidth            # full: about 1.5 h on 2 cores
 #     simnet study bandwidth --out study-quick --quick        # smoke run (reduced grid)
 #     simnet study bandwidth --out study-bandwidth --from-store   # report only, seconds
 #
@@ -38,6 +38,7 @@ policies:                      # policy: the axes it is swept over
 scenarios:
   walkway3:
     file: ../walkway3.yaml
+    axes: {precision: [fp16, int8]}   # the precision axis, swept on one scenario
     skip: [positions]          # image-plane trackers: no ground states to share
   campus:
     file: ../campus.yaml

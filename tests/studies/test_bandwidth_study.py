@@ -112,9 +112,10 @@ def test_tiny_study_end_to_end(tmp_path: Path) -> None:
 def test_shipped_study_plan_counts(tmp_path: Path) -> None:
     plan = study_plan(DEFAULT_STUDY, tmp_path)
     counts = {(j.scenario, j.policy): j.n_runs for j in plan.test}
-    # orientation: 2 bins x 1 precision x 2 periods x 5 seeds; random: 1 x 1 x 2 x 5
-    assert counts[("walkway3", "orientation")] == 20
-    assert counts[("walkway3", "random")] == 10
+    # walkway3 sweeps precision: orientation 2 bins x 2 precisions x 2 periods x 5 seeds
+    assert counts[("walkway3", "orientation")] == 40
+    assert counts[("walkway3", "random")] == 20
+    assert counts[("campus", "orientation")] == 20  # int8 only
     assert counts[("walkway3", "none")] == 5
     assert counts[("walkway3", "full")] == 5
     assert ("walkway3", "positions") not in counts
