@@ -130,17 +130,29 @@ def setting_row(part: pd.DataFrame) -> dict[str, Any]:
     return row
 
 
+def _nearest(swept: list[Any], value: Any) -> Any:
+    """The swept value standing for an own value that was not swept: the nearest on a log
+    scale for positive numbers (ties: the smaller), else the first swept."""
+    numbers = [v for v in swept if isinstance(v, int | float) and not isinstance(v, bool)]
+    if len(numbers) == len(swept) and isinstance(value, int | float) and value > 0:
+        if all(v > 0 for v in numbers):
+            return min(sorted(numbers), key=lambda v: abs(np.log(v / value)))
+    return swept[0]
+
+
 def own_setting_table(table: pd.DataFrame, own: dict[str, dict[str, Any]]) -> pd.DataFrame:
-    """Every (scenario, policy) at the scenario's own values of its swept keys; a key whose
-    own value was not swept for that policy (fp16 where only int8 ran) does not select."""
+    """Every (scenario, policy) at the scenario's own values of its swept keys; an own value
+    that was not swept for that policy (fp16 where only int8 ran, a period between two
+    swept ones) is replaced by the nearest swept value (:func:`_nearest`)."""
     records = []
     for (scenario, policy), part in table.groupby(["scenario", POLICY], sort=False):
         keep = np.ones(len(part), dtype=bool)
         for key, value in own[scenario].items():
             if key in part and part[key].notna().any():
-                match = (part[key] == value).to_numpy()
-                if match.any():
-                    keep &= match
+                swept = list(dict.fromkeys(part[key].dropna().tolist()))
+                if value not in swept:
+                    value = _nearest(swept, value)
+                keep &= (part[key] == value).to_numpy()
         if keep.any():
             sel = part[keep]
             records.append({"scenario": scenario, "policy": policy,
@@ -294,8 +306,9 @@ def report_text(
         "IDF1, IDP, IDR in %, mean [95 % CI over seeds, logit-bounded]; agreement: time from "
         "a person's first sighting by a later camera to that camera's online label matching "
         "the earlier camera's final one (s, over the pairs that agreed; the interval cut at "
-        "zero), and the share of pairs that never agreed. A key whose own value the study "
-        "did not sweep (a scenario's fp16 where only int8 ran) is taken at the swept value.",
+        "zero), and the share of pairs that never agreed. An own value the study did not sweep "
+        "is replaced by the nearest swept one (log scale, ties to the smaller; fp16 by int8 "
+        "where only int8 ran): the `setting` column names what was used.",
         "",
         markdown_table(own, index=False, digits=1) if len(own) else "(no run at the own setting)",
         "",

@@ -186,7 +186,12 @@ def test_multicam_runs_use_the_tuned_values(tmp_path: Path) -> None:
 
 
 def test_report_tables_on_a_hand_made_table() -> None:
-    from simnet.bandwidth_report import best_setting_table, own_setting_table, reach_markdown
+    from simnet.bandwidth_report import (
+        _nearest,
+        best_setting_table,
+        own_setting_table,
+        reach_markdown,
+    )
 
     rows = []
     for seed in (1, 2):
@@ -201,7 +206,10 @@ def test_report_tables_on_a_hand_made_table() -> None:
     assert list(own["setting"]) == ["bins=6"] and own["seeds"].iloc[0] == 2
     assert own["agreement s"].iloc[0] == "3.0 [0.0, 15.7]"  # 3 ± 12.706 · 1, cut at zero
     unswept = own_setting_table(table, {"w": {"fusion.bins": 8}})  # own value never swept
-    assert unswept["seeds"].iloc[0] == 4  # the key does not select: both settings
+    assert list(unswept["setting"]) == ["bins=6"]  # nearest on a log scale: 8/6 < 8/2
+    word = own_setting_table(table.assign(p="int8"), {"w": {"p": "fp16", "fusion.bins": 6}})
+    assert word["seeds"].iloc[0] == 2  # a word not swept: the first swept value (int8)
+    assert _nearest([200, 50], 100) == 50 and _nearest([5, 20], 10) == 5  # ties: the smaller
     assert own["online IDF1"].iloc[0].startswith("71.5 [")  # mean of 0.71 and 0.72
     assert own["B/node/s"].iloc[0] == 300.0 and own["never agreed %"].iloc[0] == 25.0
     best = best_setting_table(table)
