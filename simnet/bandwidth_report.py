@@ -229,7 +229,8 @@ def write_report(out: Path) -> Path:
     table = load_study_table(out, record)
     if len(table) == 0:
         raise InputError(f"{out}: no finished test runs in the study's stores yet")
-    axes = sorted({a for e in record["sweeps"].values() for a in e["axes"]})
+    # axes of sweeps with finished runs only (mid-study, later sweeps have none yet)
+    axes = sorted({a for e in record["sweeps"].values() for a in e["axes"]} & set(table))
     table = table.sort_values(["scenario", POLICY, *axes, "seed"], kind="stable",
                               ignore_index=True)  # fmt: skip
     write_parquet(table, out / "results.parquet")
