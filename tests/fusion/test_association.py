@@ -48,8 +48,13 @@ def test_infinite_distance_never_matches() -> None:
 
 
 def test_time_gate() -> None:
-    gated = time_gate(np.array([0.0, 10.0]), np.array([5.0, 20.0]),
-                      np.array([4.0, 21.0]), np.array([8.0, 30.0]), tolerance=0.5)
+    gated = time_gate(
+        np.array([0.0, 10.0]),
+        np.array([5.0, 20.0]),
+        np.array([4.0, 21.0]),
+        np.array([8.0, 30.0]),
+        tolerance=0.5,
+    )
     # [0,5] vs [4,8] overlap 1 s > 0.5: gated; [0,5] vs [21,30]: no overlap
     # [10,20] vs [4,8]: none; [10,20] vs [21,30]: none
     assert gated.tolist() == [[True, False], [False, False]]
@@ -57,8 +62,11 @@ def test_time_gate() -> None:
 
 @settings(max_examples=200, deadline=None)
 @given(
-    arrays(np.float64, st.tuples(st.integers(0, 7), st.integers(0, 7)),
-           elements=st.one_of(st.floats(0, 3), st.just(np.inf))),
+    arrays(
+        np.float64,
+        st.tuples(st.integers(0, 7), st.integers(0, 7)),
+        elements=st.one_of(st.floats(0, 3), st.just(np.inf)),
+    ),
     st.floats(0.05, 3),
 )
 def test_matching_is_one_to_one_and_within_threshold(dist: np.ndarray, thr: float) -> None:

@@ -37,12 +37,20 @@ def test_total_loss_gives_the_no_fusion_result(tmp_path: Path, no_fusion) -> Non
 def test_partition_that_heals_merges_identities(tmp_path: Path, no_fusion) -> None:
     m_none, _ = no_fusion
     groups = "[[cam_a], [cam_b, cam_c]]"
-    always, _ = _run(tmp_path, "always", [
-        f"network.failures.partitions=[{{at: 0, groups: {groups}}}]",
-    ])
-    healed, tracks = _run(tmp_path, "healed", [
-        f"network.failures.partitions=[{{at: 0, until: 60, groups: {groups}}}]",
-    ])
+    always, _ = _run(
+        tmp_path,
+        "always",
+        [
+            f"network.failures.partitions=[{{at: 0, groups: {groups}}}]",
+        ],
+    )
+    healed, tracks = _run(
+        tmp_path,
+        "healed",
+        [
+            f"network.failures.partitions=[{{at: 0, until: 60, groups: {groups}}}]",
+        ],
+    )
     # while partitioned cam_a shares nothing with b and c; after healing the caches
     # exchanged carry the earlier tracks too, so identities merge across the old cut
     assert healed["multicam"]["IDF1"] > always["multicam"]["IDF1"] > m_none["multicam"]["IDF1"]

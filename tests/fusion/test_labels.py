@@ -50,8 +50,11 @@ def test_same_evidence_in_any_order_gives_identical_labels(
     n_nodes: int, n_people: int, seed: int
 ) -> None:
     rng = np.random.default_rng(seed)
-    graph = nx.connected_watts_strogatz_graph(n_nodes, min(2, n_nodes - 1), 0.5, seed=seed) \
-        if n_nodes > 2 else nx.path_graph(n_nodes)
+    graph = (
+        nx.connected_watts_strogatz_graph(n_nodes, min(2, n_nodes - 1), 0.5, seed=seed)
+        if n_nodes > 2
+        else nx.path_graph(n_nodes)
+    )
     # each person has one track on a random subset of nodes; track ids are arbitrary
     tracks = {}
     for p in range(n_people):

@@ -32,10 +32,19 @@ def _gallery(k: int = 4, L: int = 6, D: int = 32, precision: str = "fp32", spars
     bins = _unit(rng, (k, L, D)) * (counts > 0)[..., None]
     aliases = np.array([(0, 2, 7), (3, 1, 12)], ALIAS_DTYPE)
     return GalleryMessage(
-        sender=2, batch=9, created_at=12.5, local_ids=np.arange(1, k + 1),
-        global_ids=np.arange(1, k + 1) + 2_000_000, first_seen=np.linspace(0, 3, k),
-        last_seen=np.linspace(4, 6, k), boxes=rng.uniform(0, 100, (k, 4)).astype(np.float32),
-        counts=counts, bins=bins, aliases=aliases, precision=precision, sparse=sparse,
+        sender=2,
+        batch=9,
+        created_at=12.5,
+        local_ids=np.arange(1, k + 1),
+        global_ids=np.arange(1, k + 1) + 2_000_000,
+        first_seen=np.linspace(0, 3, k),
+        last_seen=np.linspace(4, 6, k),
+        boxes=rng.uniform(0, 100, (k, 4)).astype(np.float32),
+        counts=counts,
+        bins=bins,
+        aliases=aliases,
+        precision=precision,
+        sparse=sparse,
     )
 
 
@@ -46,7 +55,11 @@ def test_gallery_round_trip(precision: str, sparse: bool) -> None:
     back = decode_message(msg.encode())
     assert isinstance(back, GalleryMessage)
     assert (back.sender, back.batch, back.created_at, back.precision, back.sparse) == (
-        2, 9, 12.5, precision, sparse
+        2,
+        9,
+        12.5,
+        precision,
+        sparse,
     )
     np.testing.assert_array_equal(back.local_ids, msg.local_ids)
     np.testing.assert_array_equal(back.global_ids, msg.global_ids)
@@ -66,11 +79,16 @@ def test_detection_round_trip(precision: str) -> None:
     rng = np.random.default_rng(3)
     n, D = 5, 16
     msg = DetectionMessage(
-        sender=1, frame=40, time=3.9, track_ids=np.array([3, -1, 4, 5, -1]),
+        sender=1,
+        frame=40,
+        time=3.9,
+        track_ids=np.array([3, -1, 4, 5, -1]),
         boxes=rng.uniform(0, 50, (n, 4)).astype(np.float32),
         scores=rng.uniform(0, 1, n).astype(np.float32),
-        s2t=np.array([0.5, np.nan, -0.3, 0.0, 1.2], np.float32), features=_unit(rng, (n, D)),
-        aliases=np.array([(0, 0, 9)], ALIAS_DTYPE), precision=precision,
+        s2t=np.array([0.5, np.nan, -0.3, 0.0, 1.2], np.float32),
+        features=_unit(rng, (n, D)),
+        aliases=np.array([(0, 0, 9)], ALIAS_DTYPE),
+        precision=precision,
     )
     data = msg.encode()
     assert len(data) == (
@@ -80,8 +98,10 @@ def test_detection_round_trip(precision: str) -> None:
     assert isinstance(back, DetectionMessage)
     np.testing.assert_array_equal(back.track_ids, msg.track_ids)
     np.testing.assert_array_equal(back.s2t, msg.s2t)  # NaN == NaN for assert_array_equal
-    assert np.abs(back.features - msg.features).max() <= {"fp32": 0, "fp16": 2**-11,
-                                                         "int8": 0.5 / 127 + 1e-7}[precision]
+    assert (
+        np.abs(back.features - msg.features).max()
+        <= {"fp32": 0, "fp16": 2**-11, "int8": 0.5 / 127 + 1e-7}[precision]
+    )
 
 
 @pytest.mark.parametrize("precision", PRECISIONS)
@@ -90,9 +110,7 @@ def test_orientation_gallery_size_is_exact(precision: str) -> None:
     msg = _gallery(k, L, D, precision)
     per_value = {"fp32": 4, "fp16": 2, "int8": 1}[precision]
     scales = 4 * k * L if precision == "int8" else 0
-    expected = (
-        GALLERY_HEADER_BYTES + k * L * D * per_value + scales + k * (36 + 2 * L) + 8 * 2
-    )
+    expected = GALLERY_HEADER_BYTES + k * L * D * per_value + scales + k * (36 + 2 * L) + 8 * 2
     assert gallery_track_bytes(L) == 36 + 2 * L
     assert len(msg.encode()) == expected
 
@@ -107,15 +125,31 @@ def test_binned_size_does_not_grow_with_run_length_but_full_does() -> None:
         book = TrackBook(GallerySpec(kind, 6, None, (-1.0, 1.0), 500), np.random.default_rng(1))
         for frame in range(1, 301):
             feats = _unit(rng, (3, 32))
-            book.add(frame, frame / 10, np.array([1, 2, 3]), np.zeros((3, 4)), feats,
-                     rng.uniform(-1, 1, 3))
+            book.add(
+                frame,
+                frame / 10,
+                np.array([1, 2, 3]),
+                np.zeros((3, 4)),
+                feats,
+                rng.uniform(-1, 1, 3),
+            )
             if frame % 50 == 0:
                 rows = book.active_rows(frame, 10)
                 bins, counts = book.bins(rows)
-                msg = GalleryMessage(0, frame, frame / 10, book.ids[rows], book.ids[rows],
-                                     book.first_seen[rows], book.last_seen[rows],
-                                     book.boxes[rows], counts, bins, precision="fp16",
-                                     sparse=kind == "full")
+                msg = GalleryMessage(
+                    0,
+                    frame,
+                    frame / 10,
+                    book.ids[rows],
+                    book.ids[rows],
+                    book.first_seen[rows],
+                    book.last_seen[rows],
+                    book.boxes[rows],
+                    counts,
+                    bins,
+                    precision="fp16",
+                    sparse=kind == "full",
+                )
                 sizes[kind].append(len(msg.encode()))
     assert len(set(sizes["orientation"])) == 1
     assert all(b > a for a, b in zip(sizes["full"], sizes["full"][1:], strict=False))
@@ -159,10 +193,17 @@ def test_observation_round_trip_and_exact_size(precision: str, with_extras: bool
         a = rng.uniform(0.1, 2.0, (n, 2, 2))
         cov = a @ np.swapaxes(a, 1, 2)
     msg = ObservationMessage(
-        sender=3, frame=77, time=12.25, track_ids=np.array([4, -1, 9, 9, 1]),
+        sender=3,
+        frame=77,
+        time=12.25,
+        track_ids=np.array([4, -1, 9, 9, 1]),
         boxes=rng.uniform(0, 500, (n, 4)).astype(np.float32),
-        scores=rng.uniform(0, 1, n).astype(np.float32), features=_unit(rng, (n, D)),
-        keypoints=kp, ground_xy=xy, ground_cov=cov, precision=precision,
+        scores=rng.uniform(0, 1, n).astype(np.float32),
+        features=_unit(rng, (n, D)),
+        keypoints=kp,
+        ground_xy=xy,
+        ground_cov=cov,
+        precision=precision,
     )
     data = msg.encode()
     per_det = OBSERVATION_RECORD_BYTES + (

@@ -4,8 +4,8 @@ What the studies find with the calibrated ``pets-cnn`` appearance (test seeds 1�
 match threshold 0.6 chosen on tuning seeds 101–102): with the end-of-run labels every sharing
 policy gives clearly more multi-camera identity than no sharing (final IDF1 ≈ 0.36 without,
 0.45–0.48 with), while the ordering among ``mean``, ``orientation`` and ``detections`` is not
-stable (their intervals overlap; with RBPF per node orientation leads mean). As held frame by frame (``multicam_online``) the policies are all within a
-few points of no sharing on this non-overlapping walkway: matches are made late, after the
+stable (their intervals overlap; with RBPF per node orientation leads mean). As held frame
+by frame (``multicam_online``) the policies are all within a few points of no sharing on this non-overlapping walkway: matches are made late, after the
 people have left the views. The tests assert only the first finding, as a statement over
 five seeds with 95 % intervals, plus two properties that hold on any seed:
 orientation galleries cost a small fraction of the `detections` policy's bytes, and the
@@ -59,8 +59,6 @@ def test_sharing_beats_no_sharing_over_five_seeds(tmp_path: Path) -> None:
     lies above the interval of ``none``."""
     runs = {p: [_run(tmp_path, p, s) for s in TEST_SEEDS] for p in POLICIES}
     for key in ("multicam",):
-        ci = {
-            p: mean_ci(np.array([m[key]["IDF1"] for m in runs[p]]), unit=True) for p in POLICIES
-        }
+        ci = {p: mean_ci(np.array([m[key]["IDF1"] for m in runs[p]]), unit=True) for p in POLICIES}
         for policy in ("mean", "orientation", "detections"):
             assert ci[policy][1] > ci["none"][2], (key, policy, ci)
