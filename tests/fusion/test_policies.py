@@ -1,15 +1,16 @@
 """Sharing policies on the three-camera walkway (non-overlapping views), calibrated looks.
 
-What the studies find with the calibrated ``pets-cnn`` appearance (test seeds 1–5, the
-match threshold 0.6 chosen on tuning seeds 101–102): with the end-of-run labels every sharing
+What the studies find with the calibrated ``pets-cnn`` appearance (test seeds 1–5, the match
+threshold 0.6 chosen on tuning seeds 101–102): with the end-of-run labels every sharing
 policy gives clearly more multi-camera identity than no sharing (final IDF1 ≈ 0.36 without,
-0.45–0.48 with), while the ordering among ``mean``, ``orientation`` and ``detections`` is not
-stable (their intervals overlap; with RBPF per node orientation leads mean). As held frame
-by frame (``multicam_online``) the policies are all within a few points of no sharing on this non-overlapping walkway: matches are made late, after the
-people have left the views. The tests assert only the first finding, as a statement over
-five seeds with 95 % intervals, plus two properties that hold on any seed:
-orientation galleries cost a small fraction of the `detections` policy's bytes, and the
-policy does not change single-camera tracking.
+0.45–0.48 with), while the ordering among ``mean``, ``orientation`` and ``detections`` is
+not stable (their intervals overlap; with RBPF per node orientation leads mean). As held
+frame by frame (``multicam_online``) the policies are all within a few points of no sharing
+on this non-overlapping walkway: matches are made late, after the people have left the
+views. The tests assert only the first finding, as a statement over five seeds with 95 %
+intervals, plus two properties that hold on any seed: orientation galleries cost a small
+fraction of the `detections` policy's bytes, and the policy does not change single-camera
+tracking.
 """
 
 from __future__ import annotations
