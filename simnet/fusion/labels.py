@@ -80,6 +80,16 @@ def _clash(small: dict[int, list[Span]], large: dict[int, list[Span]]) -> bool:
     return False
 
 
+def _root(parent: dict[int, int], key: int) -> int:
+    """Root of ``key`` in a union-find forest, compressing the path on the way."""
+    root = key
+    while parent[root] != root:
+        root = parent[root]
+    while parent[key] != root:
+        parent[key], key = root, parent[key]
+    return root
+
+
 class _Component:
     """A connected component of the evidence graph: its keys (by node), its links in
     canonical order, which of them the last resolution refused, and ``start``: None when
@@ -224,12 +234,7 @@ class GlobalLabels:
             parent[key] = key
             self._comps[key] = _Component(key)
             return key
-        root = key
-        while parent[root] != root:
-            root = parent[root]
-        while parent[key] != root:
-            parent[key], key = root, parent[key]
-        return root
+        return _root(parent, key)
 
     # --- resolution -----------------------------------------------------------------------
 
@@ -250,12 +255,7 @@ class GlobalLabels:
         parent = {k: k for k in comp.keys}
 
         def root(k: int) -> int:
-            r = k
-            while parent[r] != r:
-                r = parent[r]
-            while parent[k] != r:
-                parent[k], k = r, parent[k]
-            return r
+            return _root(parent, k)
 
         for _, a, b in entries[:start]:
             if (a, b) not in refused:
@@ -270,15 +270,7 @@ class GlobalLabels:
             sets.setdefault(root(k), []).append(k)
         # per set: node -> the lifetimes of its keys there, so that a conflict check costs
         # the smaller set's size (merged small into large)
-        life = self._life
-        lives: dict[int, dict[int, list[Span]]] = {}
-        for r, members in sets.items():
-            by_node: dict[int, list[Span]] = {}
-            for k in members:
-                span = life.get(k)
-                if span is not None:
-                    by_node.setdefault(_node(k), []).append(span)
-            lives[r] = by_node
+        lives = {r: self._lives(members) for r, members in sets.items()}
         for _, a, b in entries[start:]:
             ra, rb = root(a), root(b)
             if ra == rb:
@@ -309,25 +301,19 @@ class GlobalLabels:
                 self._sets.pop(k, None)
         comp.start = None
 
+    def _lives(self, keys: list[int]) -> dict[int, list[Span]]:
+        """Node -> the lifetimes of ``keys`` seen on it (keys without one left out)."""
+        by_node: dict[int, list[Span]] = {}
+        for k in keys:
+            span = self._life.get(k)
+            if span is not None:
+                by_node.setdefault(_node(k), []).append(span)
+        return by_node
+
     def _conflict(self, set_a: list[int], set_b: list[int]) -> bool:
         """Would uniting the two sets join two co-existing tracks of one node?"""
-        life = self._life
-        if len(set_a) > len(set_b):
-            set_a, set_b = set_b, set_a
-        by_node: dict[int, list[Span]] = {}
-        for ka in set_a:
-            la = life.get(ka)
-            if la is not None:
-                by_node.setdefault(_node(ka), []).append(la)
-        if not by_node:
-            return False
-        for kb in set_b:
-            lives = by_node.get(_node(kb))
-            if lives:
-                lb = life.get(kb)
-                if lb is not None and any(_overlap(la, lb) for la in lives):
-                    return True
-        return False
+        la, lb = self._lives(set_a), self._lives(set_b)
+        return _clash(la, lb) if len(la) <= len(lb) else _clash(lb, la)
 
     def conflict(self, a: Key, b: Key) -> bool:
         """Would uniting the current sets of ``a`` and ``b`` join two co-existing tracks
