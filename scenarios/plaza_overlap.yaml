@@ -82,3 +82,4 @@ fusion:
   precision: fp16
   bins: 6
   position_gating: true
+  match_threshold: 0.6     # chosen on tuning seeds 101-102 (simnet study bandwidth; 0.2-0.8 tried)
