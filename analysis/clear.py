@@ -100,17 +100,53 @@ def _solve_frame(
     seq: AlignedSequence, k: int, prev: np.ndarray | None, threshold: float
 ) -> np.ndarray:
     """Matched pair indices of conflicting frame ``k`` given the previous frame's matches."""
+    prev_map: dict[int, int] = {}
+    if prev is not None and len(prev):
+        prev_map = dict(
+            zip(
+                seq.gt_id[seq.pair_gt[prev]].tolist(),
+                seq.res_id[seq.pair_res[prev]].tolist(),
+                strict=True,
+            )
+        )
+    return solve_frame(seq, k, prev_map, seq.gt_id, seq.res_id, threshold)
+
+
+def solve_frame(
+    seq: AlignedSequence,
+    k: int,
+    prev_map: dict[int, int],
+    gt_ids: np.ndarray,
+    res_ids: np.ndarray,
+    threshold: float,
+) -> np.ndarray:
+    """Matched pair indices of frame ``k`` with a continuity bonus for last frame's pairs.
+
+    Parameters
+    ----------
+    seq : AlignedSequence
+    k : int
+        Frame index into ``seq.frames``.
+    prev_map : dict of int to int
+        Ground-truth id to the tracker id it was matched to in the previous scored frame.
+    gt_ids, res_ids : ndarray, shape (G,) / (R,), int64
+        The identity of each of ``seq``'s rows in the ids of ``prev_map`` (any labelling in
+        which equal ids mean the same identity).
+    threshold : float
+        Minimum IoU of a match.
+
+    Returns
+    -------
+    ndarray, shape (m,), int64
+    """
     sim, flat = seq.block(k, seq.pair_iou)
     g0, g1 = seq.gt_start[k], seq.gt_start[k + 1]
     r0, r1 = seq.res_start[k], seq.res_start[k + 1]
-    gt_ids, res_ids = seq.gt_id[g0:g1], seq.res_id[r0:r1]
-    prev_res = np.full(len(gt_ids), -1, dtype=np.int64)
-    if prev is not None and len(prev):
-        prev_map = dict(
-            zip(seq.gt_id[seq.pair_gt[prev]], seq.res_id[seq.pair_res[prev]], strict=True)
-        )
-        prev_res = np.array([prev_map.get(g, -1) for g in gt_ids.tolist()], dtype=np.int64)
-    score = CONTINUITY_BONUS * (res_ids[np.newaxis, :] == prev_res[:, np.newaxis]) + sim
+    frame_gt, frame_res = gt_ids[g0:g1], res_ids[r0:r1]
+    prev_res = np.full(len(frame_gt), -1, dtype=np.int64)
+    if prev_map:
+        prev_res = np.array([prev_map.get(g, -1) for g in frame_gt.tolist()], dtype=np.int64)
+    score = CONTINUITY_BONUS * (frame_res[np.newaxis, :] == prev_res[:, np.newaxis]) + sim
     score[sim < threshold - EPS] = 0.0
     rows, cols = linear_sum_assignment(-score)
     ok = score[rows, cols] > EPS

@@ -190,6 +190,27 @@ def _peak_rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # Linux: kB
 
 
+def _status_mb(key: str) -> float | None:
+    """A ``/proc/self/status`` memory figure (``VmRSS``, ``VmHWM``), MB; None off Linux."""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith(key + ":"):
+                return int(line.split()[1]) / 1024.0
+    except OSError:
+        return None
+    return None
+
+
+def _reset_peak() -> bool:
+    """Reset this process's peak RSS (``VmHWM``) to its current RSS (Linux >= 4.0), so the
+    peak of one stage can be read; False where that is not possible."""
+    try:
+        Path("/proc/self/clear_refs").write_text("5")
+    except OSError:
+        return False
+    return True
+
+
 def _instrument(sim: Any) -> dict[str, float]:
     """Wrap each node's sensing, tracker, fusion, receive and logging calls with timers
     (seconds accumulated per stage; what is left of the loop is the engine and network)."""
@@ -270,9 +291,12 @@ def _child(
     result = sim.run()
     stages["loop"] = time.perf_counter() - t0
     rss_loop = _peak_rss_mb()
+    rss_before_metrics = _status_mb("VmRSS")
+    stage_peak = _reset_peak()
     t0 = time.perf_counter()
     metrics = run_metrics(result) if loaded.scenario.output.metrics else {}
     stages["metrics"] = time.perf_counter() - t0
+    rss_metrics = _status_mb("VmHWM") if stage_peak else None
     t0 = time.perf_counter()
     write_run(result, loaded, out / "run", metrics)
     stages["outputs"] = time.perf_counter() - t0
@@ -289,6 +313,10 @@ def _child(
         "metrics_share": round(stages["metrics"] / total, 3),
         "peak_rss_loop_mb": round(rss_loop, 1),
         "peak_rss_mb": round(_peak_rss_mb(), 1),
+        # the metrics pass alone: resident memory when it starts and its peak (VmHWM reset
+        # before the pass); None where /proc does not allow it
+        "rss_before_metrics_mb": _round(rss_before_metrics),
+        "peak_rss_metrics_mb": _round(rss_metrics),
         "rows": _rows(result.tables),
         "messages_delivered": int(np.isfinite(result.tables["messages"]["delivered_at"]).sum()),
         "bytes_on_air": net.get("bytes_on_air_total"),
@@ -296,6 +324,10 @@ def _child(
         **extra,
         **({} if spent is None else {"loop_breakdown_s": _breakdown(spent, stages["loop"])}),
     }
+
+
+def _round(value: float | None) -> float | None:
+    return None if value is None else round(value, 1)
 
 
 def _breakdown(spent: dict[str, float], loop: float) -> dict[str, float]:
@@ -346,6 +378,11 @@ def run(quick: bool = False) -> dict[str, Any]:
     points = [(m["sim_s"], m["peak_rss_mb"]) for m in memory]
     slope = growth_mb_per_s(points)
     loop_points = [(m["sim_s"], m["peak_rss_loop_mb"]) for m in memory]
+    metric_points = [
+        (m["sim_s"], m["peak_rss_metrics_mb"])
+        for m in memory
+        if m.get("peak_rss_metrics_mb") is not None
+    ]
     drones = measure("drones", cfg["drones_s"], cfg["drones_n"])
     return {
         "mode": "quick" if quick else "full",
@@ -358,6 +395,8 @@ def run(quick: bool = False) -> dict[str, Any]:
             # the loop alone (simulation and streamed tables) against the whole run (the
             # metrics pass holds one camera's rows at a time)
             "growth_loop_mb_per_sim_s": round(growth_mb_per_s(loop_points), 3),
+            "peak_rss_metrics_mb": {f"{int(t)}s": r for t, r in metric_points},
+            "growth_metrics_mb_per_sim_s": round(growth_mb_per_s(metric_points), 3),
             "extrapolated_1h_mb": round(points[-1][1] + slope * (3600 - points[-1][0]), 0),
         },
         "drones": drones,
