@@ -228,6 +228,62 @@ def camera_agreement(cov: pd.DataFrame) -> CameraAgreement:
     return CameraAgreement(people[:, 0], first, final, labels[:, 0], labels[:, 1], label_first)
 
 
+class AgreementStream:
+    """:func:`camera_agreement` of one camera's covered rows fed in windows of frames.
+
+    Keeps per person the first covered time, per (person, final label) the number of rows
+    and per (person, online label) the first time: minima and counts, so the result equals
+    :func:`camera_agreement` of all the rows at once.
+    """
+
+    def __init__(self) -> None:
+        empty = np.zeros(0, np.int64)
+        self.people, self.first = empty, np.zeros(0)
+        self.modes, self.counts = np.zeros((0, 2), np.int64), empty
+        self.labels, self.label_first = np.zeros((0, 2), np.int64), np.zeros(0)
+
+    def add(self, cov: pd.DataFrame) -> None:
+        """Add one window's :func:`covered_rows` (``time``, ``person_id``, ``global_id``,
+        ``final_global_id``)."""
+        if not len(cov):
+            return
+        person = cov["person_id"].to_numpy(np.int64)
+        time = cov["time"].to_numpy(np.float64)
+        gid = cov["global_id"].to_numpy(np.int64)
+        fid = cov["final_global_id"].to_numpy(np.int64)
+        people, self.first = _first_per_key(
+            np.concatenate([self.people, person])[:, None], np.concatenate([self.first, time])
+        )
+        self.people = people[:, 0]
+        pairs, inverse = np.unique(
+            np.concatenate([self.modes, np.stack([person, fid], axis=1)]),
+            axis=0,
+            return_inverse=True,
+        )
+        weights = np.concatenate([self.counts, np.ones(len(person), np.int64)])
+        self.counts = np.bincount(inverse.reshape(-1), weights, len(pairs)).astype(np.int64)
+        self.modes = pairs
+        self.labels, self.label_first = _first_per_key(
+            np.concatenate([self.labels, np.stack([person, gid], axis=1)]),
+            np.concatenate([self.label_first, time]),
+        )
+
+    def result(self) -> CameraAgreement:
+        """The camera's :class:`CameraAgreement`."""
+        pick = np.lexsort((self.modes[:, 1], -self.counts, self.modes[:, 0]))
+        first_of = np.ones(len(pick), bool)
+        first_of[1:] = self.modes[pick[1:], 0] != self.modes[pick[:-1], 0]
+        final = self.modes[pick[first_of], 1]
+        return CameraAgreement(
+            self.people,
+            self.first,
+            final,
+            self.labels[:, 0],
+            self.labels[:, 1],
+            self.label_first,
+        )
+
+
 def agreement_from_cameras(cameras: list[CameraAgreement]) -> dict[str, float]:
     """:func:`agreement_metrics` from each camera's :class:`CameraAgreement`, the cameras in
     the sorted order of their names (their position breaks ties of first sightings)."""

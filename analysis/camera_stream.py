@@ -100,7 +100,9 @@ class CameraScorer:
         self.hota = HotaStream(folder)
         self.global_ids = {c: _IdScores(iou_threshold, folder) for c in id_columns}
 
-    def align(self, truth: pd.DataFrame, tracks: pd.DataFrame) -> tuple[AlignedSequence, np.ndarray]:
+    def align(
+        self, truth: pd.DataFrame, tracks: pd.DataFrame
+    ) -> tuple[AlignedSequence, np.ndarray]:
         """The window's alignment with local track ids and its tracker rows.
 
         Raises

@@ -135,7 +135,9 @@ class HotaStream:
             return HotaResult(zeros, zeros, zeros, ones, zeros, zeros, zeros, zeros, zeros)
         kg, kt = self._pair_ids()
         order = np.lexsort((res_labels[kt], gt_labels[kg]))  # the whole-sequence key order
-        tpa = self.tpa[:, order].astype(float)
+        # C order, as the whole-sequence array: NumPy then sums each row pairwise, not in
+        # sequence (a column-indexed copy may come out in Fortran order)
+        tpa = np.ascontiguousarray(self.tpa[:, order], dtype=np.float64)
         gt_n = self.gt_count[kg[order]].astype(np.float64)
         res_n = self.res_count[kt[order]].astype(np.float64)
         tp = self.tp

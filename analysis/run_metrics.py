@@ -8,15 +8,16 @@ part of ``metrics.json`` comes from :mod:`analysis.communication`, not from here
 
 from __future__ import annotations
 
-from dataclasses import replace
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from analysis.evaluate import evaluate_aligned
-from analysis.frames import AlignedSequence, SequenceError, align_sequence, keep_gt_rows
-from analysis.multicam import MulticamPart, multicam_combine, multicam_part
+from analysis.camera_stream import CameraScorer, mot_rows, score_camera
+from analysis.frames import SequenceError
+from analysis.multicam import MulticamPart, multicam_combine
+from analysis.windows import FrameOrderError, WindowSource, frame_windows, table_batches
 
 TRUTH_COLUMNS = ("camera", "frame", "person_id", "left", "top", "width", "height")
 TRACK_COLUMNS = ("camera", "frame", "track_id", "global_id", "left", "top", "width", "height")
@@ -37,16 +38,6 @@ def _require(table: pd.DataFrame, columns: tuple[str, ...], name: str) -> None:
         raise RunOutputError(f"missing column(s) {', '.join(missing)}", name)
 
 
-def _mot_rows(table: pd.DataFrame, id_column: str) -> np.ndarray:
-    """(n, 10) MOTChallenge rows ``frame, id, left, top, width, height, 1, -1, -1, -1``."""
-    out = np.full((len(table), 10), -1.0)
-    out[:, 0] = table["frame"].to_numpy(np.float64)
-    out[:, 1] = table[id_column].to_numpy(np.float64)
-    out[:, 2:6] = table[["left", "top", "width", "height"]].to_numpy(np.float64)
-    out[:, 6] = 1.0
-    return out
-
-
 def camera_rows(table: pd.DataFrame) -> dict[str, np.ndarray]:
     """Per camera (sorted), the row positions of ``table`` in table order, shape (n_c,)."""
     if len(table) == 0:
@@ -59,34 +50,18 @@ def camera_rows(table: pd.DataFrame) -> dict[str, np.ndarray]:
 
 def rows_by_camera(table: pd.DataFrame, id_column: str) -> dict[str, np.ndarray]:
     """Per camera, (n, 10) MOTChallenge rows of ``table`` with ids from ``id_column``."""
-    rows = _mot_rows(table, id_column)
+    rows = mot_rows(table, id_column)
     return {cam: rows[idx] for cam, idx in camera_rows(table).items()}
-
-
-def with_res_ids(seq: AlignedSequence, res_rows: np.ndarray, ids: np.ndarray) -> AlignedSequence:
-    """``seq`` with its tracker rows relabelled: the alignment of the same boxes, other ids.
-
-    Parameters
-    ----------
-    seq : AlignedSequence
-        Aligned from tracker rows ``res_rows`` (MOTChallenge, in their original order).
-    res_rows : ndarray, shape (m, >=6)
-    ids : ndarray, shape (m,), int64
-        New identity of each of ``res_rows`` (duplicates within a frame allowed).
-    """
-    order = np.argsort(np.asarray(res_rows, np.float64)[:, 0], kind="stable")
-    labels, index = np.unique(
-        np.asarray(ids, np.float64).astype(np.int64)[order], return_inverse=True
-    )
-    return replace(seq, res_id=index.astype(np.int64), res_labels=labels)
 
 
 class RunScorer:
     """Per-camera and multi-camera metrics of a run, accumulated one camera at a time.
 
-    Each camera's truth and track boxes are aligned once (same-frame IoUs); the local,
-    global and final-global scorings share that alignment, and only counts are kept
-    between cameras, so memory is bounded by one camera's rows.
+    Each camera's truth and track rows are consumed in windows of whole consecutive frames
+    (:mod:`analysis.camera_stream`): the local, global and final-global scorings share each
+    window's alignment, and only per-identity state and counts are kept, so memory is
+    bounded by a window, not by the run's length. The figures equal the whole-sequence
+    computation exactly.
 
     Parameters
     ----------
@@ -96,32 +71,83 @@ class RunScorer:
         Ground-truth rows with ``visibility < min_visibility`` are not scored.
     final_ids : bool
         Also score ``final_global_id`` across cameras (key ``multicam_final``).
+    folder : Path, optional
+        Temporary folder for exactly summed match IoUs (the system's by default).
+    window_frames : int, optional
+        At most this many frames per window of in-memory tables (:meth:`add`); by default
+        windows of about :data:`analysis.windows.WINDOW_ROWS` rows.
     """
 
     def __init__(
-        self, iou_threshold: float = 0.5, min_visibility: float = 0.0, final_ids: bool = False
+        self,
+        iou_threshold: float = 0.5,
+        min_visibility: float = 0.0,
+        final_ids: bool = False,
+        folder: Path | None = None,
+        window_frames: int | None = None,
     ) -> None:
         self.iou_threshold = iou_threshold
         self.min_visibility = min_visibility
         self.id_columns = ("global_id", "final_global_id") if final_ids else ("global_id",)
+        self.folder = folder
+        self.window_frames = window_frames
         self.cameras: dict[str, dict] = {}
         self.parts: dict[str, dict[str, MulticamPart]] = {c: {} for c in self.id_columns}
 
     def add(self, camera: str, truth: pd.DataFrame, tracks: pd.DataFrame) -> None:
-        """Score one camera from its truth and track rows (table order)."""
+        """Score one camera from its in-memory truth and track rows (windows over them)."""
         _require(truth, TRUTH_COLUMNS, "truth")
         _require(tracks, TRACK_COLUMNS + self.id_columns[1:], "tracks")
-        if "visibility" in truth.columns and self.min_visibility > 0:
-            truth = truth[truth["visibility"].to_numpy() >= self.min_visibility]
-        res = _mot_rows(tracks, "track_id")
+
+        def windows() -> Iterator[tuple[pd.DataFrame, pd.DataFrame]]:
+            return frame_windows(table_batches(truth), table_batches(tracks), self.window_frames)
+
+        self.add_windows(camera, windows)
+
+    def add_windows(
+        self,
+        camera: str,
+        windows: WindowSource,
+        on_window: Callable[[pd.DataFrame, pd.DataFrame], None] | None = None,
+    ) -> None:
+        """Score one camera from windows of its rows (two passes over ``windows()``).
+
+        Parameters
+        ----------
+        camera : str
+        windows : callable
+            Gives a fresh iterator of ``(truth rows, track rows)`` windows of whole,
+            consecutive frames (:func:`analysis.windows.frame_windows`).
+        on_window : callable, optional
+            Called with each window of the first pass (e.g. the agreement figures).
+
+        Raises
+        ------
+        RunOutputError
+            If a column is missing, an identity appears twice in a frame or the rows are
+            not in frame order.
+        """
+        scorer = CameraScorer(self.iou_threshold, self.id_columns, self.min_visibility, self.folder)
+        first = True
+
+        def checked(truth: pd.DataFrame, tracks: pd.DataFrame) -> None:
+            nonlocal first
+            if first:
+                _require(truth, TRUTH_COLUMNS, "truth")
+                _require(tracks, TRACK_COLUMNS + self.id_columns[1:], "tracks")
+                first = False
+            if on_window is not None:
+                on_window(truth, tracks)
+
         try:
-            seq = align_sequence(keep_gt_rows(_mot_rows(truth, "person_id")), res)
-        except SequenceError as exc:
+            score_camera(windows, scorer, checked)
+            self.cameras[camera] = scorer.scores()
+            for c, part in scorer.parts().items():
+                self.parts[c][camera] = part
+        except (SequenceError, FrameOrderError) as exc:
             raise RunOutputError(f"camera {camera}: {exc}") from exc
-        self.cameras[camera] = evaluate_aligned(seq, self.iou_threshold)
-        for c in self.id_columns:
-            relabelled = with_res_ids(seq, res, tracks[c].to_numpy(np.int64))
-            self.parts[c][camera] = multicam_part(relabelled, self.iou_threshold)
+        finally:
+            scorer.close()
 
     def result(self) -> dict[str, dict]:
         """``cameras`` (sorted), ``multicam`` and, with final ids, ``multicam_final``."""

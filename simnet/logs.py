@@ -428,6 +428,45 @@ class TableStore(Mapping[str, pd.DataFrame]):
         names = split.schema.names if columns is None else list(columns)
         return split.read(camera, names).to_pandas()
 
+    def batches(
+        self, name: str, columns: list[str], camera: str, rows: int = CHUNK_ROWS
+    ) -> Iterator[pd.DataFrame]:
+        """One camera's rows of a table, in table order, ``rows`` at a time (memory: one
+        batch, whatever the table's length); at least one (possibly empty) frame."""
+        empty = True
+        for batch in self._camera_batches(name, columns, camera, rows):
+            empty = False
+            yield batch
+        if empty:
+            yield self._empty(name, columns)
+
+    def _camera_batches(
+        self, name: str, columns: list[str], camera: str, rows: int
+    ) -> Iterator[pd.DataFrame]:
+        if name in self.memory:
+            df = self.memory[name]
+            df = df[df["camera"] == camera][columns]
+            for start in range(0, len(df), rows):
+                yield df.iloc[start : start + rows]
+            return
+        split = self._split(name)
+        if split is not None:
+            for batch in split.batches(camera, columns, rows):
+                yield batch.to_pandas()
+            return
+        read = columns if "camera" in columns else [*columns, "camera"]
+        source = pq.ParquetFile(self.files[name])
+        for batch in source.iter_batches(batch_size=rows, columns=read):
+            mask = pc.equal(batch.column("camera"), camera)
+            if pc.any(mask).as_py():
+                yield batch.filter(mask).select(columns).to_pandas()
+
+    def _empty(self, name: str, columns: list[str]) -> pd.DataFrame:
+        if name in self.memory:
+            return self.memory[name][columns].iloc[:0]
+        schema = pq.ParquetFile(self.files[name]).schema_arrow
+        return schema.empty_table().select(columns).to_pandas()
+
     def _split(self, name: str) -> CameraSplit | None:
         """The table split by camera (made at the first camera read: one pass over the file
         instead of one per camera); None without a scratch folder."""

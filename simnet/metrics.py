@@ -20,11 +20,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterator, Mapping
+from functools import partial
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
+from analysis.windows import WINDOW_ROWS, WindowSource, frame_windows, table_batches
 from simnet.engine import RunResult
 from simnet.logs import TableStore
 
@@ -57,11 +59,12 @@ TRACKS_READ = [
 ]
 
 
-def _camera_tables(tables: Mapping[str, pd.DataFrame]) -> Iterator[tuple[str, Any, Any]]:
-    """(camera, truth rows, track rows) for every camera in either table, sorted.
+def _camera_windows(tables: Mapping[str, pd.DataFrame]) -> Iterator[tuple[str, WindowSource]]:
+    """(camera, windows of its truth and track rows) for every camera in either table, sorted.
 
-    Streamed tables (:class:`~simnet.logs.TableStore`) are read one camera at a time, only
-    the columns the metrics use.
+    Streamed tables (:class:`~simnet.logs.TableStore`) are read one camera at a time, in
+    batches, only the columns the metrics use: a window of frames is in memory, not the
+    camera's whole run.
     """
     from analysis.run_metrics import camera_rows
 
@@ -69,30 +72,50 @@ def _camera_tables(tables: Mapping[str, pd.DataFrame]) -> Iterator[tuple[str, An
         cams = set(tables.read("truth", ["camera"])["camera"].astype(str).unique().tolist())
         cams |= set(tables.read("tracks", ["camera"])["camera"].astype(str).unique().tolist())
         for cam in sorted(cams):
-            yield (
-                cam,
-                tables.read("truth", TRUTH_READ, camera=cam),
-                tables.read("tracks", TRACKS_READ, camera=cam),
-            )
+            yield cam, partial(_stored_windows, tables, cam)
         return
     truth, tracks = tables["truth"], tables["tracks"]
     t_rows, h_rows = camera_rows(truth), camera_rows(tracks)
     none = np.zeros(0, np.int64)
     for cam in sorted(set(t_rows) | set(h_rows)):
-        yield cam, truth.iloc[t_rows.get(cam, none)], tracks.iloc[h_rows.get(cam, none)]
+        t = truth.iloc[t_rows.get(cam, none)][TRUTH_READ]
+        h = tracks.iloc[h_rows.get(cam, none)][TRACKS_READ]
+        yield cam, partial(_memory_windows, t, h)
+
+
+def _stored_windows(store: TableStore, camera: str) -> Iterator[tuple[pd.DataFrame, pd.DataFrame]]:
+    """Windows of one camera's streamed rows (frames must not go backwards in a table)."""
+    truth = store.batches("truth", TRUTH_READ, camera, WINDOW_ROWS)
+    tracks = store.batches("tracks", TRACKS_READ, camera, WINDOW_ROWS)
+    return frame_windows(truth, tracks)
+
+
+def _memory_windows(
+    truth: pd.DataFrame, tracks: pd.DataFrame
+) -> Iterator[tuple[pd.DataFrame, pd.DataFrame]]:
+    """Windows of one camera's in-memory rows (stably sorted by frame first)."""
+    return frame_windows(table_batches(truth), table_batches(tracks))
 
 
 def run_metrics(result: RunResult) -> dict[str, Any]:
-    """Every section of ``metrics.json`` (see the module doc), one camera's rows at a time."""
-    from analysis.agreement import agreement_from_cameras, camera_agreement, covered_rows
+    """Every section of ``metrics.json`` (see the module doc), one camera's rows at a time,
+    in windows of frames."""
+    from analysis.agreement import AgreementStream, agreement_from_cameras, covered_rows
     from analysis.run_metrics import RunScorer
 
     sc = result.scenario
-    scorer = RunScorer(final_ids=True)
+    scratch = getattr(result.tables, "scratch", None)
+    folder = scratch if scratch is not None and scratch.is_dir() else None
+    scorer = RunScorer(final_ids=True, folder=folder)
     agreement = []  # per camera (sorted), a few rows per person and label: not per frame
-    for cam, truth, tracks in _camera_tables(result.tables):
-        scorer.add(cam, truth, tracks)
-        agreement.append(camera_agreement(covered_rows(truth, tracks)))
+    for cam, windows in _camera_windows(result.tables):
+        stream = AgreementStream()
+
+        def covered(truth: pd.DataFrame, tracks: pd.DataFrame, s: AgreementStream = stream) -> None:
+            s.add(covered_rows(truth, tracks))
+
+        scorer.add_windows(cam, windows, covered)
+        agreement.append(stream.result())
     scored = scorer.result()
     metrics: dict[str, Any] = {
         "cameras": scored["cameras"],

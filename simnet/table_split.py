@@ -15,6 +15,7 @@ from __future__ import annotations
 import shutil
 import tempfile
 import weakref
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -85,6 +86,13 @@ class CameraSplit:
         if path is None:
             return self.schema.empty_table().select(columns)
         return pq.ParquetFile(path).read(columns=columns)
+
+    def batches(self, camera: str, columns: list[str], rows: int) -> Iterator[pa.RecordBatch]:
+        """``columns`` of ``camera``'s rows in table order, ``rows`` at a time (none: no
+        batch)."""
+        path = self.files.get(camera)
+        if path is not None:
+            yield from pq.ParquetFile(path).iter_batches(batch_size=rows, columns=columns)
 
     def remove(self) -> None:
         """Delete the per-camera files now."""
