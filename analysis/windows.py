@@ -15,8 +15,9 @@ from collections.abc import Callable, Iterable, Iterator
 import numpy as np
 import pandas as pd
 
-WINDOW_ROWS = 1 << 16
-"""Default rows per stream buffered before a window is cut."""
+WINDOW_ROWS = 1 << 13
+"""Default rows per stream buffered before a window is cut (8,192: a few MB of working set
+per window; larger windows save little time)."""
 
 
 class FrameOrderError(ValueError):

@@ -12,7 +12,7 @@ import pyarrow as pa
 import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
-from simnet.table_split import CameraSplit
+from simnet.table_split import CameraSplit, parquet_cameras
 
 CHUNK_ROWS = 1 << 16
 """Rows per buffer chunk (and per Parquet row group when a log streams to a file)."""
@@ -427,6 +427,16 @@ class TableStore(Mapping[str, pd.DataFrame]):
             return _camera_rows(self.files[name], columns, camera)
         names = split.schema.names if columns is None else list(columns)
         return split.read(camera, names).to_pandas()
+
+    def cameras(self, name: str) -> list[str]:
+        """The distinct ``camera`` values of a table, sorted (file tables: one batch at a
+        time, or the per-camera split's list)."""
+        if name in self.memory:
+            return sorted(self.memory[name]["camera"].astype(str).unique().tolist())
+        split = self._split(name)
+        if split is not None:
+            return sorted(split.files)
+        return parquet_cameras(pq.ParquetFile(self.files[name]))
 
     def batches(
         self, name: str, columns: list[str], camera: str, rows: int = CHUNK_ROWS

@@ -69,8 +69,7 @@ def _camera_windows(tables: Mapping[str, pd.DataFrame]) -> Iterator[tuple[str, W
     from analysis.run_metrics import camera_rows
 
     if isinstance(tables, TableStore):
-        cams = set(tables.read("truth", ["camera"])["camera"].astype(str).unique().tolist())
-        cams |= set(tables.read("tracks", ["camera"])["camera"].astype(str).unique().tolist())
+        cams = set(tables.cameras("truth")) | set(tables.cameras("tracks"))
         for cam in sorted(cams):
             yield cam, partial(_stored_windows, tables, cam)
         return

@@ -49,7 +49,7 @@ class CameraSplit:
         prefix = f".{self.path.stem}.by-camera-"
         self.folder = Path(tempfile.mkdtemp(prefix=prefix, dir=scratch))
         self._cleanup = weakref.finalize(self, shutil.rmtree, self.folder, True)
-        cameras = _cameras(source)
+        cameras = parquet_cameras(source)
         self.files = {c: self.folder / f"{i}.parquet" for i, c in enumerate(cameras)}
         for start in range(0, len(cameras), WRITERS):
             self._write_group(source, cameras[start : start + WRITERS])
@@ -99,7 +99,7 @@ class CameraSplit:
         self._cleanup()
 
 
-def _cameras(source: pq.ParquetFile) -> list[str]:
+def parquet_cameras(source: pq.ParquetFile) -> list[str]:
     """The distinct values of the ``camera`` column, sorted."""
     seen: set[str] = set()
     for batch in source.iter_batches(batch_size=BATCH_ROWS, columns=["camera"]):
