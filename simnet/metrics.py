@@ -86,7 +86,7 @@ def _stored_windows(store: TableStore, camera: str) -> Iterator[tuple[pd.DataFra
     """Windows of one camera's streamed rows (frames must not go backwards in a table)."""
     truth = store.batches("truth", TRUTH_READ, camera, WINDOW_ROWS)
     tracks = store.batches("tracks", TRACKS_READ, camera, WINDOW_ROWS)
-    return frame_windows(truth, tracks)
+    return frame_windows(truth, tracks, rows=WINDOW_ROWS)
 
 
 def _memory_windows(
