@@ -144,18 +144,42 @@ def frame_windows(
     FrameOrderError
         If a stream's frames decrease.
     """
-    a, b = FrameBuffer(truth, "truth"), FrameBuffer(tracks, "tracks")
+    for window in stream_windows({"truth": truth, "tracks": tracks}, frames, rows):
+        truth_rows, track_rows = window  # two streams: a pair
+        yield truth_rows, track_rows
+
+
+def stream_windows(
+    streams: dict[str, Iterable[pd.DataFrame]],
+    frames: int | None = None,
+    rows: int = WINDOW_ROWS,
+) -> Iterator[tuple[pd.DataFrame, ...]]:
+    """Cut several named streams of batches into windows of whole, consecutive frames.
+
+    Parameters
+    ----------
+    streams : dict of str to iterable of DataFrame
+        Batches of each stream in table order, with ``frame`` (names for error messages).
+    frames, rows
+        As for :func:`frame_windows`.
+
+    Yields
+    ------
+    tuple of DataFrame
+        Each stream's rows of one window, in the order of ``streams``.
+    """
+    buffers = [FrameBuffer(batches, name) for name, batches in streams.items()]
     while True:
-        a.fill(rows)
-        b.fill(rows)
-        if a.exhausted and b.exhausted and a.empty and b.empty:
+        for buf in buffers:
+            buf.fill(rows)
+        if all(buf.exhausted and buf.empty for buf in buffers):
             return
-        limit = min(a.frontier(), b.frontier())
+        limit = min(buf.frontier() for buf in buffers)
         if frames is not None:
-            held = np.union1d(a.frames(limit), b.frames(limit))
+            held = np.unique(np.concatenate([buf.frames(limit) for buf in buffers]))
             if len(held) > frames:
                 limit = float(held[frames])
-        yield a.take(limit), b.take(limit)
+        yield tuple(buf.take(limit) for buf in buffers)
 
 
 def table_batches(table: pd.DataFrame, rows: int = WINDOW_ROWS) -> Iterator[pd.DataFrame]:

@@ -26,7 +26,13 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from analysis.windows import WINDOW_ROWS, WindowSource, frame_windows, table_batches
+from analysis.windows import (
+    WINDOW_ROWS,
+    WindowSource,
+    frame_windows,
+    stream_windows,
+    table_batches,
+)
 from simnet.engine import RunResult
 from simnet.logs import TableStore
 
@@ -136,14 +142,34 @@ def _columns(tables: Any, name: str, columns: list[str]) -> pd.DataFrame:
     return tables[name][columns]
 
 
+GROUND_READ = {
+    "truth": ["frame", "person_id", "x", "y"],
+    "ground": ["frame", "track_id", "x", "y"],
+    "tracks": ["frame", "track_id", "final_global_id"],
+}
+
+
 def _ground_section(result: RunResult) -> dict[str, Any]:
-    """The ``ground`` section: ground-plane metrics and the per-node drop counters."""
-    from analysis.ground_metrics import ground_metrics
+    """The ``ground`` section: ground-plane metrics and the per-node drop counters.
+
+    Streamed tables are scored one camera at a time, in windows of frames.
+    """
+    from analysis.ground_metrics import ground_from_windows, ground_metrics
 
     t = result.tables
-    truth = _columns(t, "truth", ["camera", "frame", "person_id", "x", "y"])
-    ground = _columns(t, "ground", ["camera", "frame", "track_id", "x", "y"])
-    tracks = _columns(t, "tracks", ["camera", "frame", "track_id", "final_global_id"])
-    out = ground_metrics(truth, ground, tracks)
+    if isinstance(t, TableStore):
+        cams = sorted(set(t.cameras("truth")) | set(t.cameras("ground")))
+
+        def windows(cam: str) -> Iterator[tuple[pd.DataFrame, ...]]:
+            streams = {n: t.batches(n, c, cam, WINDOW_ROWS) for n, c in GROUND_READ.items()}
+            return stream_windows(streams, rows=WINDOW_ROWS)
+
+        folder = t.scratch if t.scratch is not None and t.scratch.is_dir() else None
+        out = ground_from_windows(cams, windows, folder=folder)
+    else:
+        truth = _columns(t, "truth", ["camera", "frame", "person_id", "x", "y"])
+        ground = _columns(t, "ground", ["camera", "frame", "track_id", "x", "y"])
+        tracks = _columns(t, "tracks", ["camera", "frame", "track_id", "final_global_id"])
+        out = ground_metrics(truth, ground, tracks)
     out["dropped"] = result.ground_dropped
     return out
