@@ -29,32 +29,57 @@ SPILL_VALUES = 1 << 16
 
 
 def block_sum(a: np.ndarray) -> np.ndarray:
-    """NumPy's sum of one block of at most :data:`BLOCK` values, row by row.
+    """NumPy's sum of blocks of at most :data:`BLOCK` values, along the last axis.
 
     Parameters
     ----------
-    a : ndarray, shape (k, n), float64
-        ``k`` rows of ``n <= BLOCK`` values each.
+    a : ndarray, shape (..., n), float64
+        Blocks of ``n <= BLOCK`` values each.
 
     Returns
     -------
-    ndarray, shape (k,)
-        What ``a.sum(axis=1)`` gives for ``n <= BLOCK``.
+    ndarray, shape (...)
+        What ``a.sum(axis=-1)`` gives for each block on its own.
     """
-    n = a.shape[1]
-    res = np.zeros(a.shape[0])
+    n = a.shape[-1]
+    res = np.zeros(a.shape[:-1])
     if n < 8:
         for i in range(n):
-            res = res + a[:, i]
+            res = res + a[..., i]
         return res
     full = n - n % 8
-    r = a[:, 0:8].copy()
+    r = a[..., 0:8].copy()
     for i in range(8, full, 8):  # accumulator j takes values j, j + 8, ... in order
-        r += a[:, i : i + 8]
-    res = ((r[:, 0] + r[:, 1]) + (r[:, 2] + r[:, 3])) + ((r[:, 4] + r[:, 5]) + (r[:, 6] + r[:, 7]))
+        r += a[..., i : i + 8]
+    res = ((r[..., 0] + r[..., 1]) + (r[..., 2] + r[..., 3])) + (
+        (r[..., 4] + r[..., 5]) + (r[..., 6] + r[..., 7])
+    )
     for i in range(full, n):
-        res = res + a[:, i]
+        res = res + a[..., i]
     return res
+
+
+def leaf_sums(values: np.ndarray, sizes: np.ndarray) -> np.ndarray:
+    """Sums of consecutive leaf blocks of ``sizes`` values, vectorised over same-size leaves.
+
+    Parameters
+    ----------
+    values : ndarray, shape (k, m), float64
+        ``k`` rows whose first ``sizes.sum() <= m`` values are the leaves, in order.
+    sizes : ndarray, shape (L,), int64
+        Leaf sizes (each at most :data:`BLOCK`).
+
+    Returns
+    -------
+    ndarray, shape (k, L)
+    """
+    starts = np.cumsum(sizes) - sizes
+    out = np.empty((values.shape[0], len(sizes)))
+    for size in np.unique(sizes).tolist():
+        idx = np.flatnonzero(sizes == size)
+        cols = starts[idx][:, np.newaxis] + np.arange(size)
+        out[:, idx] = block_sum(values[:, cols])
+    return out
 
 
 def _leaf_sizes(n: int) -> Iterator[int]:
@@ -136,14 +161,20 @@ class StreamSum:
 
     def _leaves(self, rows: Transform) -> Iterator[np.ndarray]:
         """Each leaf block's sums (one per row of ``rows(values)``), in order, reading the
-        values chunk by chunk."""
-        chunks = self._chunks()
+        values chunk by chunk (the leaves within a chunk summed at once)."""
+        sizes = np.fromiter(_leaf_sizes(self.n), np.int64)
+        ends = np.cumsum(sizes)
+        done, offset = 0, 0  # leaves yielded, values consumed by them
         pending = np.zeros(0)
-        for size in _leaf_sizes(self.n):
-            while len(pending) < size:
-                pending = np.concatenate([pending, next(chunks)])
-            yield block_sum(rows(pending[:size]))
-            pending = pending[size:]
+        for chunk in self._chunks():
+            pending = np.concatenate([pending, chunk])
+            upto = int(np.searchsorted(ends, offset + len(pending), side="right"))
+            if upto == done:
+                continue
+            block = leaf_sums(rows(pending), sizes[done:upto])
+            used = int(ends[upto - 1]) - offset
+            yield from block.T
+            pending, done, offset = pending[used:], upto, offset + used
 
     def totals(self, rows: Transform) -> np.ndarray:
         """NumPy's ``rows(values).sum(axis=1)`` over every value appended.

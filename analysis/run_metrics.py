@@ -1,9 +1,11 @@
 """Tracking metrics of one simulator run, from its ``truth`` and ``tracks`` tables.
 
-Per camera, the local track ids are scored against the camera's ground truth with
-:func:`analysis.evaluate.evaluate_sequence` (what ``mot/<camera>.txt`` holds); across cameras,
-the global ids are scored with :func:`analysis.multicam.multicam_identity`. The ``network``
-part of ``metrics.json`` comes from :mod:`analysis.communication`, not from here.
+Per camera, the local track ids are scored against the camera's ground truth (the figures
+of :func:`analysis.evaluate.evaluate_sequence` on what ``mot/<camera>.txt`` holds); across
+cameras, the global ids are scored as :func:`analysis.multicam.multicam_identity` does. Each
+camera's rows are consumed in windows of frames (:mod:`analysis.camera_stream`), with the
+same results as scoring the whole sequence at once. The ``network`` part of
+``metrics.json`` comes from :mod:`analysis.communication`, not from here.
 """
 
 from __future__ import annotations
