@@ -13,6 +13,7 @@ for bit.
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -47,8 +48,6 @@ def relabel_res(seq: AlignedSequence, res_rows: np.ndarray, ids: np.ndarray) -> 
     ids : ndarray, shape (m,), int64
         New identity of each of ``res_rows`` (duplicates within a frame allowed).
     """
-    from dataclasses import replace
-
     order = np.argsort(np.asarray(res_rows, np.float64)[:, 0], kind="stable")
     labels, index = np.unique(
         np.asarray(ids, np.float64).astype(np.int64)[order], return_inverse=True
@@ -65,6 +64,7 @@ class _IdScores:
         self.identity = IdentityStream(threshold)
 
     def add(self, seq: AlignedSequence, gt: np.ndarray) -> np.ndarray:
+        """Score one window (``gt``: slots of its truth rows); the tracker rows' slots."""
         res = self.slots.row_slots(seq.res_labels, seq.res_id)
         self.clear.add(seq, gt, res)
         self.identity.add(seq)
