@@ -19,6 +19,7 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from analysis.windows import WINDOW_ROWS, stream_windows
 from simnet.engine import RunResult
 from simnet.logs import TableStore
 from simnet.scenario import LoadedScenario
@@ -88,33 +89,44 @@ def write_mot_from_store(
         for column, folder in folders.items():
             write_mot(tables["tracks"], folder, cameras, column)
         return
-    present = set(tables.read("tracks", ["camera"])["camera"].astype(str).unique().tolist())
-    columns = ["camera", *MOT_COLUMNS, *folders]
-    empty = pd.DataFrame({c: np.zeros(0) for c in columns})
+    present = set(tables.cameras("tracks"))
+    columns = [*MOT_COLUMNS, *folders]
     for cam in cameras:
-        rows = tables.read("tracks", columns, camera=cam) if cam in present else empty
-        for column, folder in folders.items():
-            write_mot(rows, folder, [cam], column)
+        paths = {column: folder / f"{cam}.txt" for column, folder in folders.items()}
+        for folder in folders.values():
+            folder.mkdir(parents=True, exist_ok=True)
+        if cam not in present:
+            for path in paths.values():
+                path.write_bytes(b"")
+            continue
+        # windows of whole frames: sorting each by (frame, id) sorts the file, a window at
+        # a time (rows are in frame order in the table)
+        batches = tables.batches("tracks", columns, cam, WINDOW_ROWS)
+        handles = {c: path.open("w", encoding="utf-8") for c, path in paths.items()}
+        try:
+            for (rows,) in stream_windows({f"tracks of {cam}": batches}, rows=WINDOW_ROWS):
+                for column, fh in handles.items():
+                    _append_mot_rows(rows, fh, column)
+        finally:
+            for fh in handles.values():
+                fh.close()
+
+
+def _append_mot_rows(tracks: pd.DataFrame, fh: Any, id_column: str) -> None:
+    """MOTChallenge lines of some whole frames' track rows, sorted by (frame, id)."""
+    if len(tracks) == 0:
+        return
+    rows = tracks.sort_values(["frame", id_column], kind="stable")
+    arr = np.column_stack(
+        [rows["frame"], rows[id_column], rows["left"], rows["top"], rows["width"], rows["height"]]
+    )
+    np.savetxt(fh, arr, fmt="%d,%d,%.3f,%.3f,%.3f,%.3f,1,-1,-1,-1")
 
 
 def _write_mot_file(tracks: pd.DataFrame, path: Path, id_column: str) -> None:
     """One camera's MOTChallenge file from its track rows (in table order)."""
-    if len(tracks) == 0:
-        path.write_bytes(b"")
-        return
-    rows = tracks.sort_values(["frame", id_column], kind="stable")
     with path.open("w", encoding="utf-8") as fh:
-        arr = np.column_stack(
-            [
-                rows["frame"],
-                rows[id_column],
-                rows["left"],
-                rows["top"],
-                rows["width"],
-                rows["height"],
-            ]
-        )
-        np.savetxt(fh, arr, fmt="%d,%d,%.3f,%.3f,%.3f,%.3f,1,-1,-1,-1")
+        _append_mot_rows(tracks, fh, id_column)
 
 
 def write_run(

@@ -137,7 +137,7 @@ def test_failed_run_leaves_no_folder(tmp_path: Path, monkeypatch: pytest.MonkeyP
     def boom(*args, **kwargs):  # type: ignore[no-untyped-def]
         raise RuntimeError("disk full")
 
-    monkeypatch.setattr(simnet.outputs, "write_mot", boom)
+    monkeypatch.setattr(simnet.outputs, "_append_mot_rows", boom)  # MOT lines of any path
     out = tmp_path / "run"
     rc = main(["run", str(QUICKSTART), "--out", str(out), "--quiet", "--set", "duration=2"])
     assert rc == 1
