@@ -18,7 +18,10 @@ Three workloads, each through the real engine (:class:`simnet.engine.Simulation`
   Loading the 1000-sensor YAML is timed on its own, listed and as a template.
 
 Every workload runs in a child process (a fresh interpreter) so peak RSS
-(``resource.getrusage(RUSAGE_SELF).ru_maxrss``) is that run's alone.
+(``resource.getrusage(RUSAGE_SELF).ru_maxrss``) is that run's alone. The metrics pass is
+also measured on its own: on Linux the process's peak RSS (``VmHWM``) is reset when the pass
+starts (``/proc/self/clear_refs``), so ``peak_rss_metrics_mb`` is the pass's peak and
+``rss_before_metrics_mb`` the resident memory it started from.
 
 Run: ``PYTHONPATH=. python benchmarks/run.py scale`` (full durations), or
 ``PYTHONPATH=. python benchmarks/bench_scale.py --quick`` (short durations, for iterating).
