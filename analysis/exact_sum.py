@@ -27,6 +27,9 @@ BLOCK = 128
 SPILL_VALUES = 1 << 16
 """Values kept in memory before they are appended to the temporary file."""
 
+SUM_VALUES = 1 << 13
+"""Values whose leaf blocks are summed at once (bounds the derived rows' temporaries)."""
+
 
 def block_sum(a: np.ndarray) -> np.ndarray:
     """NumPy's sum of blocks of at most :data:`BLOCK` values, along the last axis.
@@ -149,15 +152,17 @@ class StreamSum:
         self._buffer, self._buffered = [], 0
 
     def _chunks(self) -> Iterator[np.ndarray]:
-        """The values in order, a spill-sized chunk at a time."""
+        """The values in order, at most :data:`SUM_VALUES` at a time."""
         if self._file is not None:
             with self._file.open("rb") as fh:
                 while True:
-                    chunk = np.fromfile(fh, dtype=np.float64, count=SPILL_VALUES)
+                    chunk = np.fromfile(fh, dtype=np.float64, count=SUM_VALUES)
                     if not len(chunk):
                         break
                     yield chunk
-        yield from self._buffer
+        for v in self._buffer:
+            for start in range(0, len(v), SUM_VALUES):
+                yield v[start : start + SUM_VALUES]
 
     def _leaves(self, rows: Transform) -> Iterator[np.ndarray]:
         """Each leaf block's sums (one per row of ``rows(values)``), in order, reading the
