@@ -78,6 +78,7 @@ def _peak(fn: Callable[[int], dict[str, float]], n_frames: int) -> tuple[int, di
 
 def test_windowed_peak_memory_is_flat_in_frames(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(exact_sum, "SPILL_VALUES", 2048)  # match IoUs go to disk early
+    monkeypatch.setattr(exact_sum, "SUM_VALUES", 1024)  # and are summed in small chunks
     _windowed(100)  # warm-up: first-call allocations (caches, lazy imports) are not counted
     short, short_scores = _peak(_windowed, 600)
     long, long_scores = _peak(_windowed, 1200)
