@@ -12,7 +12,7 @@ import pyarrow as pa
 import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
-from simnet.table_split import CameraSplit, parquet_cameras
+from simnet.table_split import CameraSplit, parquet_cameras, row_group_batches
 
 CHUNK_ROWS = 1 << 16
 """Rows per buffer chunk (and per Parquet row group when a log streams to a file)."""
@@ -373,7 +373,7 @@ def _camera_rows(path: Path, columns: list[str] | None, camera: str) -> pd.DataF
     names = source.schema_arrow.names if columns is None else list(columns)
     read = names if "camera" in names else [*names, "camera"]
     parts = []
-    for batch in source.iter_batches(batch_size=CHUNK_ROWS, columns=read):
+    for batch in row_group_batches(source, CHUNK_ROWS, read):
         mask = pc.equal(batch.column("camera"), camera)
         if pc.any(mask).as_py():
             parts.append(batch.filter(mask).select(names))
@@ -466,7 +466,7 @@ class TableStore(Mapping[str, pd.DataFrame]):
             return
         read = columns if "camera" in columns else [*columns, "camera"]
         source = pq.ParquetFile(self.files[name])
-        for batch in source.iter_batches(batch_size=rows, columns=read):
+        for batch in row_group_batches(source, rows, read):
             mask = pc.equal(batch.column("camera"), camera)
             if pc.any(mask).as_py():
                 yield batch.filter(mask).select(columns).to_pandas()
