@@ -23,6 +23,7 @@ from simnet.ground_view import ViewSource
 from simnet.logs import MESSAGE_COLUMNS, RunLogs, TableSink, TableStore, spool_name
 from simnet.network.base import Network
 from simnet.network.factory import build_network
+from simnet.network.model import PacketNetwork
 from simnet.node import SensorNode
 from simnet.platform import Platform, PlatformConfig
 from simnet.rng import RngFactory
@@ -76,9 +77,10 @@ class Simulation:
     loaded : LoadedScenario
         A validated scenario and its base folder.
     spool : Path, optional
-        Existing folder the truth, detections, tracks, world and platforms tables stream to
-        as Parquet row groups while the run goes (bounded memory; ``RunResult.tables`` then
-        reads them from there). None keeps every table in memory.
+        Existing folder the truth, detections, tracks, world and platforms tables (and the
+        messages of a packet network, in send-time order) stream to as Parquet row groups
+        while the run goes (bounded memory; ``RunResult.tables`` then reads them from
+        there). None keeps every table in memory.
     """
 
     def __init__(self, loaded: LoadedScenario, spool: Path | None = None) -> None:
@@ -102,6 +104,9 @@ class Simulation:
             position_fn=lambda node, t: self.platforms[node].mobility.position(t),
             base_dir=base,
         )
+        self.messages_file: Path | None = None
+        if self.spool is not None and isinstance(self.network, PacketNetwork):
+            self.messages_file = self.network.stream_records(self.spool)  # sorted by send time
         self.nodes: list[SensorNode] = []
         keep = sc.network.failures.keep_state_on_recovery
         self.frames = {s.id: sc.tracker.frame_for(s.platform) for s in sc.sensors}
@@ -311,12 +316,15 @@ class Simulation:
         logs.close()
         files = {n: self.spool / spool_name(n) for n in logs.streamed if n != "tracks"}
         files["tracks"] = self._spooled_tracks()
+        memory = {}
+        if self.messages_file is not None:
+            assert isinstance(self.network, PacketNetwork)
+            self.network.close_records()
+            files["messages"] = self.messages_file
+        else:
+            memory["messages"] = self._messages()
         order = ("truth", "detections", "tracks", "messages", "world", "platforms", "ground")
-        return TableStore(
-            {"messages": self._messages()},
-            {n: files[n] for n in order if n in files},
-            scratch=self.spool,
-        )
+        return TableStore(memory, {n: files[n] for n in order if n in files}, scratch=self.spool)
 
     def _result(self, wall: float) -> RunResult:
         tables = self._tables()

@@ -177,11 +177,14 @@ class TableSink:
 
     The schema is fixed by the first block, so every row group has the same column types
     (and the same pandas metadata) as a table written at once by
-    :func:`simnet.outputs.write_table`.
+    :func:`simnet.outputs.write_table`. Dictionary pages are tried for string columns only,
+    or for every column with ``dictionary_all`` (as a whole-table write does: a table that
+    fits one row group is then the same file).
     """
 
-    def __init__(self, path: Path) -> None:
+    def __init__(self, path: Path, dictionary_all: bool = False) -> None:
         self.path = Path(path)
+        self.dictionary_all = dictionary_all
         self._writer: pq.ParquetWriter | None = None
         self._schema: pa.Schema | None = None
 
@@ -198,8 +201,9 @@ class TableSink:
             # dictionary pages only for strings: numbers rarely repeat enough to pay for the
             # attempt (3x slower writes of the float columns, and larger files)
             strings = [f.name for f in self._schema if pa.types.is_string(f.type)]
+            use: bool | list[str] = True if self.dictionary_all else strings
             self._writer = pq.ParquetWriter(
-                self.path, self._schema, compression="zstd", use_dictionary=strings
+                self.path, self._schema, compression="zstd", use_dictionary=use
             )
         else:
             table = pa.Table.from_pandas(df, schema=self._schema, preserve_index=False)

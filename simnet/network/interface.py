@@ -36,6 +36,7 @@ class Message:
     """
 
     __slots__ = (
+        "__weakref__",  # the network's set of live messages
         "dst",
         "expires",
         "id",

@@ -29,8 +29,10 @@ transmission; there is no SimPy process per packet. Semantics:
 from __future__ import annotations
 
 import math
+import weakref
 from collections.abc import Callable
 from functools import partial
+from pathlib import Path
 from typing import Any
 
 import pandas as pd
@@ -128,6 +130,7 @@ class PacketNetwork(Network):
         self.cfg, self.conn = cfg, conn
         conn.on_maybe_up = self._release_held
         self.records: RecordTable = RecordTable()  # type: ignore[assignment]
+        self._live: weakref.WeakSet[Message] = weakref.WeakSet()  # messages that may still act
         self.index = {name: i for i, name in enumerate(self.nodes)}
         self._up, self._down_count = [True] * n, [0] * n
         self._handlers: list[Handler | None] = [None] * n
@@ -192,6 +195,7 @@ class PacketNetwork(Network):
         seen = {s} if self._forward is not None else None
         size += nfrag * self._frag_header
         msg = Message(mid, s, kind, payload, now, size, nfrag, d, seen, now + self._ttl)
+        self._live.add(msg)
         hop = d
         if seen is not None and d >= 0 and not self.conn.usable(self.conn.link(s, d)):
             hop = -1  # not a neighbour now: flood towards it
@@ -253,8 +257,24 @@ class PacketNetwork(Network):
         return self._next_tx
 
     def records_frame(self) -> pd.DataFrame:
-        """The ``messages`` table (every ``MessageRecord`` field as a column)."""
+        """The ``messages`` table (every ``MessageRecord`` field as a column), rows in the
+        order they were recorded (a streamed table: after :meth:`close_records`)."""
         return self.records.to_frame()
+
+    def stream_records(self, folder: Path) -> Path:
+        """Stream the ``messages`` rows, sorted by send time, to ``folder`` while the run
+        goes (see :mod:`simnet.network.record_stream`); returns the table's file."""
+        self.records.stream(folder, self.horizon)
+        return self.records.stream_out.path
+
+    def close_records(self) -> None:
+        """End of the run (after :meth:`finish`): write out the streamed rows still held."""
+        self.records.close()
+
+    def horizon(self) -> float:
+        """A time, s, before which no message is live: every row sent earlier is final."""
+        oldest = min((m.sent_at for m in self._live), default=_INF)
+        return min(float(self.env.now), oldest)
 
     def intended_frame(self) -> pd.DataFrame:
         """Every message sent: ``id, src, dst`` ("" = broadcast), ``kind``, ``recipients``.

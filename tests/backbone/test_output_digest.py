@@ -19,10 +19,12 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+import pyarrow.parquet as pq
 import pytest
 import yaml
 
 from simnet import logs
+from simnet.network import record_stream, records
 from simnet.runner import execute
 from simnet.scenario import load_scenario
 
@@ -166,11 +168,13 @@ def mot_digest(folder: Path) -> str:
     return h.hexdigest()
 
 
-def run_digests(tmp_path: Path) -> tuple[dict[str, str], str, str]:
-    """Run :data:`SCENARIO` through ``simnet run``'s pipeline; digests of its outputs."""
+def run_digests(tmp_path: Path, message_groups: int = 1) -> tuple[dict[str, str], str, str]:
+    """Run :data:`SCENARIO` through ``simnet run``'s pipeline; digests of its outputs
+    (the messages file checked to hold at least ``message_groups`` row groups)."""
     file = tmp_path / "digest.yaml"
     file.write_text(yaml.safe_dump(SCENARIO, sort_keys=False), encoding="utf-8")
     _, _, folder = execute(load_scenario(file), tmp_path / "run")
+    assert pq.ParquetFile(folder / "messages.parquet").num_row_groups >= message_groups
     tables = {
         name: table_digest(recorded_view(name, pd.read_parquet(folder / f"{name}.parquet")))
         for name in EXPECTED_TABLES
@@ -184,10 +188,15 @@ def test_outputs_match_stored_digest(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, chunk_rows: int | None
 ) -> None:
     """Streamed in 64 k-row chunks (one row group here) and in 97-row chunks (many row
-    groups, frames split across them): the same outputs."""
+    groups, frames split across them; the 64 messages from a window of 8 rows in 9-row
+    groups): the same outputs."""
+    groups = 1
     if chunk_rows is not None:
         monkeypatch.setattr(logs, "CHUNK_ROWS", chunk_rows)
-    tables, metrics, mot = run_digests(tmp_path)
+        monkeypatch.setattr(records, "WINDOW_ROWS", 8)
+        monkeypatch.setattr(record_stream, "ROW_GROUP_ROWS", 9)
+        groups = 6
+    tables, metrics, mot = run_digests(tmp_path, groups)
     assert tables == EXPECTED_TABLES
     assert metrics == EXPECTED_METRICS
     assert mot == EXPECTED_MOT

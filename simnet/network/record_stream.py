@@ -1,0 +1,75 @@
+"""Where a streamed ``messages`` table goes: Parquet row groups in send-time order.
+
+:class:`~simnet.network.records.RecordTable` hands over, from time to time, a block of
+rows that are final and that were all sent before every row still in memory or still to
+come. A block sorted by ``(sent_at, id, dst)`` (stable in the order rows were added) and
+appended after the previous blocks therefore gives exactly the table sorted at once at
+the end of the run. The rows' add-order numbers go to a second file, so the network
+summary can read the table back in the order it was recorded.
+
+Why rows can leave memory early: a row changes (delivery, drop, retransmission) and new
+rows of a message are added (relays, held copies released, retries) only through the
+network's live objects for that message (queued or held transmissions, frames on air,
+pending arrivals). The network keeps a weak set of its live messages; a message no
+longer referenced anywhere can change nothing, so every row sent before the oldest live
+message (and before now) is final and no row sent earlier can appear. A message held
+forever (a link that never comes up, no TTL) keeps every later row in memory, as before.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from simnet.logs import MESSAGE_COLUMNS, ColumnLog, TableSink
+
+FILE = "messages.parquet"
+ROWS_FILE = "messages.rows.parquet"
+SORT = ["sent_at", "id", "dst"]
+#: Rows per row group of the messages file (None: :data:`simnet.logs.CHUNK_ROWS`).
+ROW_GROUP_ROWS: int | None = None
+
+
+class RecordStream:
+    """The ``messages`` file of a run and the add-order number of each of its rows.
+
+    Parameters
+    ----------
+    folder : Path
+        Existing folder (the run's spool).
+    extra : tuple of str
+        Integer columns after the documented ones (``attempts`` on a shared medium).
+    """
+
+    def __init__(self, folder: Path, extra: tuple[str, ...] = ()) -> None:
+        self.path = Path(folder) / FILE
+        self.rows_path = Path(folder) / ROWS_FILE
+        columns = {**MESSAGE_COLUMNS, **dict.fromkeys(extra, np.int64)}
+        # dictionary pages for every column: the file a whole-table write gives
+        sink = TableSink(self.path, dictionary_all=True)
+        self.log = ColumnLog(columns, sink, chunk_rows=ROW_GROUP_ROWS)
+        self.rows = ColumnLog({"row": np.int64}, TableSink(self.rows_path))
+        self.closed = False
+
+    def write(self, block: pd.DataFrame) -> None:
+        """Append ``block`` (the table's columns and ``row``, in add order) sorted by
+        send time, message id and receiver."""
+        block = block.sort_values(SORT, kind="stable")
+        n = len(block)
+        self.log.append(n, **{c: block[c].to_numpy() for c in self.log.columns})
+        self.rows.append(n, row=block["row"].to_numpy())
+
+    def close(self) -> None:
+        """Flush both files."""
+        if not self.closed:
+            self.log.close()
+            self.rows.close()
+            self.closed = True
+
+    def in_row_order(self) -> pd.DataFrame:
+        """The whole table in the order its rows were added (after :meth:`close`)."""
+        frame = pd.read_parquet(self.path)
+        rows = pd.read_parquet(self.rows_path)["row"].to_numpy(np.int64)
+        return frame.iloc[np.argsort(rows, kind="stable")].reset_index(drop=True)
