@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 from functools import partial
 
@@ -22,6 +23,24 @@ from trackers.base import Tracker
 from trackers.ground_camera import CameraView, ViewAware
 from trackers.ground_sort import GroundTracker
 from trackers.types import GallerySnapshot, TrackFrame
+
+
+def track_hold_frames(tracker: Tracker, dt: float, keep_state: bool) -> int | None:
+    """Most frames after a track's last match at which ``tracker`` may match it again.
+
+    SORT-like trackers drop a track after ``max_age`` missed steps, ground trackers after
+    ``max_coast`` s (their in-view miss count alone does not bound it); the tracker steps
+    once per frame (``dt`` s) while the node is up. None when unknown (another tracker,
+    or a node that keeps its tracker across a crash, whose steps then pause): the node's
+    track book is then never trimmed.
+    """
+    if keep_state:
+        return None
+    if isinstance(tracker, GroundTracker):
+        coast = getattr(tracker, "max_coast", None)
+        return None if coast is None else math.ceil(float(coast) / dt) + 2
+    age = getattr(tracker, "max_age", None)
+    return int(age) + 2 if isinstance(age, int | np.integer) else None
 
 
 @dataclass
@@ -90,6 +109,7 @@ class SensorNode:
             self.agent.ground_fn = self._ground_states
             self.agent.det_ground_fn = partial(detections_on_ground, tracker)
         self.agent.use_tracker_galleries(tracker.gallery_spec(), self._tracker_gallery)
+        self.agent.hold_frames = track_hold_frames(tracker, self.dt, keep_state_on_recovery)
         self.view_batch: ViewBatch | None = None  # set by the engine (cameras batched by time)
         self.batch_index = -1
 

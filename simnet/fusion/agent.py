@@ -136,6 +136,9 @@ class FusionAgent:
         self.stats = FusionStats()
         self._merge_views: dict[int, tuple[RemoteView, dict[int, int]] | None] | None = None
         self.ground_fn: GroundFn | None = None
+        #: Frames after its last match within which the tracker may match a track again
+        #: (None: unknown, and the book is never trimmed); set by the node.
+        self.hold_frames: int | None = None
         self.gallery_fn: GalleryFn | None = None
         self.positions = PositionParams(
             cfg.position_gate,
@@ -282,6 +285,7 @@ class FusionAgent:
     def tick(self, frame: int, t: float) -> None:
         """Once per batch: associate with what has arrived, then share own galleries."""
         if self.cfg.policy in ("none", "central"):
+            self._trim(frame, t)
             return
         if self.gallery_fn is not None:
             self._take_tracker_galleries()
@@ -293,6 +297,22 @@ class FusionAgent:
             sent = self._send_galleries(frame, t)
         self._send_labels(t, exclude=sent)
         self.last_send_frame = frame
+        self._trim(frame, t)
+
+    def _trim(self, frame: int, t: float) -> None:
+        """Drop own tracks no later batch can select (:meth:`TrackBook.trim`): unseen for
+        ``cache_ttl_s`` and for more than ``max_track_age`` frames and than the tracker
+        may keep them (:attr:`hold_frames`); with them their sent label evidence and
+        ground states, which are only read for selected tracks. (Received detection
+        tracks of the ``detections`` policy are kept: when a sender matches its track
+        again is not known here.)"""
+        if self.hold_frames is None:
+            return
+        cfg = self.cfg
+        age = max(cfg.max_track_age, self.hold_frames)
+        for tid in self.book.trim(t, cfg.cache_ttl_s, frame, age).tolist():
+            self.sent_labels.pop(tid, None)
+            self.own_ground.pop(tid, None)
 
     # --- ground states --------------------------------------------------------------------
 

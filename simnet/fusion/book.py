@@ -5,6 +5,10 @@ A tracker reports, per output track, the detection it was matched to
 the track's gallery (the representation of the fusion policy), so every registered
 tracker can share galleries whatever it keeps inside. Storage is batched
 (``bins (cap, L, D)``) and grows by doubling.
+
+A track no reader can select again (unseen for longer than the fusion's windows) is
+dropped by :meth:`TrackBook.trim`, so a book holds the live tracks plus a window, not
+every track of the run; only the ids and first sightings of dropped tracks are kept.
 """
 
 from __future__ import annotations
@@ -12,6 +16,10 @@ from __future__ import annotations
 import numpy as np
 
 from trackers.gallery import GallerySpec, empty_arrays, gallery_add
+
+#: Fewest droppable rows for which :meth:`TrackBook.trim` compacts the book (it also waits
+#: for a quarter of the rows, so compaction costs O(1) per track).
+MIN_TRIM = 64
 
 
 class TrackBook:
@@ -37,6 +45,9 @@ class TrackBook:
         self.last_seen = np.zeros(0)
         self.last_frame = np.zeros(0, np.int64)
         self.boxes = np.zeros((0, 4), np.float32)
+        self.retired_ids = np.zeros(0, np.int64)  # dropped tracks, ascending
+        self.retired_first = np.zeros(0)  # their first sightings, s
+        self.revived = 0  # dropped tracks that came back (see trim)
 
     def __len__(self) -> int:
         return len(self.rows)
@@ -97,7 +108,7 @@ class TrackBook:
             if row is None:
                 row = self.rows[tid] = len(self.rows)
                 self.ids[row] = tid
-                self.first_seen[row] = t
+                self.first_seen[row] = self._first_sighting(tid, t)
             rows[i] = row
         assert self.arrays is not None
         if fold:
@@ -153,3 +164,67 @@ class TrackBook:
         if self.arrays is None:
             return np.zeros((0, self.spec.slots, 0), np.float32), np.zeros((0, self.spec.slots))
         return self.arrays[0][rows], self.arrays[1][rows]
+
+    # --- dropping tracks no reader selects again ------------------------------------------
+
+    def trim(self, t: float, ttl: float, frame: int | None = None, max_age: int = 0) -> np.ndarray:
+        """Drop the tracks unseen since before ``t - ttl`` (and, with ``frame``, not
+        updated within ``max_age`` frames of it); returns their ids.
+
+        The fusion reads a book only through tracks seen at or after ``t' - ttl`` or
+        updated within ``max_age`` frames of ``frame'``, at later times ``t' >= t`` and
+        frames ``frame' >= frame``: a dropped track is never selected again. The rows
+        left keep their order (every selection returns the same tracks in the same
+        order). Compaction waits for :data:`MIN_TRIM` droppable rows and a quarter of
+        the book. A dropped track reported again (a tracker coasting it for longer than
+        both windows) starts a new gallery with its first sighting kept
+        (:attr:`revived` counts them).
+        """
+        n = len(self.rows)
+        dead = self.last_seen[:n] < t - ttl
+        if frame is not None:
+            dead &= frame - self.last_frame[:n] > max_age
+        k = int(dead.sum())
+        if k == 0 or k < max(MIN_TRIM, n // 4) or self.arrays is None:
+            return np.zeros(0, np.int64)
+        gone = self.ids[:n][dead].copy()
+        self._retire(gone, self.first_seen[:n][dead])
+        keep = np.flatnonzero(~dead)
+        m = len(keep)
+        columns = (*self.arrays, self.ids, self.first_seen, self.last_seen, self.last_frame)
+        for a in (*columns, self.boxes):
+            a[:m] = a[keep]
+            a[m:n] = 0  # rows beyond the book are zero, as a fresh allocation
+        self.rows = {tid: i for i, tid in enumerate(self.ids[:m].tolist())}
+        if self._cap > 4 * max(m, 16):
+            self._shrink(max(16, 2 * m))
+        return gone
+
+    def _shrink(self, cap: int) -> None:
+        """Reallocate to ``cap`` rows (>= the rows in use)."""
+        assert self.arrays is not None
+        self.arrays = tuple(a[:cap].copy() for a in self.arrays)  # type: ignore[assignment]
+        self.ids, self.first_seen = self.ids[:cap].copy(), self.first_seen[:cap].copy()
+        self.last_seen, self.last_frame = self.last_seen[:cap].copy(), self.last_frame[:cap].copy()
+        self.boxes = self.boxes[:cap].copy()
+        self._cap = cap
+
+    def _retire(self, ids: np.ndarray, first_seen: np.ndarray) -> None:
+        all_ids = np.concatenate([self.retired_ids, ids])
+        order = np.argsort(all_ids, kind="stable")
+        self.retired_ids = all_ids[order]
+        self.retired_first = np.concatenate([self.retired_first, first_seen])[order]
+
+    def _first_sighting(self, tid: int, t: float) -> float:
+        """``t`` for a new track; a dropped track's own first sighting if it comes back."""
+        ids = self.retired_ids
+        if not len(ids):
+            return t
+        j = int(np.searchsorted(ids, tid))
+        if j == len(ids) or ids[j] != tid:
+            return t
+        first = float(self.retired_first[j])
+        self.retired_ids = np.delete(ids, j)
+        self.retired_first = np.delete(self.retired_first, j)
+        self.revived += 1
+        return first
