@@ -45,6 +45,7 @@ from simnet.network.connectivity import Connectivity
 from simnet.network.draws import DrawStream
 from simnet.network.interface import Message, Transmitter, Tx
 from simnet.network.links import Link
+from simnet.network.record_stream import IntendedLog
 from simnet.network.records import RecordTable
 
 _INF = float("inf")
@@ -154,7 +155,7 @@ class PacketNetwork(Network):
         self._next_tx = 0
         self.stats = {"sends_while_down": 0, "silent_transmissions": 0}
         #: Per message sent: (id, src, final dst or "", kind, intended recipients).
-        self.intended: list[tuple[int, str, str, str, int]] = []
+        self.intended = IntendedLog()
         self.drivers: list[Callable[[], None]] = []
         self.range_driver: Any = None
         self._started = self.finished = False
@@ -265,11 +266,13 @@ class PacketNetwork(Network):
         """Stream the ``messages`` rows, sorted by send time, to ``folder`` while the run
         goes (see :mod:`simnet.network.record_stream`); returns the table's file."""
         self.records.stream(folder, self.horizon)
+        self.intended.stream(folder)
         return self.records.stream_out.path
 
     def close_records(self) -> None:
         """End of the run (after :meth:`finish`): write out the streamed rows still held."""
         self.records.close()
+        self.intended.close()
 
     def horizon(self) -> float:
         """A time, s, before which no message is live: every row sent earlier is final."""
@@ -285,9 +288,7 @@ class PacketNetwork(Network):
         whatever the state of windows, failures and partitions (at least 1, so a
         broadcast to nobody counts as one undelivered).
         """
-        cols = ["id", "src", "dst", "kind", "recipients"]
-        frame = pd.DataFrame(self.intended, columns=cols)
-        return frame.astype({"id": "int64", "recipients": "int64"})
+        return self.intended.frame()
 
     def summary(self) -> dict[str, Any]:
         """Figures for ``metrics.json["network"]`` (see :mod:`analysis.communication`)."""

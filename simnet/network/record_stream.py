@@ -14,6 +14,9 @@ pending arrivals). The network keeps a weak set of its live messages; a message 
 longer referenced anywhere can change nothing, so every row sent before the oldest live
 message (and before now) is final and no row sent earlier can appear. A message held
 forever (a link that never comes up, no TTL) keeps every later row in memory, as before.
+
+The list of messages sent (:class:`IntendedLog`, what delivery ratios are counted
+against) streams the same way, in send order.
 """
 
 from __future__ import annotations
@@ -73,3 +76,63 @@ class RecordStream:
         frame = pd.read_parquet(self.path)
         rows = pd.read_parquet(self.rows_path)["row"].to_numpy(np.int64)
         return frame.iloc[np.argsort(rows, kind="stable")].reset_index(drop=True)
+
+
+INTENDED_FILE = "intended.parquet"
+INTENDED_COLUMNS = {
+    "id": np.int64,
+    "src": object,
+    "dst": object,
+    "kind": object,
+    "recipients": np.int64,
+}
+#: Messages buffered as tuples before they go to the typed log.
+INTENDED_BLOCK = 4096
+
+
+class IntendedLog:
+    """One row per message sent (id, src, final dst or "", kind, intended recipients).
+
+    Sends append a tuple (cheap); every :data:`INTENDED_BLOCK` tuples move to a typed
+    column log, in memory or, after :meth:`stream`, to a Parquet file.
+    """
+
+    def __init__(self) -> None:
+        self._pending: list[tuple[int, str, str, str, int]] = []
+        self._log = ColumnLog(INTENDED_COLUMNS)
+        self.path: Path | None = None
+
+    def append(self, row: tuple[int, str, str, str, int]) -> None:
+        """Record one message sent."""
+        self._pending.append(row)
+        if len(self._pending) >= INTENDED_BLOCK:
+            self._spill()
+
+    def _spill(self) -> None:
+        rows, self._pending = self._pending, []
+        if rows:
+            cols = dict(zip(INTENDED_COLUMNS, zip(*rows, strict=True), strict=True))
+            self._log.append(len(rows), **{c: list(v) for c, v in cols.items()})
+
+    def __len__(self) -> int:
+        return len(self._log) + len(self._pending)
+
+    def stream(self, folder: Path) -> None:
+        """Write the rows to ``folder/intended.parquet`` from now on (before any spill)."""
+        if len(self._log):
+            raise RuntimeError("stream() must come before the first block of rows")
+        self.path = Path(folder) / INTENDED_FILE
+        self._log = ColumnLog(INTENDED_COLUMNS, TableSink(self.path))
+
+    def close(self) -> None:
+        """Write what is buffered (streamed log only)."""
+        if self.path is not None:
+            self._spill()
+            self._log.close()
+
+    def frame(self) -> pd.DataFrame:
+        """Every row, in send order (a streamed log: after :meth:`close`)."""
+        if self.path is not None:
+            return pd.read_parquet(self.path)
+        self._spill()
+        return self._log.to_frame()

@@ -17,7 +17,7 @@ import pyarrow.parquet as pq
 import pytest
 
 from simnet import logs
-from simnet.network import records
+from simnet.network import record_stream, records
 from simnet.network.records import RecordTable, RowColumn
 from tests.network.helpers import harness
 
@@ -82,6 +82,7 @@ def test_streamed_messages_equal_the_in_memory_table(
 ) -> None:
     monkeypatch.setattr(records, "WINDOW_ROWS", 16)
     monkeypatch.setattr(logs, "CHUNK_ROWS", 37)
+    monkeypatch.setattr(record_stream, "INTENDED_BLOCK", 7)
     windows: list[int] = []
     write_out = RecordTable._write_out
 
@@ -90,7 +91,8 @@ def test_streamed_messages_equal_the_in_memory_table(
         write_out(self, horizon)
 
     monkeypatch.setattr(RecordTable, "_write_out", spy)
-    memory = _run(cfg, None).records_frame()
+    memory_net = _run(cfg, None)
+    memory = memory_net.records_frame()
     streamed_net = _run(cfg, tmp_path)
     path = tmp_path / "messages.parquet"
     back = pd.read_parquet(path)
@@ -102,6 +104,10 @@ def test_streamed_messages_equal_the_in_memory_table(
     # bounded window: rows left memory while the run went, not only at the end
     assert len(windows) > 10 and max(windows[:-1]) < len(memory) / 4
     pd.testing.assert_frame_equal(streamed_net.records_frame(), memory)
+    intended = memory_net.intended_frame()
+    assert len(intended) == 6 * 80 and (intended["dst"] == "").any()
+    pd.testing.assert_frame_equal(streamed_net.intended_frame(), intended)
+    assert streamed_net.summary() == memory_net.summary()
     if cfg is CSMA:
         assert (back["attempts"] > 1).any() and (back["dropped_reason"] == "collision").any()
 
