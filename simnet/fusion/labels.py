@@ -134,6 +134,9 @@ class GlobalLabels:
         self._comps: dict[int, _Component] = {}
         self._rep: dict[int, int] = {}
         self._sets: dict[int, list[int]] = {}
+        # one int object per key, shared by all its links (a new int per link would be
+        # two 32-byte objects per link; links outnumber keys ~8:1 on campus8)
+        self._ints: dict[int, int] = {}
 
     # --- evidence -------------------------------------------------------------------------
 
@@ -202,6 +205,9 @@ class GlobalLabels:
         old = self._cost.get(link)
         if old is not None and cost >= old:
             return  # known at this cost or cheaper: nothing changes
+        ints = self._ints
+        ga, gb = ints.setdefault(ga, ga), ints.setdefault(gb, gb)
+        link = (ga, gb)
         self._cost[link] = cost
         ca, cb = self._comp(ga), self._comp(gb)
         comp = self._comps[ca]
