@@ -61,22 +61,22 @@ class RowColumn(list):  # type: ignore[type-arg]
         super().__init__()
         self.base = 0
 
-    def _at(self, i: int) -> int:
+    def __getitem__(self, i: Any) -> Any:
+        if i.__class__ is slice:
+            return list.__getitem__(self, i)
         j = i - self.base
         if j < 0 or i < 0:
             raise IndexError(f"row {i} is not in memory (rows from {self.base})")
-        return j
-
-    def __getitem__(self, i: Any) -> Any:
-        if isinstance(i, slice):
-            return list.__getitem__(self, i)
-        return list.__getitem__(self, self._at(i))
+        return list.__getitem__(self, j)
 
     def __setitem__(self, i: Any, value: Any) -> None:
-        if isinstance(i, slice):
+        if i.__class__ is slice:
             list.__setitem__(self, i, value)
             return
-        list.__setitem__(self, self._at(i), value)
+        j = i - self.base
+        if j < 0 or i < 0:
+            raise IndexError(f"row {i} is not in memory (rows from {self.base})")
+        list.__setitem__(self, j, value)
 
     def drop_head(self, k: int) -> None:
         """Forget the first ``k`` stored rows."""
