@@ -52,6 +52,7 @@ from analysis.appearance_moments import (
     COMPONENTS,
     Block,
     PairRegression,
+    Times,
     corrected_structures,
     hat_weights,
     make_blocks,
@@ -106,6 +107,9 @@ class AppearanceFit:
         Norms of the identity, orientation, drift and white-noise components.
     drift_time : float
         Correlation time of the drift, s.
+    jitter, jitter_time : float
+        Norm and correlation time (s) of the fast time-correlated component of a fit with
+        two time scales (0 and NaN with one).
     identity_dim, effective_dim : float
         Participation ratios of the model's (raw, power-law) spectra of the look (identity
         and facets) and of its variation (drift and noise); NaN when not estimable.
@@ -115,8 +119,9 @@ class AppearanceFit:
         Knots of the orientation interpolation (the model's mirror-symmetric facets).
     mean_norm : float
         ``‖μ‖`` of the (unit-norm) features.
-    variances : ndarray, shape (4,)
-        ``s², o², d², σ²`` in squared feature units (:data:`COMPONENTS`).
+    variances : ndarray, shape (4,) or (5,)
+        ``s², o², d², σ²`` (and the jitter's ``j²``) in squared feature units
+        (:data:`COMPONENTS`).
     n_observations, n_identities : int
         Observations (with an orientation) and identities that entered the fit.
     lag_profile : dict
@@ -139,14 +144,24 @@ class AppearanceFit:
     n_observations: int
     n_identities: int
     lag_profile: dict[str, list[float]] = field(default_factory=dict)
+    jitter: float = 0.0
+    jitter_time: float = float("nan")
 
     def model_params(self) -> dict[str, float | int | bool | None]:
-        """Keyword parameters of ``AppearanceModel`` (one camera: no camera shift)."""
+        """Keyword parameters of ``AppearanceModel`` (one camera: no camera shift).
+
+        ``jitter`` and ``jitter_time`` only for a fit with two time scales.
+        """
 
         def dim(v: float) -> float | None:
             return float(v) if np.isfinite(v) else None
 
-        return {
+        extra = (
+            {"jitter": self.jitter, "jitter_time": self.jitter_time}
+            if np.isfinite(self.jitter_time)
+            else {}
+        )
+        return extra | {
             "separability": self.separability,
             "orientation_strength": self.orientation_strength,
             "drift": self.drift,
@@ -174,8 +189,52 @@ def _fit_time(regression: PairRegression, bounds: tuple[float, float], n_grid: i
     return float(np.exp(best.x if best.fun <= values[k] else grid[k]))
 
 
+def _fit_times(
+    regression: PairRegression,
+    bounds: tuple[float, float],
+    fast_bounds: tuple[float, float],
+    n_grid: int,
+    n_refine: int = 2,
+) -> tuple[float, float]:
+    """Drift and jitter correlation times ``(ℓ, ℓ_f)``, ``ℓ_f < ℓ``, minimising the residual.
+
+    A log grid over both (only pairs with ``ℓ_f < ℓ``), then ``n_refine`` rounds of a
+    7 × 7 grid spanning one step of the previous grid around its best point. Each round
+    evaluates every kernel once per block (:meth:`PairRegression.kernel_summaries`).
+    """
+    slow = np.linspace(np.log(bounds[0]), np.log(bounds[1]), n_grid)
+    fast = np.linspace(np.log(fast_bounds[0]), np.log(fast_bounds[1]), max(3, n_grid // 2))
+    best = (np.inf, slow[0], fast[0])
+    for _ in range(n_refine + 1):
+        logs = np.concatenate([slow, fast])
+        summaries = regression.kernel_summaries(np.exp(logs))
+        for i, a in enumerate(slow):
+            for j, b in enumerate(fast):
+                if b >= a:
+                    continue
+                eq = regression.assemble(summaries, (i, len(slow) + j))
+                res = solve_nonnegative(*eq[:3])[1]
+                if res < best[0]:
+                    best = (res, a, b)
+        step_s, step_f = slow[1] - slow[0], fast[1] - fast[0]
+        slow = np.linspace(best[1] - step_s, best[1] + step_s, 7)
+        fast = np.linspace(best[2] - step_f, best[2] + step_f, 7)
+    return float(np.exp(best[1])), float(np.exp(best[2]))
+
+
+def _span_bounded(bounds: tuple[float, float], blocks: list[Block]) -> tuple[float, float]:
+    """``bounds`` with the upper end cut to the median time span of the identities' tracks.
+
+    With two time scales a drift slower than the tracks cannot be told from the identity
+    (both are constant within a track), and the residual then prefers to explain identity
+    by drift: short tracks (TUD's 2.4 s median) gave a fit with no identity at all.
+    """
+    span = float(np.median([b.lags.max() for b in blocks]))
+    return bounds[0], max(bounds[0] * 1.01, min(bounds[1], span))
+
+
 def _lag_profile(
-    blocks: list[Block], theta: np.ndarray, ell: float, edges: np.ndarray, scale: float
+    blocks: list[Block], theta: np.ndarray, ell: Times, edges: np.ndarray, scale: float
 ) -> dict[str, list[float]]:
     """Observed and fitted mean same-identity products per lag bin, relative to ``scale``."""
     design, _ = corrected_structures(blocks, ell)
@@ -204,7 +263,7 @@ def _effective_dims(
     times: np.ndarray,
     u: np.ndarray,
     hats: np.ndarray,
-    ell: float,
+    ell: Times,
     theta: np.ndarray,
     mean_sq: float,
     rng: np.random.Generator,
@@ -217,14 +276,15 @@ def _effective_dims(
     """
     nan = (float("nan"), float("nan"))
     rho_bar = float(np.mean((hats * hats).sum(axis=1)))
-    traces = np.array([theta[0] + rho_bar * theta[1], theta[2] + theta[3]])
+    traces = np.array([theta[0] + rho_bar * theta[1], theta[2:].sum()])
     if int(inverse.max()) + 1 < 6 or (traces <= 0).any():
         return nan, nan
+    slow = ell if np.isscalar(ell) else ell[0]  # type: ignore[index]
     look = traces[0] ** 2 / split_half_look_square(x, inverse, times, hats, ell, rng)
     max_du = 0.25 / (hats.shape[1] - 1)  # a quarter of the knot spacing
     # drift decorrelated (3 correlation times), but never beyond half the median track
     spans = [np.ptp(times[inverse == i]) for i in range(int(inverse.max()) + 1)]
-    min_lag = min(3.0 * ell, 0.5 * float(np.median(spans))) if theta[2] > 0 else 0.0
+    min_lag = min(3.0 * slow, 0.5 * float(np.median(spans))) if theta[2] > 0 else 0.0
     var = difference_ratio(variation_differences(x, inverse, times, u, min_lag, max_du, rng))
     unit = np.clip(np.array([look, var]), 1.0, x.shape[1])
     if not np.isfinite(unit).all():
@@ -270,6 +330,8 @@ def fit_appearance(
     lag_edges: np.ndarray | None = None,
     rng: np.random.Generator | None = None,
     n_draws: int = 5000,
+    time_scales: int = 1,
+    jitter_time_bounds: tuple[float, float] = (0.02, 5.0),
 ) -> AppearanceFit:
     """Fit identity, orientation, drift and white-noise strengths to re-ID features.
 
@@ -298,6 +360,15 @@ def fit_appearance(
         (default: a generator seeded with 0, so that a fit is deterministic).
     n_draws : int
         Number of those draws.
+    time_scales : int
+        1: one time-correlated component (the drift); 2: also a fast one (the jitter:
+        pose, gait and framing that change within a second), so that white noise is only
+        what differs between two frames taken at the same instant. Video at a higher frame
+        rate than the fit's sees the difference: its neighbouring frames are then nearly
+        identical, as real ones are.
+    jitter_time_bounds : tuple of float
+        Search range of the jitter's correlation time, s (two time scales; the drift's
+        range is then also cut to the median track span, see :func:`_span_bounded`).
 
     Returns
     -------
@@ -313,7 +384,14 @@ def fit_appearance(
     hats = hat_weights(u, n_knots)
     blocks = make_blocks(x, inverse, times, hats)
     regression = PairRegression(blocks)
-    ell = _fit_time(regression, drift_time_bounds, n_grid)
+    if time_scales not in (1, 2):
+        raise ValueError(f"time_scales must be 1 or 2, got {time_scales}")
+    if time_scales == 1:
+        ell: Times = _fit_time(regression, drift_time_bounds, n_grid)
+    else:
+        ell = _fit_times(
+            regression, _span_bounded(drift_time_bounds, blocks), jitter_time_bounds, n_grid
+        )
     gram, rhs, total, v = regression.equations(ell)
     theta, _ = solve_nonnegative(gram, rhs, total)
     mu_hat = np.mean([x[inverse == i].mean(axis=0) for i in range(len(blocks))], axis=0)
@@ -328,7 +406,7 @@ def fit_appearance(
         separability=float(rel[0]),
         orientation_strength=float(rel[1]),
         drift=float(rel[2]),
-        drift_time=ell,
+        drift_time=float(ell if np.isscalar(ell) else ell[0]),  # type: ignore[index]
         noise=float(rel[3]),
         identity_dim=raw[0],
         effective_dim=raw[1],
@@ -339,4 +417,6 @@ def fit_appearance(
         n_observations=len(x),
         n_identities=len(blocks),
         lag_profile=_lag_profile(blocks, theta, ell, edges, mean_sq),
+        jitter=float(rel[4]) if time_scales == 2 else 0.0,
+        jitter_time=float(ell[1]) if time_scales == 2 else float("nan"),  # type: ignore[index]
     )

@@ -21,8 +21,20 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import nnls
 
-COMPONENTS = ("identity", "orientation", "drift", "white")
-"""The variance components, in the order of every ``(4,)`` array here."""
+COMPONENTS = ("identity", "orientation", "drift", "white", "jitter")
+"""The variance components, in the order of every ``(4,)`` (or, with the second, fast time
+scale, ``(5,)``) array here."""
+
+Times = float | tuple[float, ...]
+"""Correlation time(s) of the time-correlated components, s: the drift's ``ℓ``, or
+``(ℓ, ℓ_f)`` with the jitter's (fast) time ``ℓ_f`` as well."""
+
+
+def _times(ell: Times) -> tuple[float, ...]:
+    out = (float(ell),) if np.isscalar(ell) else tuple(float(e) for e in ell)  # type: ignore[arg-type]
+    if not 1 <= len(out) <= 2 or min(out) <= 0:
+        raise ValueError(f"expected one or two positive correlation times, got {ell}")
+    return out
 
 
 def hat_weights(u: np.ndarray, n_knots: int) -> np.ndarray:
@@ -77,14 +89,22 @@ def make_blocks(
     return out
 
 
-def structures(block: Block, ell: float) -> list[np.ndarray]:
-    """The four structure matrices ``S_c`` ``(n, n)`` of a block (:data:`COMPONENTS`)."""
+def structures(block: Block, ell: Times) -> list[np.ndarray]:
+    """The structure matrices ``S_c`` ``(n, n)`` of a block (:data:`COMPONENTS`).
+
+    Four with one correlation time, five (the jitter's kernel last) with two.
+    """
     n = block.n
-    return [np.ones((n, n)), block.rho, np.exp(-block.lags / ell), np.eye(n)]
+    times = _times(ell)
+    out = [np.ones((n, n)), block.rho, np.exp(-block.lags / times[0]), np.eye(n)]
+    return out + [np.exp(-block.lags / t) for t in times[1:]]
 
 
-def corrected_structures(blocks: list[Block], ell: float) -> tuple[list[np.ndarray], np.ndarray]:
-    """``S̃_c`` of every block, stacked ``(4, n, n)``, and the mean-variance terms ``v (4,)``."""
+def corrected_structures(blocks: list[Block], ell: Times) -> tuple[list[np.ndarray], np.ndarray]:
+    """``S̃_c`` of every block, stacked ``(C, n, n)``, and the mean-variance terms ``v (C,)``.
+
+    ``C`` is 4 with one correlation time, 5 with two.
+    """
     n_ids = len(blocks)
     raw = [np.stack(structures(b, ell)) for b in blocks]
     v = sum(s.mean(axis=(1, 2)) for s in raw) / n_ids**2
@@ -129,38 +149,107 @@ class PairRegression:
             self._fixed.append(flat)
         self._gram_fixed, self._rhs_fixed, self.total = gram, rhs, total
 
-    def equations(self, ell: float) -> tuple[np.ndarray, np.ndarray, float, np.ndarray]:
-        """Normal equations at correlation time ``ell`` (s).
+    def equations(self, ell: Times) -> tuple[np.ndarray, np.ndarray, float, np.ndarray]:
+        """Normal equations at correlation time(s) ``ell`` (s; see :data:`Times`).
 
         Returns
         -------
-        gram : ndarray, shape (4, 4)
-        rhs : ndarray, shape (4,)
+        gram : ndarray, shape (C, C)
+            ``C`` = 4 with one time, 5 with two (:data:`COMPONENTS`).
+        rhs : ndarray, shape (C,)
         total : float
             Weighted sum of squared products.
-        v : ndarray, shape (4,)
+        v : ndarray, shape (C,)
             Mean-variance terms: ``tr Var(μ̂) = θ · v``.
         """
+        times = _times(ell)
+        timed = [self._DRIFT, *range(4, 3 + len(times))]
+        c = 3 + len(times)
+        design = [self._timed_design(t) for t in times]  # per time: v, per-block flat kernels
+        idx = list(self._FIXED)
+        gram, rhs, v = np.zeros((c, c)), np.zeros(c), np.zeros(c)
+        gram[np.ix_(idx, idx)] = self._gram_fixed
+        rhs[idx], v[idx] = self._rhs_fixed, self._v_fixed
+        for j, (col, (v_t, flats)) in enumerate(zip(timed, design, strict=True)):
+            v[col] = v_t
+            for b, kt, fixed, w in zip(self.blocks, flats, self._fixed, self._weights, strict=True):
+                cross = w * fixed @ kt
+                gram[col, idx] += cross
+                gram[idx, col] += cross
+                rhs[col] += w * float(kt @ b.products.reshape(-1))
+            for col2, (_, flats2) in zip(timed[j:], design[j:], strict=True):
+                g = sum(
+                    w * float(kt @ kt2)
+                    for kt, kt2, w in zip(flats, flats2, self._weights, strict=True)
+                )
+                gram[col, col2] = gram[col2, col] = g
+        return gram, rhs, self.total, v
+
+    def kernel_summaries(self, ells: np.ndarray) -> dict[str, np.ndarray]:
+        """The normal-equation pieces of many time kernels at once, one block at a time.
+
+        For ``K`` correlation times, everything :meth:`equations` needs for any pair of them
+        (the kernel-kernel Gram entries included), so that a grid over two times costs ``K``
+        kernel evaluations per block instead of two per grid point.
+
+        Parameters
+        ----------
+        ells : ndarray, shape (K,)
+            Correlation times, s.
+
+        Returns
+        -------
+        dict
+            ``v (K,)`` mean-variance terms, ``cross (K, 3)`` Gram entries with the fixed
+            components (identity, orientation, white), ``rhs (K,)``, ``gram (K, K)``.
+        """
+        ells = np.asarray(ells, dtype=np.float64).reshape(-1)
+        n_ids = len(self.blocks)
+
+        def kernels(b: Block) -> np.ndarray:  # (K, n, n); made twice: memory of one block
+            return np.exp(-b.lags[None] / ells[:, None, None])
+
+        v = sum(kernels(b).mean(axis=(1, 2)) for b in self.blocks) / n_ids**2
+        cross, rhs = np.zeros((len(ells), 3)), np.zeros(len(ells))
+        gram = np.zeros((len(ells), len(ells)))
+        for b, fixed, w in zip(self.blocks, self._fixed, self._weights, strict=True):
+            k = kernels(b)
+            r = k.mean(axis=2)
+            flat = (k - (r[:, :, None] + r[:, None, :]) / n_ids + v[:, None, None]).reshape(
+                len(ells), -1
+            )
+            cross += w * flat @ fixed.T
+            rhs += w * flat @ b.products.reshape(-1)
+            gram += w * flat @ flat.T
+        return {"v": v, "cross": cross, "rhs": rhs, "gram": gram}
+
+    def assemble(
+        self, summaries: dict[str, np.ndarray], picks: tuple[int, ...]
+    ) -> tuple[np.ndarray, np.ndarray, float, np.ndarray]:
+        """:meth:`equations` for the kernels ``picks`` (indices into :meth:`kernel_summaries`;
+        the drift's first, then the jitter's)."""
+        timed = [self._DRIFT, *range(4, 3 + len(picks))]
+        c, idx = 3 + len(picks), list(self._FIXED)
+        gram, rhs, v = np.zeros((c, c)), np.zeros(c), np.zeros(c)
+        gram[np.ix_(idx, idx)] = self._gram_fixed
+        rhs[idx], v[idx] = self._rhs_fixed, self._v_fixed
+        for col, k in zip(timed, picks, strict=True):
+            gram[col, idx] = gram[idx, col] = summaries["cross"][k]
+            rhs[col], v[col] = summaries["rhs"][k], summaries["v"][k]
+            for col2, k2 in zip(timed, picks, strict=True):
+                gram[col, col2] = summaries["gram"][k, k2]
+        return gram, rhs, self.total, v
+
+    def _timed_design(self, ell: float) -> tuple[float, list[np.ndarray]]:
+        """A time kernel's mean-variance term and its corrected, flattened block matrices."""
         n_ids = len(self.blocks)
         kernels = [np.exp(-b.lags / ell) for b in self.blocks]
-        v_drift = sum(k.mean() for k in kernels) / n_ids**2
-        cross, g_dd, rhs_d = np.zeros(3), 0.0, 0.0
-        for b, k, fixed, w in zip(self.blocks, kernels, self._fixed, self._weights, strict=True):
+        v_t = sum(k.mean() for k in kernels) / n_ids**2
+        flats = []
+        for k in kernels:
             r = k.mean(axis=1)
-            kt = (k - (r[:, None] + r[None, :]) / n_ids + v_drift).reshape(-1)
-            cross += w * fixed @ kt
-            g_dd += w * float(kt @ kt)
-            rhs_d += w * float(kt @ b.products.reshape(-1))
-        idx = list(self._FIXED)
-        gram = np.zeros((4, 4))
-        gram[np.ix_(idx, idx)] = self._gram_fixed
-        gram[self._DRIFT, idx] = gram[idx, self._DRIFT] = cross
-        gram[self._DRIFT, self._DRIFT] = g_dd
-        rhs = np.zeros(4)
-        rhs[idx], rhs[self._DRIFT] = self._rhs_fixed, rhs_d
-        v = np.zeros(4)
-        v[idx], v[self._DRIFT] = self._v_fixed, v_drift
-        return gram, rhs, self.total, v
+            flats.append((k - (r[:, None] + r[None, :]) / n_ids + v_t).reshape(-1))
+        return float(v_t), flats
 
 
 def solve_nonnegative(gram: np.ndarray, rhs: np.ndarray, total: float) -> tuple[np.ndarray, float]:
@@ -171,18 +260,20 @@ def solve_nonnegative(gram: np.ndarray, rhs: np.ndarray, total: float) -> tuple[
     return theta, float(total - 2 * rhs @ theta + theta @ gram @ theta)
 
 
-def component_covariances(blocks: list[Block], ell: float) -> np.ndarray:
-    """Unbiased (unconstrained least-squares) covariance matrices ``(4, D, D)`` per component.
+def component_covariances(blocks: list[Block], ell: Times) -> np.ndarray:
+    """Unbiased (unconstrained least-squares) covariance matrices ``(C, D, D)`` per component.
 
     The matrix form of the pair regression: ``Σ̂_c = Σ_c' (G⁻¹)_{cc'} Σ_i w_i Y_iᵀ S̃_c' Y_i``.
-    Its traces are the unconstrained variances.
+    Its traces are the unconstrained variances. ``C`` is 4 with one correlation time, 5 with
+    two.
     """
     design, _ = corrected_structures(blocks, ell)
-    gram = np.zeros((4, 4))
+    c = len(design[0])
+    gram = np.zeros((c, c))
     dim = blocks[0].y.shape[1]
-    moments = np.zeros((4, dim, dim))
+    moments = np.zeros((c, dim, dim))
     for b, s in zip(blocks, design, strict=True):
-        flat = s.reshape(4, -1)
+        flat = s.reshape(c, -1)
         w = 1.0 / b.n
         gram += w * flat @ flat.T
         moments += w * np.einsum("an,cab,bm->cnm", b.y, s, b.y, optimize=True)

@@ -77,6 +77,7 @@ _POPULATION_STREAM = 3
 _DRIFT_STREAM = 4
 _CLUSTER_STREAM = 5
 _SWAY_STREAM = 6
+_JITTER_STREAM = 7
 
 
 class AppearanceModel:
@@ -127,6 +128,12 @@ class AppearanceModel:
     lookalike_sway : float
         σ: time-correlated scaling of a person's own (within-cluster) identity part
         (0 = none).
+    jitter : float
+        Norm of a second, fast per-identity drift relative to the shared mean (pose, gait
+        phase and framing, which change within a second; 0 = none): like the drift, with
+        its own stream and correlation time ``jitter_time``.
+    jitter_time : float
+        Correlation time of the jitter, s.
     """
 
     def __init__(
@@ -149,6 +156,8 @@ class AppearanceModel:
         lookalike_share: float = 0.0,
         occlusion_mix: float = 0.0,
         lookalike_sway: float = 0.0,
+        jitter: float = 0.0,
+        jitter_time: float = 0.5,
     ) -> None:
         if dim < 1 or n_facets < 1:
             raise ValueError(f"dim and n_facets must be >= 1, got {dim}, {n_facets}")
@@ -158,6 +167,7 @@ class AppearanceModel:
             ("noise", noise),
             ("camera_shift", camera_shift),
             ("drift", drift),
+            ("jitter", jitter),
         ):
             if value < 0:
                 raise ValueError(f"{name} must be >= 0, got {value}")
@@ -189,8 +199,11 @@ class AppearanceModel:
         self.camera_shift = float(camera_shift)
         self.drift = float(drift)
         self.drift_time = float(drift_time)
-        if self.drift_time <= 0:
-            raise ValueError(f"drift_time must be > 0, got {drift_time}")
+        if self.drift_time <= 0 or jitter_time <= 0:
+            raise ValueError(
+                f"drift_time and jitter_time must be > 0, got {drift_time}, {jitter_time}"
+            )
+        self.jitter, self.jitter_time = float(jitter), float(jitter_time)
         self.effective_dim = None if effective_dim is None else float(effective_dim)
         id_dim = effective_dim if identity_dim is None else identity_dim
         self.identity_dim = None if id_dim is None else float(id_dim)
@@ -200,6 +213,7 @@ class AppearanceModel:
         scales = look_scales(self.dim, None) if self._scales is None else self._scales
         self._drift = DriftTable(scales, self.drift_time) if self.drift > 0 else None
         self._sway = DriftTable(np.ones(1), self.drift_time) if self.lookalike_sway > 0 else None
+        self._jitter = DriftTable(scales, self.jitter_time) if self.jitter > 0 else None
         self._own = np.zeros((0, dim), np.float32)  # δ_i by row, only with the sway
         pop = np.random.default_rng([self.seed, _POPULATION_STREAM])
         self._mean = pop.standard_normal(self.dim) / np.sqrt(self.dim)
@@ -263,6 +277,9 @@ class AppearanceModel:
             if self._drift is not None:
                 g = np.random.default_rng([self.seed, _DRIFT_STREAM, person_id])
                 self._drift.set_row(self._n, g)
+            if self._jitter is not None:
+                g = np.random.default_rng([self.seed, _JITTER_STREAM, person_id])
+                self._jitter.set_row(self._n, g)
             if self._sway is not None:
                 self._own[self._n] = own_part
                 self._sway.set_row(
@@ -412,6 +429,9 @@ class AppearanceModel:
                 t = self._times(time, n)
                 drift = self._drift(self.rows(ids[real]), t[real])
                 raw[real] += np.float32(self.drift) * drift
+            if self._jitter is not None:
+                t = self._times(time, n)
+                raw[real] += np.float32(self.jitter) * self._jitter(self.rows(ids[real]), t[real])
             if self._sway is not None:
                 t = self._times(time, n)
                 raw[real] += self._sway_term(ids[real], angle[real], t[real])

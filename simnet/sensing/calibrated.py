@@ -105,7 +105,11 @@ WORLD_KEYS = (
 )
 """The keys that go in a scenario's ``world.appearance`` (the others are per sensor)."""
 
-PRESET_WORLD_KEYS = WORLD_KEYS + LOOKALIKE_KEYS
+NO_JITTER = {"jitter": 0.0, "jitter_time": 0.5}
+"""The fast look drift of a fit with two time scales: none in the presets, which were fitted
+with one (the drift; docs/results.md compares the two fits)."""
+
+PRESET_WORLD_KEYS = WORLD_KEYS + LOOKALIKE_KEYS + tuple(NO_JITTER)
 """The ``world.appearance`` keys a preset sets."""
 
 SENSOR_KEYS = ("noise",)
@@ -119,8 +123,8 @@ KEYPOINT_KEYS = tuple(POSE_BLAZEPOSE_PETS)
 """Keys a preset sets in ``sensors[i].keypoints`` (where the scenario does not set them)."""
 
 PRESETS: dict[str, dict[str, Any]] = {
-    "pets-cnn": {**PRESET_PETS_CNN, **POSE_BLAZEPOSE_PETS},
-    "colour-hist": {**CALIBRATED_PETS_COLOUR_HIST, **POSE_BLAZEPOSE_PETS},
+    "pets-cnn": {**PRESET_PETS_CNN, **NO_JITTER, **POSE_BLAZEPOSE_PETS},
+    "colour-hist": {**CALIBRATED_PETS_COLOUR_HIST, **NO_JITTER, **POSE_BLAZEPOSE_PETS},
 }
 """Calibrated sets by the name a scenario gives them (``world.appearance.preset``):
 appearance terms, the per-sensor noise and the keypoint model's pose-estimator errors."""

@@ -59,6 +59,8 @@ def build_appearance(
         lookalike_share=identities.lookalike_share,
         occlusion_mix=identities.occlusion_mix,
         lookalike_sway=identities.lookalike_sway,
+        jitter=identities.jitter,
+        jitter_time=identities.jitter_time,
     )
 
 

@@ -131,13 +131,22 @@ def _sway(s: float, share: float) -> float:
     return float(s / np.sqrt(1.0 - share))
 
 
-def base_looks(crops: SequenceCrops, clean_cover: float) -> dict[str, Any]:
-    """Moment-matched base parameters on the crops less than ``clean_cover`` covered."""
+def base_looks(crops: SequenceCrops, clean_cover: float, time_scales: int = 1) -> dict[str, Any]:
+    """Moment-matched base parameters on the crops less than ``clean_cover`` covered.
+
+    ``time_scales`` 2 also fits the fast jitter (:func:`fit_appearance`).
+    """
     u = orientation_from_s2t(crops.s2t)
     clean = (crops.covered < clean_cover) & np.isfinite(u)
     labels, counts = np.unique(crops.ids[clean], return_counts=True)
     clean &= np.isin(crops.ids, labels[counts >= 2])  # identities the moments can use
-    fit = fit_appearance(crops.features[clean], crops.ids[clean], crops.times[clean], u[clean])
+    fit = fit_appearance(
+        crops.features[clean],
+        crops.ids[clean],
+        crops.times[clean],
+        u[clean],
+        time_scales=time_scales,
+    )
     looks: dict[str, Any] = {"dim": int(crops.features.shape[1])}
     for key, value in fit.model_params().items():
         looks[key] = float(f"{value:.3g}") if isinstance(value, float) else value
@@ -153,6 +162,7 @@ def fit_extended(
     targets: dict[str, float] | None = None,
     passes: int = 2,
     n_grid: int = 12,
+    time_scales: int = 1,
 ) -> ExtendedFit:
     """Fit every term (module docstring) to real crops.
 
@@ -175,9 +185,12 @@ def fit_extended(
         Rounds of the look-alike and occlusion fits (each shifts the other's statistic).
     n_grid : int
         Grid points of each of those one-dimensional fits.
+    time_scales : int
+        Time-correlated components of the base looks: 1 (the drift) or 2 (drift and
+        jitter; :func:`analysis.appearance_fit.fit_appearance`).
     """
     clean = crops.covered < clean_cover
-    looks = dict(base) if base is not None else base_looks(crops, clean_cover)
+    looks = dict(base) if base is not None else base_looks(crops, clean_cover, time_scales)
     pose = fit_pose_errors(
         crops.boxes[clean], crops.rel_heading[clean], crops.s2t[clean], crops.visibility[clean]
     )
@@ -339,6 +352,9 @@ def _main(argv: Sequence[str] | None = None) -> int:  # pragma: no cover - a stu
     ap.add_argument("--validate", default="TUD-Campus,TUD-Stadtmitte")
     ap.add_argument("--seeds", type=int, default=3, help="validation seeds")
     ap.add_argument("--out", type=Path, default=None, help="JSON summary")
+    ap.add_argument(
+        "--time-scales", type=int, choices=(1, 2), default=1, help="1: drift; 2: drift and jitter"
+    )
     args = ap.parse_args(argv)
     cfg = EmbedderConfig(kind=args.embedder, weights=args.weights)
     if args.embedder == "color-hist":
@@ -346,7 +362,7 @@ def _main(argv: Sequence[str] | None = None) -> int:  # pragma: no cover - a stu
     embedder = build_embedder(cfg)
     start = time.perf_counter()
     train = _load(args.fit.split(","), embedder, args.cache)
-    fit = fit_extended(train)
+    fit = fit_extended(train, time_scales=args.time_scales)
     seeds = list(range(args.seeds))
     out: dict[str, Any] = {"embedder": embedder.config(), "fit_on": train.name, **fit_summary(fit)}
     held_out = _load(args.validate.split(","), embedder, args.cache)

@@ -102,6 +102,12 @@ class IdentityAppearanceConfig(Section):
         description="time-correlated sway of a person's own (within-cluster) identity part, "
         "which makes their variation point at their look-alikes (0 = none)",
     )
+    jitter: float = Field(
+        0.0,
+        ge=0,
+        description="fast look drift relative to the mean (pose, gait, framing; 0 = none)",
+    )
+    jitter_time: float = Field(0.5, gt=0, description="correlation time of the jitter, s")
 
     @model_validator(mode="before")
     @classmethod

@@ -153,3 +153,75 @@ def test_fit_is_unbiased_over_seeds() -> None:
     mean, err = r.mean(axis=0), r.std(axis=0, ddof=1) / np.sqrt(len(r))
     for k, m, e in zip(keys, mean, err, strict=True):
         assert abs(m - TRUE[k]) <= 2.5 * e + 0.05 * TRUE[k], (k, m, e)
+
+
+#: Recovery tolerances with two time scales (30 people x 375 views at 15 fps): about 3 times
+#: the spread of seeds 0-2 around the truth (separability 0.90-0.99, drift time 5.9-8.2 s,
+#: jitter 0.79-0.93, jitter time 0.33-0.52 s, noise 0.32-0.43).
+TWO_SCALES = {"drift": 1.0, "drift_time": 6.0, "jitter": 0.8, "jitter_time": 0.4, "noise": 0.35}
+TWO_SCALE_TOLERANCE = {
+    "separability": 0.2,
+    "orientation_strength": 0.3,
+    "drift": 0.25,
+    "drift_time": 3.0,
+    "jitter": 0.3,
+    "jitter_time": 0.25,
+    "noise": 0.2,
+}
+
+
+def test_moment_equations_with_two_time_scales_are_exact() -> None:
+    # as above, with a fast kernel exp(-|Δt| / ℓ_f) as a fifth component
+    g = np.random.default_rng(1)
+    sizes = [4, 3, 5]
+    inverse = np.repeat(np.arange(3), sizes)
+    times = g.uniform(0, 5, len(inverse))
+    blocks = make_blocks(
+        g.standard_normal((len(inverse), 3)), inverse, times, hat_weights(g.uniform(0, 1, 12), 3)
+    )
+    ells, theta = (2.5, 0.3), np.array([0.6, 0.2, 0.4, 0.1, 0.3])
+    n = len(inverse)
+    cov, avg, start = np.zeros((n, n)), np.zeros((n, n)), 0
+    for b, k in zip(blocks, sizes, strict=True):
+        s = slice(start, start + k)
+        kern = [np.ones((k, k)), b.rho, np.exp(-b.lags / 2.5), np.eye(k), np.exp(-b.lags / 0.3)]
+        cov[s, s] = np.tensordot(theta, np.stack(kern), axes=1)
+        avg[:, s] = 1.0 / (len(sizes) * k)
+        start += k
+    expected = (np.eye(n) - avg) @ cov @ (np.eye(n) - avg).T
+    design, v = corrected_structures(blocks, ells)
+    assert len(v) == 5
+    start = 0
+    for s_tilde, k in zip(design, sizes, strict=True):
+        block = expected[start : start + k, start : start + k]
+        np.testing.assert_allclose(np.tensordot(theta, s_tilde, axes=1), block, atol=1e-12)
+        start += k
+    gram, rhs, _, v_reg = PairRegression(blocks).equations(ells)
+    flat = [
+        (s.reshape(5, -1), b.products.reshape(-1), 1.0 / b.n)
+        for s, b in zip(design, blocks, strict=True)
+    ]
+    np.testing.assert_allclose(gram, sum(w * f @ f.T for f, _, w in flat), rtol=1e-12)
+    np.testing.assert_allclose(rhs, sum(w * f @ p for f, p, w in flat), rtol=1e-12)
+    np.testing.assert_allclose(v_reg, v, rtol=1e-12)
+    # one time scale: the first four components, unchanged
+    gram1, rhs1, _, _ = PairRegression(blocks).equations(2.5)
+    np.testing.assert_allclose(gram1, gram[:4, :4], rtol=1e-12)
+    np.testing.assert_allclose(rhs1, rhs[:4], rtol=1e-12)
+
+
+def test_fit_recovers_two_time_scales() -> None:
+    obs = walk_observations(seed=1, fps=15.0, **TWO_SCALES)
+    fit = fit_appearance(
+        obs.features, obs.ids, obs.times, orientation_from_angle(obs.view_angle), time_scales=2
+    )
+    got = fit.model_params()
+    truth = {**TRUE, **TWO_SCALES}
+    for key, tol in TWO_SCALE_TOLERANCE.items():
+        assert got[key] == pytest.approx(truth[key], abs=tol), key
+    assert fit.jitter_time < fit.drift_time
+    # the one-scale fit of the same features takes the jitter for white noise
+    one = fit_appearance(obs.features, obs.ids, obs.times, orientation_from_angle(obs.view_angle))
+    assert one.noise > fit.noise + 0.2 and "jitter" not in one.model_params()
+    with pytest.raises(ValueError, match="time_scales"):
+        fit_appearance(obs.features, obs.ids, obs.times, obs.times * 0 + 0.5, time_scales=3)

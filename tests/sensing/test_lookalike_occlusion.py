@@ -160,3 +160,29 @@ def test_hand_built_variation_alignment() -> None:
     assert 0.1 < expected < 0.3  # ±0.1 towards identity 1 (x) against ±0.2 along z: ~1/5
     # identities 1 and 2 do not vary: the statistic of identity 0's views alone is the same
     assert variation_alignment(feats, ids, ids == 0) == pytest.approx(expected, rel=1e-9)
+
+
+def test_jitter_off_is_bit_identical_and_on_decorrelates_at_its_own_time_scale() -> None:
+    kw = dict(dim=64, seed=3, noise=0.0, camera_shift=0.0, orientation_strength=0.0, drift=0.3)
+    ids, angle = np.repeat(np.arange(40), 200), np.zeros(8000)
+    t = np.tile(np.arange(200) * 0.05, 40)  # 20 fps for 10 s
+    plain = AppearanceModel(**kw).features(ids, angle, time=t)
+    np.testing.assert_array_equal(
+        plain, AppearanceModel(**kw, jitter=0.0).features(ids, angle, time=t)
+    )
+    # jitter alone (no drift, noise or orientation): x ∝ m + sep·u + j·n(t); the jitter's
+    # part of two views Δt apart correlates as exp(-Δt / ℓ_f) (exponential covariance), so
+    # the mean squared difference of raw vectors is 2 j² (1 - exp(-Δt / ℓ_f))
+    kw["drift"] = 0.0
+    m = AppearanceModel(**kw, separability=0.0, jitter=0.2, jitter_time=0.4)
+    x = m.features(ids, angle, time=t).astype(np.float64).reshape(40, 200, -1)
+    # with only the mean and a small jitter, normalising barely bends the differences
+    for lag_steps in (2, 8, 40):
+        lag = lag_steps * 0.05
+        d2 = ((x[:, lag_steps:] - x[:, :-lag_steps]) ** 2).sum(-1).mean()
+        expected = 2 * 0.2**2 * (1 - np.exp(-lag / 0.4)) / (1 + 0.2**2)
+        assert d2 == pytest.approx(expected, rel=0.15), lag
+    with pytest.raises(ValueError, match="jitter"):
+        AppearanceModel(jitter=-0.1)
+    with pytest.raises(ValueError, match="jitter_time"):
+        AppearanceModel(jitter=0.1, jitter_time=0.0)
