@@ -155,9 +155,10 @@ def test_fit_is_unbiased_over_seeds() -> None:
         assert abs(m - TRUE[k]) <= 2.5 * e + 0.05 * TRUE[k], (k, m, e)
 
 
-#: Recovery tolerances with two time scales (30 people x 375 views at 15 fps): about 3 times
-#: the spread of seeds 0-2 around the truth (separability 0.90-0.99, drift time 5.9-8.2 s,
-#: jitter 0.79-0.93, jitter time 0.33-0.52 s, noise 0.32-0.43).
+#: Recovery tolerances with two time scales (24 people x 300 views at 12 fps): about twice
+#: the largest error of seeds 0-3 (separability 0.95-1.04, orientation 0.47-0.62, drift
+#: 0.92-1.08, drift time 5.5-7.1 s, jitter 0.77-0.91, jitter time 0.28-0.56 s, noise
+#: 0.26-0.44).
 TWO_SCALES = {"drift": 1.0, "drift_time": 6.0, "jitter": 0.8, "jitter_time": 0.4, "noise": 0.35}
 TWO_SCALE_TOLERANCE = {
     "separability": 0.2,
@@ -211,17 +212,16 @@ def test_moment_equations_with_two_time_scales_are_exact() -> None:
 
 
 def test_fit_recovers_two_time_scales() -> None:
-    obs = walk_observations(seed=1, fps=15.0, **TWO_SCALES)
-    fit = fit_appearance(
-        obs.features, obs.ids, obs.times, orientation_from_angle(obs.view_angle), time_scales=2
-    )
+    obs = walk_observations(seed=1, n_people=24, fps=12.0, **TWO_SCALES)
+    u = orientation_from_angle(obs.view_angle)
+    fit = fit_appearance(obs.features, obs.ids, obs.times, u, time_scales=2, n_draws=50)
     got = fit.model_params()
     truth = {**TRUE, **TWO_SCALES}
     for key, tol in TWO_SCALE_TOLERANCE.items():
         assert got[key] == pytest.approx(truth[key], abs=tol), key
     assert fit.jitter_time < fit.drift_time
     # the one-scale fit of the same features takes the jitter for white noise
-    one = fit_appearance(obs.features, obs.ids, obs.times, orientation_from_angle(obs.view_angle))
+    one = fit_appearance(obs.features, obs.ids, obs.times, u, n_draws=50)
     assert one.noise > fit.noise + 0.2 and "jitter" not in one.model_params()
     with pytest.raises(ValueError, match="time_scales"):
         fit_appearance(obs.features, obs.ids, obs.times, obs.times * 0 + 0.5, time_scales=3)
