@@ -55,12 +55,29 @@ class RecordStream:
         self.log = ColumnLog(columns, sink, chunk_rows=ROW_GROUP_ROWS)
         self.rows = ColumnLog({"row": np.int64}, TableSink(self.rows_path))
         self.closed = False
+        self.last_sent = -np.inf  # latest send time written
 
     def write(self, block: pd.DataFrame) -> None:
         """Append ``block`` (the table's columns and ``row``, in add order) sorted by
-        send time, message id and receiver."""
+        send time, message id and receiver.
+
+        Raises
+        ------
+        RuntimeError
+            If the block holds a row sent no later than one already written (the network
+            broke the rule the stream relies on; the file would not be sorted).
+        """
         block = block.sort_values(SORT, kind="stable")
         n = len(block)
+        if n == 0:
+            return
+        first, last = float(block["sent_at"].iat[0]), float(block["sent_at"].iat[-1])
+        if not first > self.last_sent:
+            raise RuntimeError(
+                f"messages: a row sent at {first} s was recorded after rows sent until "
+                f"{self.last_sent} s had been written"
+            )
+        self.last_sent = last
         self.log.append(n, **{c: block[c].to_numpy() for c in self.log.columns})
         self.rows.append(n, row=block["row"].to_numpy())
 

@@ -124,3 +124,18 @@ def test_row_column_refuses_rows_written_out() -> None:
             col[bad]
         with pytest.raises(IndexError):
             col[bad] = 0
+
+
+def test_stream_refuses_a_row_older_than_what_it_wrote(tmp_path: Path) -> None:
+    stream = record_stream.RecordStream(tmp_path)
+    table = RecordTable()
+    for k, sent in enumerate([0.5, 0.1, 0.7]):
+        table.add((k + 1, "a", "gallery", 10, 1, sent, "a"), "b", k)
+    frame = table.to_frame().assign(row=np.arange(3))
+    stream.write(frame.iloc[:2])  # sorted within the block: 0.1 then 0.5
+    stream.write(frame.iloc[2:])
+    with pytest.raises(RuntimeError, match="recorded after"):
+        stream.write(frame.iloc[:1])  # sent at 0.5 s, after 0.7 s was written
+    stream.close()
+    back = pd.read_parquet(tmp_path / "messages.parquet")
+    assert back["sent_at"].tolist() == [0.1, 0.5, 0.7] and back["id"].tolist() == [2, 1, 3]
