@@ -12,7 +12,7 @@ import pyarrow as pa
 import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
-from simnet.table_split import CameraSplit
+from simnet.table_split import CameraSplit, parquet_cameras, row_group_batches
 
 CHUNK_ROWS = 1 << 16
 """Rows per buffer chunk (and per Parquet row group when a log streams to a file)."""
@@ -377,7 +377,7 @@ def _camera_rows(path: Path, columns: list[str] | None, camera: str) -> pd.DataF
     names = source.schema_arrow.names if columns is None else list(columns)
     read = names if "camera" in names else [*names, "camera"]
     parts = []
-    for batch in source.iter_batches(batch_size=CHUNK_ROWS, columns=read):
+    for batch in row_group_batches(source, CHUNK_ROWS, read):
         mask = pc.equal(batch.column("camera"), camera)
         if pc.any(mask).as_py():
             parts.append(batch.filter(mask).select(names))
@@ -431,6 +431,55 @@ class TableStore(Mapping[str, pd.DataFrame]):
             return _camera_rows(self.files[name], columns, camera)
         names = split.schema.names if columns is None else list(columns)
         return split.read(camera, names).to_pandas()
+
+    def cameras(self, name: str) -> list[str]:
+        """The distinct ``camera`` values of a table, sorted (file tables: one batch at a
+        time, or the per-camera split's list)."""
+        if name in self.memory:
+            return sorted(self.memory[name]["camera"].astype(str).unique().tolist())
+        split = self._split(name)
+        if split is not None:
+            return sorted(split.files)
+        return parquet_cameras(pq.ParquetFile(self.files[name]))
+
+    def batches(
+        self, name: str, columns: list[str], camera: str, rows: int = CHUNK_ROWS
+    ) -> Iterator[pd.DataFrame]:
+        """One camera's rows of a table, in table order, ``rows`` at a time (memory: one
+        batch, whatever the table's length); at least one (possibly empty) frame."""
+        empty = True
+        for batch in self._camera_batches(name, columns, camera, rows):
+            empty = False
+            yield batch
+        if empty:
+            yield self._empty(name, columns)
+
+    def _camera_batches(
+        self, name: str, columns: list[str], camera: str, rows: int
+    ) -> Iterator[pd.DataFrame]:
+        if name in self.memory:
+            df = self.memory[name]
+            df = df[df["camera"] == camera][columns]
+            for start in range(0, len(df), rows):
+                yield df.iloc[start : start + rows]
+            return
+        split = self._split(name)
+        if split is not None:
+            for batch in split.batches(camera, columns, rows):
+                yield batch.to_pandas()
+            return
+        read = columns if "camera" in columns else [*columns, "camera"]
+        source = pq.ParquetFile(self.files[name])
+        for batch in row_group_batches(source, rows, read):
+            mask = pc.equal(batch.column("camera"), camera)
+            if pc.any(mask).as_py():
+                yield batch.filter(mask).select(columns).to_pandas()
+
+    def _empty(self, name: str, columns: list[str]) -> pd.DataFrame:
+        if name in self.memory:
+            return self.memory[name][columns].iloc[:0]
+        schema = pq.ParquetFile(self.files[name]).schema_arrow
+        return schema.empty_table().select(columns).to_pandas()
 
     def _split(self, name: str) -> CameraSplit | None:
         """The table split by camera (made at the first camera read: one pass over the file
