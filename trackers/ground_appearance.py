@@ -173,6 +173,8 @@ class GroundAppearanceTracker(GroundSortTracker):
 
     def _on_born(self, detections: Detections, rows: np.ndarray) -> None:
         n = len(rows)
+        if n == 0 and (self._frame_feats is None or self._feat is not None):
+            return  # nothing to append (a gallery is still started on the first features)
         self._last_xy = np.concatenate([self._last_xy, self._x[len(self._x) - n :, :2]])
         feats = self._frame_feats
         if feats is None:

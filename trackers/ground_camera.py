@@ -23,11 +23,17 @@ def camera_rotation(yaw: float, pitch: float, roll: float) -> np.ndarray:
     cy, sy = math.cos(yaw), math.sin(yaw)
     cp, sp = math.cos(pitch), math.sin(pitch)
     cr, sr = math.cos(roll), math.sin(roll)
-    right0 = np.array([sy, -cy, 0.0])
-    down0 = np.array([sp * cy, sp * sy, -cp])
-    right = cr * right0 + sr * down0
-    down = -sr * right0 + cr * down0
-    return np.array([right, down, [cp * cy, cp * sy, sp]])
+    right0 = (sy, -cy, 0.0)  # the camera's axes before the roll
+    down0 = (sp * cy, sp * sy, -cp)
+    return np.array(
+        [_mix(cr, right0, sr, down0), _mix(-sr, right0, cr, down0), [cp * cy, cp * sy, sp]]
+    )
+
+
+def _mix(a: float, p: tuple[float, ...], b: float, q: tuple[float, ...]) -> list[float]:
+    """``a p + b q`` of two 3-vectors, element by element (Python floats: a tiny per-view
+    computation that numpy's per-call overhead would dominate)."""
+    return [a * p[0] + b * q[0], a * p[1] + b * q[1], a * p[2] + b * q[2]]
 
 
 @dataclass(frozen=True)
@@ -78,23 +84,44 @@ class CameraView:
         cy, sy = math.cos(self.yaw), math.sin(self.yaw)
         cp, sp = math.cos(self.pitch), math.sin(self.pitch)
         cr, sr = math.cos(self.roll), math.sin(self.roll)
-        right0 = np.array([sy, -cy, 0.0])
-        down0 = np.array([sp * cy, sp * sy, -cp])
-        zero = np.zeros(3)
+        right0 = (sy, -cy, 0.0)
+        down0 = (sp * cy, sp * sy, -cp)
+        zero = (0.0, 0.0, 0.0)
         # derivatives of (right0, down0, forward) by yaw and by pitch
-        d_yaw = (
-            np.array([cy, sy, 0.0]),
-            np.array([-sp * sy, sp * cy, 0.0]),
-            [-cp * sy, cp * cy, 0],
-        )
-        d_pitch = (zero, np.array([cp * cy, cp * sy, sp]), [-sp * cy, -sp * sy, cp])
-        out = np.empty((3, 3, 3))
-        for i, (dr0, dd0, dfw) in enumerate((d_yaw, d_pitch)):
-            dR = np.array([cr * dr0 + sr * dd0, -sr * dr0 + cr * dd0, dfw], dtype=np.float64)
-            out[i] = dR.T
-        dR = np.array([-sr * right0 + cr * down0, -cr * right0 - sr * down0, zero])
-        out[2] = dR.T
+        d_yaw = ((cy, sy, 0.0), (-sp * sy, sp * cy, 0.0), [-cp * sy, cp * cy, 0.0])
+        d_pitch = (zero, (cp * cy, cp * sy, sp), [-sp * cy, -sp * sy, cp])
+        dR = [
+            [_mix(cr, dr0, sr, dd0), _mix(-sr, dr0, cr, dd0), dfw]
+            for dr0, dd0, dfw in (d_yaw, d_pitch)
+        ]
+        dR.append([_mix(-sr, right0, cr, down0), _mix(-cr, right0, -sr, down0), list(zero)])
+        return np.ascontiguousarray(np.array(dR).transpose(0, 2, 1))
+
+    @cached_property
+    def rotation_derivative_matrix(self) -> np.ndarray:
+        """:attr:`rotation_derivatives` side by side as ``(3, 9)``: columns ``3 i .. 3 i + 2``
+        are ``(d Rᵀ / d angle_i)ᵀ``, so ``dc @ M`` gives every angle's ray derivative at once."""
+        dRt = self.rotation_derivatives
+        return np.concatenate([dRt[0].T, dRt[1].T, dRt[2].T], axis=1)
+
+    @cached_property
+    def pixel_ray_derivatives(self) -> np.ndarray:
+        """``d(Rᵀ d_cam) / d(u, v)`` ``(3, 2)``, 1/px: the world ray's change per pixel."""
+        Rt = self.rotation.T
+        out = np.empty((3, 2))
+        out[:, 0] = Rt[:, 0] / self.focal
+        out[:, 1] = Rt[:, 1] / self.focal
         return out
+
+    @cached_property
+    def pose_variance(self) -> np.ndarray:
+        """``pose_sigma²`` ``(6,)``."""
+        return np.asarray(self.pose_sigma, dtype=np.float64) ** 2
+
+    @cached_property
+    def vertical_vanishing_point(self) -> np.ndarray:
+        """Homogeneous pixel ``(3,)`` of the world's downward vertical direction."""
+        return self.intrinsic_matrix @ self.rotation @ np.array([0.0, 0.0, -1.0])
 
     @cached_property
     def intrinsic_matrix(self) -> np.ndarray:
@@ -144,7 +171,9 @@ def project_ground_jacobian(view: CameraView, xy: np.ndarray) -> tuple[np.ndarra
     """
     xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
     G = view.ground_to_image
-    h = np.column_stack([xy, np.ones(len(xy))]) @ G.T
+    hom = np.ones((len(xy), 3))
+    hom[:, :2] = xy
+    h = hom @ G.T
     with np.errstate(divide="ignore", invalid="ignore"):
         uv = h[:, :2] / h[:, 2:3]
         # d(h_i / h_2)/dx_k = (G_ik - uv_i G_2k) / h_2

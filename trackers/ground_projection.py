@@ -27,6 +27,9 @@ import numpy as np
 
 from trackers.ground_camera import CameraView
 
+_EYE2 = np.eye(2)
+_EYE2.setflags(write=False)
+
 
 @dataclass(frozen=True)
 class GroundMeasurements:
@@ -59,16 +62,33 @@ def foot_points(boxes: np.ndarray, view: CameraView | None = None) -> np.ndarray
     box's centre column (midway between feet and head) is not the feet's.
     """
     b = np.asarray(boxes, dtype=np.float64).reshape(-1, 4)
+    uv = np.empty((len(b), 2))
+    uv[:, 0], uv[:, 1] = _foot_columns(b, view)
+    return uv
+
+
+def _foot_columns(b: np.ndarray, view: CameraView | None) -> tuple[np.ndarray, np.ndarray]:
+    """Foot point columns ``u (n,)`` and rows ``v (n,)`` px of ltwh boxes ``b (n, 4)``
+    (:func:`foot_points`)."""
     uc, vb = b[:, 0] + 0.5 * b[:, 2], b[:, 1] + b[:, 3]
     if view is None or len(b) == 0:
-        return np.column_stack([uc, vb])
-    vp = view.intrinsic_matrix @ view.rotation @ np.array([0.0, 0.0, -1.0])
+        return uc, vb
+    vp = view.vertical_vanishing_point
     vm = b[:, 1] + 0.5 * b[:, 3]
     du = vp[0] - vp[2] * uc  # direction from the box centre towards the vanishing point
     dv = vp[1] - vp[2] * vm
     with np.errstate(divide="ignore", invalid="ignore"):
         slope = np.where(np.abs(dv) > 1e-12, du / dv, 0.0)
-    return np.column_stack([uc + (vb - vm) * slope, vb])
+    return uc + (vb - vm) * slope, vb
+
+
+def _camera_rays(u: np.ndarray, v: np.ndarray, view: CameraView) -> np.ndarray:
+    """Camera-frame ray directions ``(n, 3)`` (``z`` component 1) of pixels ``u, v (n,)``."""
+    dc = np.empty((len(u), 3))
+    dc[:, 0] = (u - view.cx) / view.focal
+    dc[:, 1] = (v - view.cy) / view.focal
+    dc[:, 2] = 1.0
+    return dc
 
 
 def ray_ground(uv: np.ndarray, view: CameraView) -> tuple[np.ndarray, np.ndarray]:
@@ -88,9 +108,12 @@ def ray_ground(uv: np.ndarray, view: CameraView) -> tuple[np.ndarray, np.ndarray
         Ground intersections, m (meaningless where ``d[:, 2] >= 0``).
     """
     uv = np.asarray(uv, dtype=np.float64).reshape(-1, 2)
-    dc = np.column_stack(
-        [(uv[:, 0] - view.cx) / view.focal, (uv[:, 1] - view.cy) / view.focal, np.ones(len(uv))]
-    )
+    return _ground_hits(_camera_rays(uv[:, 0], uv[:, 1], view), view)
+
+
+def _ground_hits(dc: np.ndarray, view: CameraView) -> tuple[np.ndarray, np.ndarray]:
+    """World directions ``(n, 3)`` of camera-frame rays ``dc (n, 3)`` and their ground
+    intersections ``(n, 2)`` (:func:`ray_ground`)."""
     d = dc @ view.rotation  # Rᵀ dc per row
     c = np.asarray(view.position, dtype=np.float64)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -115,29 +138,29 @@ def back_project_jacobian(uv: np.ndarray, view: CameraView) -> tuple[np.ndarray,
 def _back_project(uv: np.ndarray, view: CameraView) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Ray directions ``(n, 3)``, ground points ``(n, 2)`` and Jacobians ``(n, 2, 8)``."""
     uv = np.asarray(uv, dtype=np.float64).reshape(-1, 2)
-    d, xy = ray_ground(uv, view)
+    return _rays_jacobian(_camera_rays(uv[:, 0], uv[:, 1], view), view)
+
+
+def _rays_jacobian(dc: np.ndarray, view: CameraView) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`_back_project` from the camera-frame rays ``dc (n, 3)`` of the pixels."""
+    n = len(dc)
+    d, xy = _ground_hits(dc, view)
     cz = float(view.position[2])
     dz = d[:, 2]
     with np.errstate(divide="ignore", invalid="ignore"):
         # xy = c_xy - c_z d_xy / d_z: derivative with respect to the direction d
-        dxy_dd = np.zeros((len(d), 2, 3))
+        dxy_dd = np.zeros((n, 2, 3))
         dxy_dd[:, 0, 0] = dxy_dd[:, 1, 1] = -cz / dz
         dxy_dd[:, :, 2] = cz * d[:, :2] / (dz**2)[:, None]
         dxy_dcz = -d[:, :2] / dz[:, None]
-    Rt = view.rotation.T
-    dc = np.column_stack(
-        [(uv[:, 0] - view.cx) / view.focal, (uv[:, 1] - view.cy) / view.focal, np.ones(len(uv))]
-    )
-    dd = np.empty((len(d), 3, 5))
-    dd[:, :, 0] = Rt[:, 0] / view.focal
-    dd[:, :, 1] = Rt[:, 1] / view.focal
-    dRt = view.rotation_derivatives
-    for i in range(3):
-        dd[:, :, 2 + i] = dc @ dRt[i].T
-    J = np.zeros((len(d), 2, 8))
+    dd = np.empty((n, 3, 5))
+    dd[:, :, :2] = view.pixel_ray_derivatives
+    # (dc @ dRt[i].T for the three angles i) as one product: [n, i, j] -> [n, j, i]
+    dd[:, :, 2:] = (dc @ view.rotation_derivative_matrix).reshape(n, 3, 3).transpose(0, 2, 1)
     both = dxy_dd @ dd  # (n, 2, 5): u, v, yaw, pitch, roll
+    J = np.empty((n, 2, 8))
     J[:, :, 0:2] = both[:, :, 0:2]
-    J[:, 0, 2] = J[:, 1, 3] = 1.0
+    J[:, :, 2:4] = _EYE2
     J[:, :, 4] = dxy_dcz
     J[:, :, 5:8] = both[:, :, 2:5]
     return d, xy, J
@@ -182,31 +205,35 @@ def back_project(
     """
     b = np.asarray(boxes, dtype=np.float64).reshape(-1, 4)
     n = len(b)
-    uv = foot_points(b, view if lean else None)
-    d, xy, J = _back_project(uv, view)
-    norm = np.linalg.norm(d, axis=1)
-    truncated = uv[:, 1] >= view.height - bottom_margin
+    u, v = _foot_columns(b, view if lean else None)
+    dc = _camera_rays(u, v, view)
+    d, xy, J = _rays_jacobian(dc, view)
+    norm = np.sqrt(np.add.reduce(d * d, axis=1))  # np.linalg.norm(d, axis=1), lighter
+    truncated = v >= view.height - bottom_margin
     no_ground = ~truncated & ~(-d[:, 2] > np.sin(min_depression) * norm)
-    rng = np.hypot(xy[:, 0] - view.position[0], xy[:, 1] - view.position[1])
+    pos = view.position
+    rng = np.hypot(xy[:, 0] - pos[0], xy[:, 1] - pos[1])
     far = ~truncated & ~no_ground & ~(rng <= max_range)
     valid = ~(truncated | no_ground | far)
     if foot_offset:
-        g = xy - view.position[:2]
+        g = xy - pos[:2]
         with np.errstate(invalid="ignore", divide="ignore"):
             xy = xy + foot_offset * g / np.hypot(g[:, 0], g[:, 1])[:, None]
-    side = (b[:, 0] <= bottom_margin) | (b[:, 0] + b[:, 2] >= view.width - bottom_margin)
-    var = np.zeros((n, 8))
-    var[:, 0] = np.where(side, (0.5 * b[:, 2]) ** 2, (foot_sigma_u * b[:, 2]) ** 2)
+    w = b[:, 2]
+    side = (b[:, 0] <= bottom_margin) | (b[:, 0] + w >= view.width - bottom_margin)
+    var = np.empty((n, 8))
+    var[:, 0] = np.where(side, (0.5 * w) ** 2, (foot_sigma_u * w) ** 2)
     var[:, 1] = (foot_sigma_v * b[:, 3]) ** 2
-    var[:, 2:] = np.asarray(view.pose_sigma, dtype=np.float64) ** 2
+    var[:, 2:] = view.pose_variance
     cov = np.einsum("nik,nk,njk->nij", J, var, J)
-    xy = np.where(valid[:, None], xy, np.nan)
-    cov = np.where(valid[:, None, None], cov, np.nan)
-    dropped = {
-        "no_ground": int(no_ground.sum()),
-        "beyond_range": int(far.sum()),
-        "truncated": int(truncated.sum()),
-    }
+    n_valid = int(np.count_nonzero(valid))
+    if n_valid < n:
+        xy = np.where(valid[:, None], xy, np.nan)
+        cov = np.where(valid[:, None, None], cov, np.nan)
+    n_trunc = int(np.count_nonzero(truncated))
+    n_far = int(np.count_nonzero(far))
+    n_none = n - n_valid - n_trunc - n_far  # the three reasons are exclusive
+    dropped = {"no_ground": n_none, "beyond_range": n_far, "truncated": n_trunc}
     return GroundMeasurements(xy, cov, valid, dropped)
 
 

@@ -44,6 +44,10 @@ from trackers.types import Detections, TrackFrame
 #: 99 % quantile of the chi-square distribution with 2 degrees of freedom.
 CHI2_99_2DOF = 9.2103
 
+_EYE2 = np.eye(2)
+_EYE2.setflags(write=False)
+_LOG_2PI_X2 = float(2.0 * np.log(2.0 * np.pi))
+
 
 def gated_assignment(
     cost: np.ndarray, gated: np.ndarray, unmatched_cost: float | np.ndarray | None = None
@@ -69,22 +73,26 @@ def gated_assignment(
     unmatched_dets, unmatched_trks : ndarray, int64
     """
     n_det, n_trk = cost.shape
-    pairs = np.zeros((0, 2), np.int64)
-    if unmatched_cost is not None and n_det and n_trk:
+    if n_det == 0 or n_trk == 0:
+        return np.zeros((0, 2), np.int64), np.arange(n_det), np.arange(n_trk)
+    if unmatched_cost is not None:
         u = np.asarray(unmatched_cost, dtype=np.float64)
+        gated = gated & (cost < (u if u.ndim == 0 else u[:, None]))
+    row_deg, col_deg = gated.sum(axis=1), gated.sum(axis=0)
+    top = int(row_deg.max())
+    if top == 0:
+        pairs = np.zeros((0, 2), np.int64)
+    elif top == 1 and col_deg.max() == 1:
+        pairs = np.argwhere(gated)
+    elif unmatched_cost is None:
+        big = np.where(gated, cost, 0.0).max() + 1e6
+        rows, cols = linear_sum_assignment(np.where(gated, cost, big))
+        ok = gated[rows, cols]
+        pairs = np.stack([rows[ok], cols[ok]], axis=1)
+    else:
         u = np.full(n_det, float(u)) if u.ndim == 0 else u
-        gated = gated & (cost < u[:, None])
-    if n_det and n_trk and gated.any():
-        if gated.sum(1).max() == 1 and gated.sum(0).max() == 1:
-            pairs = np.argwhere(gated)
-        elif unmatched_cost is None:
-            big = np.where(gated, cost, 0.0).max() + 1e6
-            rows, cols = linear_sum_assignment(np.where(gated, cost, big))
-            ok = gated[rows, cols]
-            pairs = np.stack([rows[ok], cols[ok]], axis=1)
-        else:
-            pairs = _augmented_assignment(cost, gated, u)
-    pairs = pairs.astype(np.int64)
+        pairs = _augmented_assignment(cost, gated, u, row_deg, col_deg)
+    pairs = pairs.astype(np.int64, copy=False)
     free_d = np.ones(n_det, bool)
     free_d[pairs[:, 0]] = False
     free_t = np.ones(n_trk, bool)
@@ -92,37 +100,47 @@ def gated_assignment(
     return pairs, np.flatnonzero(free_d), np.flatnonzero(free_t)
 
 
-def _augmented_assignment(cost: np.ndarray, gated: np.ndarray, u: np.ndarray) -> np.ndarray:
+def _augmented_assignment(
+    cost: np.ndarray, gated: np.ndarray, u: np.ndarray, row_deg: np.ndarray, col_deg: np.ndarray
+) -> np.ndarray:
     """Pairs ``(k, 2)`` of the cheapest assignment where detection ``i`` may instead take
-    its own "new track" column at cost ``u[i]`` (the gate already requires ``cost < u``).
+    its own "new track" column at cost ``u[i]`` (the gate already requires ``cost < u``);
+    ``row_deg`` and ``col_deg`` are the gate's row and column sums.
 
     A detection with a single allowed track that no other detection may take is paired
     directly (cheaper than a birth, no competition); the rest — a union of whole connected
     components of the gate graph — goes to the Hungarian algorithm.
     """
-    row_deg, col_deg = gated.sum(axis=1), gated.sum(axis=0)
-    lone = (row_deg == 1) & (col_deg[np.argmax(gated, axis=1)] == 1)
+    first = np.argmax(gated, axis=1)
+    lone = (row_deg == 1) & (col_deg[first] == 1)
     direct = np.flatnonzero(lone)
-    direct_pairs = np.stack([direct, np.argmax(gated[direct], axis=1)], axis=1)
     active = np.flatnonzero((row_deg > 0) & ~lone)
+    direct_pairs = np.empty((len(direct), 2), np.int64)
+    direct_pairs[:, 0] = direct
+    direct_pairs[:, 1] = first[direct]
     if len(active) == 0:
         return direct_pairs
-    cols = np.flatnonzero(gated[active].any(axis=0))
-    c = cost[np.ix_(active, cols)]
-    g = gated[np.ix_(active, cols)]
+    g_rows = gated[active]
+    cols = np.flatnonzero(g_rows.any(axis=0))
+    c = cost[active][:, cols]
+    g = g_rows[:, cols]
     n_trk = len(cols)
-    big = float(np.where(g, c, 0.0).max() + u[active].max() + 1e6)
+    u_act = u[active]
+    big = float(np.where(g, c, 0.0).max() + u_act.max() + 1e6)
     m = len(active)
     aug = np.full((m, n_trk + m), big)
     aug[:, :n_trk] = np.where(g, c, big)
-    aug[np.arange(m), n_trk + np.arange(m)] = u[active]
+    aug[np.arange(m), n_trk + np.arange(m)] = u_act
     r, k = linear_sum_assignment(aug)
     ok = k < n_trk
     ok[ok] &= g[r[ok], k[ok]]
-    solved = np.stack([active[r[ok]], cols[k[ok]]], axis=1)
-    return np.concatenate([direct_pairs, solved])[
-        np.argsort(np.concatenate([direct, active[r[ok]]]))
-    ]
+    solved = np.empty((int(np.count_nonzero(ok)), 2), np.int64)
+    solved[:, 0] = active[r[ok]]
+    solved[:, 1] = cols[k[ok]]
+    if len(direct) == 0:
+        return solved
+    out = np.concatenate([direct_pairs, solved])
+    return out[np.argsort(out[:, 0])]
 
 
 class GroundTracker(ViewAware, Tracker):
@@ -244,6 +262,10 @@ class GroundSortTracker(GroundTracker):
         self.time = 0.0
         self.dropped: dict[str, int] = {}
         self.reported_ground = np.zeros((0, 2))
+        self._model_key: tuple[float, float] | None = None
+        self._new_key: float | None = None
+        self._new_vals = (0.0, 0.0)
+        self._model: tuple[np.ndarray, np.ndarray] = (np.eye(4), np.zeros((4, 4)))
         self.clear_views()
 
     def _keep(self, mask: np.ndarray) -> None:
@@ -252,8 +274,11 @@ class GroundSortTracker(GroundTracker):
         self._boxes, self._last_time = self._boxes[mask], self._last_time[mask]
 
     def _predict(self, dt: float) -> None:
-        F, Q = ground_cv_matrices(float(dt), self.accel)
-        self._x, self._P = kf_predict(self._x, self._P, F, Q)
+        key = (float(dt), self.accel)
+        if self._model_key != key:  # the frame interval rarely changes: build F, Q once
+            self._model_key, self._model = key, ground_cv_matrices(*key)
+        if len(self._x):
+            self._x, self._P = kf_predict(self._x, self._P, *self._model)
 
     def _in_view(self, sel: np.ndarray | None = None) -> np.ndarray:
         """``(k,)`` int: 1 where a track (of ``sel``, a boolean mask; all by default) is
@@ -295,18 +320,20 @@ class GroundSortTracker(GroundTracker):
         if n == 0 or k == 0:
             return cost, gated
         Pk = self._P[:, :2, :2]
-        nu = z[:, None, :] - self._x[None, :, :2]
-        dist2 = nu[..., 0] ** 2 + nu[..., 1] ** 2
+        nu_x = z[:, 0, None] - self._x[None, :, 0]  # (n, k) each: contiguous, cheaper
+        nu_y = z[:, 1, None] - self._x[None, :, 1]
+        dist2 = nu_x**2 + nu_y**2
         tr = (Pk[:, 0, 0] + Pk[:, 1, 1])[None, :] + (R[:, 0, 0] + R[:, 1, 1])[:, None]
         di, ti = np.nonzero(dist2 <= self.gate * tr)
         if len(di) == 0:
             return cost, gated
         S = Pk[ti] + R[di]
         Sinv, det = inv2(S)
-        v = nu[di, ti]
+        v = np.empty((len(di), 2))
+        v[:, 0], v[:, 1] = nu_x[di, ti], nu_y[di, ti]
         d2 = np.einsum("pi,pij,pj->p", v, Sinv, v)
         c = d2 + np.log(det)
-        beats_new = c + 2.0 * np.log(2.0 * np.pi) < -2.0 * np.log(self.new_density)
+        beats_new = c + _LOG_2PI_X2 < self._new_terms()[0]
         cost[di, ti] = c
         gated[di, ti] = (d2 <= self.gate) & beats_new
         return cost, gated
@@ -314,10 +341,20 @@ class GroundSortTracker(GroundTracker):
     def _new_cost(self) -> float:
         """Position cost (``d² + ln det S`` scale) at which a match is no likelier than a
         new person of density ``new_density`` per m²."""
-        return float(-2.0 * np.log(self.new_density) - 2.0 * np.log(2.0 * np.pi))
+        return self._new_terms()[1]
+
+    def _new_terms(self) -> tuple[float, float]:
+        """``-2 ln new_density`` and the new-person cost, recomputed only when
+        ``new_density`` changes."""
+        if self._new_key != self.new_density:
+            neg2log = float(-2.0 * np.log(self.new_density))
+            self._new_key, self._new_vals = self.new_density, (neg2log, neg2log - _LOG_2PI_X2)
+        return self._new_vals
 
     def _birth(self, z: np.ndarray, R: np.ndarray, boxes: np.ndarray) -> None:
         n = len(z)
+        if n == 0:
+            return
         x = np.zeros((n, 4))
         x[:, :2] = z
         P = np.zeros((n, 4, 4))
@@ -337,8 +374,10 @@ class GroundSortTracker(GroundTracker):
         if self.min_score is not None:
             rows = rows[detections.scores >= self.min_score]
         m = self.measure(detections, rows)
+        if m.valid.all():
+            return rows, m.xy, m.cov + self.meas_floor**2 * _EYE2
         rows = rows[m.valid]
-        R = m.cov[m.valid] + self.meas_floor**2 * np.eye(2)
+        R = m.cov[m.valid] + self.meas_floor**2 * _EYE2
         return rows, m.xy[m.valid], R
 
     def _match(self, detections: Detections, rows: np.ndarray, z: np.ndarray, R: np.ndarray):  # type: ignore[no-untyped-def]
@@ -365,15 +404,17 @@ class GroundSortTracker(GroundTracker):
         pairs, unmatched = self._match(detections, rows, z, R)
         missed = np.ones(len(self._x), bool)
         missed[pairs[:, 1]] = False
-        self._since_update[missed] += self._in_view(missed)  # matched ones are reset below
+        if missed.any():
+            self._since_update[missed] += self._in_view(missed)  # matched: reset below
         boxes = detections.boxes[rows]
         det_of_track = np.full(len(self._x), -1, np.int64)
         if len(pairs):
             self._update(pairs, z, R, boxes)
             det_of_track[pairs[:, 1]] = rows[pairs[:, 0]]
-        self._birth(z[unmatched], R[unmatched], boxes[unmatched])
+        if len(unmatched):
+            self._birth(z[unmatched], R[unmatched], boxes[unmatched])
+            det_of_track = np.concatenate([det_of_track, rows[unmatched]])
         self._on_born(detections, rows[unmatched])
-        det_of_track = np.concatenate([det_of_track, rows[unmatched]])
         shown = (det_of_track >= 0) & (
             (self._hit_streak >= self.min_hits) | (self.frame_count <= self.min_hits)
         )
@@ -382,7 +423,8 @@ class GroundSortTracker(GroundTracker):
         alive = (self._since_update <= self.max_age) & (
             self.time - self._last_time <= self.max_coast
         )
-        self._keep(alive)
+        if not alive.all():
+            self._keep(alive)
         return out
 
     def _on_born(self, detections: Detections, rows: np.ndarray) -> None:
