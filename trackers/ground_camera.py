@@ -79,8 +79,8 @@ class CameraView:
         return camera_rotation(self.yaw, self.pitch, self.roll)
 
     @cached_property
-    def rotation_derivatives(self) -> np.ndarray:
-        """``d Rᵀ / d(yaw, pitch, roll)`` ``(3, 3, 3)`` in closed form (computed once)."""
+    def _rotation_derivative_rows(self) -> np.ndarray:
+        """``d R / d(yaw, pitch, roll)`` ``(3, 3, 3)`` in closed form (computed once)."""
         cy, sy = math.cos(self.yaw), math.sin(self.yaw)
         cp, sp = math.cos(self.pitch), math.sin(self.pitch)
         cr, sr = math.cos(self.roll), math.sin(self.roll)
@@ -95,23 +95,27 @@ class CameraView:
             for dr0, dd0, dfw in (d_yaw, d_pitch)
         ]
         dR.append([_mix(-sr, right0, cr, down0), _mix(-cr, right0, -sr, down0), list(zero)])
-        return np.ascontiguousarray(np.array(dR).transpose(0, 2, 1))
+        return np.array(dR)
+
+    @cached_property
+    def rotation_derivatives(self) -> np.ndarray:
+        """``d Rᵀ / d(yaw, pitch, roll)`` ``(3, 3, 3)`` in closed form (computed once)."""
+        return np.ascontiguousarray(self._rotation_derivative_rows.transpose(0, 2, 1))
 
     @cached_property
     def rotation_derivative_matrix(self) -> np.ndarray:
         """:attr:`rotation_derivatives` side by side as ``(3, 9)``: columns ``3 i .. 3 i + 2``
-        are ``(d Rᵀ / d angle_i)ᵀ``, so ``dc @ M`` gives every angle's ray derivative at once."""
-        dRt = self.rotation_derivatives
-        return np.concatenate([dRt[0].T, dRt[1].T, dRt[2].T], axis=1)
+        are ``(d Rᵀ / d angle_i)ᵀ``, so ``dc @ M`` gives every angle's ray derivative at once.
+
+        Stored in Fortran order, as the transposes it is made of: BLAS takes a different
+        (transposed-operand) kernel for it, and that kernel's rounding is the one the three
+        separate products ``dc @ (d Rᵀ / d angle_i)ᵀ`` had."""
+        return np.asfortranarray(self._rotation_derivative_rows.transpose(1, 0, 2).reshape(3, 9))
 
     @cached_property
     def pixel_ray_derivatives(self) -> np.ndarray:
         """``d(Rᵀ d_cam) / d(u, v)`` ``(3, 2)``, 1/px: the world ray's change per pixel."""
-        Rt = self.rotation.T
-        out = np.empty((3, 2))
-        out[:, 0] = Rt[:, 0] / self.focal
-        out[:, 1] = Rt[:, 1] / self.focal
-        return out
+        return (self.rotation[:2] / self.focal).T
 
     @cached_property
     def pose_variance(self) -> np.ndarray:
@@ -170,17 +174,24 @@ def project_ground_jacobian(view: CameraView, xy: np.ndarray) -> tuple[np.ndarra
         ``d(u, v) / d(x, y)``, px/m (NaN behind the camera).
     """
     xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return _project_ground_jacobian(view, xy)
+
+
+def _project_ground_jacobian(view: CameraView, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`project_ground_jacobian` of float points ``xy (n, 2)``; the caller silences
+    numpy's divide warnings."""
     G = view.ground_to_image
     hom = np.ones((len(xy), 3))
     hom[:, :2] = xy
     h = hom @ G.T
-    with np.errstate(divide="ignore", invalid="ignore"):
-        uv = h[:, :2] / h[:, 2:3]
-        # d(h_i / h_2)/dx_k = (G_ik - uv_i G_2k) / h_2
-        J = (G[None, :2, :2] - uv[:, :, None] * G[None, 2:3, :2]) / h[:, 2, None, None]
+    uv = h[:, :2] / h[:, 2:3]
+    # d(h_i / h_2)/dx_k = (G_ik - uv_i G_2k) / h_2
+    J = (G[None, :2, :2] - uv[:, :, None] * G[None, 2:3, :2]) / h[:, 2, None, None]
     behind = h[:, 2] <= 0
-    uv[behind] = np.nan
-    J[behind] = np.nan
+    if behind.any():
+        uv[behind] = np.nan
+        J[behind] = np.nan
     return uv, J
 
 

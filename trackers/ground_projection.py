@@ -22,6 +22,7 @@ feet) are dropped and counted.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 
@@ -63,13 +64,14 @@ def foot_points(boxes: np.ndarray, view: CameraView | None = None) -> np.ndarray
     """
     b = np.asarray(boxes, dtype=np.float64).reshape(-1, 4)
     uv = np.empty((len(b), 2))
-    uv[:, 0], uv[:, 1] = _foot_columns(b, view)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        uv[:, 0], uv[:, 1] = _foot_columns(b, view)
     return uv
 
 
 def _foot_columns(b: np.ndarray, view: CameraView | None) -> tuple[np.ndarray, np.ndarray]:
     """Foot point columns ``u (n,)`` and rows ``v (n,)`` px of ltwh boxes ``b (n, 4)``
-    (:func:`foot_points`)."""
+    (:func:`foot_points`; the caller silences numpy's divide warnings)."""
     uc, vb = b[:, 0] + 0.5 * b[:, 2], b[:, 1] + b[:, 3]
     if view is None or len(b) == 0:
         return uc, vb
@@ -77,8 +79,7 @@ def _foot_columns(b: np.ndarray, view: CameraView | None) -> tuple[np.ndarray, n
     vm = b[:, 1] + 0.5 * b[:, 3]
     du = vp[0] - vp[2] * uc  # direction from the box centre towards the vanishing point
     dv = vp[1] - vp[2] * vm
-    with np.errstate(divide="ignore", invalid="ignore"):
-        slope = np.where(np.abs(dv) > 1e-12, du / dv, 0.0)
+    slope = np.where(np.abs(dv) > 1e-12, du / dv, 0.0)
     return uc + (vb - vm) * slope, vb
 
 
@@ -108,16 +109,16 @@ def ray_ground(uv: np.ndarray, view: CameraView) -> tuple[np.ndarray, np.ndarray
         Ground intersections, m (meaningless where ``d[:, 2] >= 0``).
     """
     uv = np.asarray(uv, dtype=np.float64).reshape(-1, 2)
-    return _ground_hits(_camera_rays(uv[:, 0], uv[:, 1], view), view)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return _ground_hits(_camera_rays(uv[:, 0], uv[:, 1], view), view)
 
 
 def _ground_hits(dc: np.ndarray, view: CameraView) -> tuple[np.ndarray, np.ndarray]:
     """World directions ``(n, 3)`` of camera-frame rays ``dc (n, 3)`` and their ground
-    intersections ``(n, 2)`` (:func:`ray_ground`)."""
+    intersections ``(n, 2)`` (:func:`ray_ground`; the caller silences divide warnings)."""
     d = dc @ view.rotation  # Rᵀ dc per row
     c = np.asarray(view.position, dtype=np.float64)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        lam = -c[2] / d[:, 2]
+    lam = -c[2] / d[:, 2]
     return d, c[:2] + lam[:, None] * d[:, :2]
 
 
@@ -138,21 +139,22 @@ def back_project_jacobian(uv: np.ndarray, view: CameraView) -> tuple[np.ndarray,
 def _back_project(uv: np.ndarray, view: CameraView) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Ray directions ``(n, 3)``, ground points ``(n, 2)`` and Jacobians ``(n, 2, 8)``."""
     uv = np.asarray(uv, dtype=np.float64).reshape(-1, 2)
-    return _rays_jacobian(_camera_rays(uv[:, 0], uv[:, 1], view), view)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return _rays_jacobian(_camera_rays(uv[:, 0], uv[:, 1], view), view)
 
 
 def _rays_jacobian(dc: np.ndarray, view: CameraView) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """:func:`_back_project` from the camera-frame rays ``dc (n, 3)`` of the pixels."""
+    """:func:`_back_project` from the camera-frame rays ``dc (n, 3)`` of the pixels (the
+    caller silences numpy's divide warnings)."""
     n = len(dc)
     d, xy = _ground_hits(dc, view)
     cz = float(view.position[2])
     dz = d[:, 2]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        # xy = c_xy - c_z d_xy / d_z: derivative with respect to the direction d
-        dxy_dd = np.zeros((n, 2, 3))
-        dxy_dd[:, 0, 0] = dxy_dd[:, 1, 1] = -cz / dz
-        dxy_dd[:, :, 2] = cz * d[:, :2] / (dz**2)[:, None]
-        dxy_dcz = -d[:, :2] / dz[:, None]
+    # xy = c_xy - c_z d_xy / d_z: derivative with respect to the direction d
+    dxy_dd = np.zeros((n, 2, 3))
+    dxy_dd[:, 0, 0] = dxy_dd[:, 1, 1] = -cz / dz
+    dxy_dd[:, :, 2] = cz * d[:, :2] / (dz**2)[:, None]
+    dxy_dcz = -d[:, :2] / dz[:, None]
     dd = np.empty((n, 3, 5))
     dd[:, :, :2] = view.pixel_ray_derivatives
     # (dc @ dRt[i].T for the three angles i) as one product: [n, i, j] -> [n, j, i]
@@ -204,21 +206,37 @@ def back_project(
     GroundMeasurements
     """
     b = np.asarray(boxes, dtype=np.float64).reshape(-1, 4)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return _back_project_boxes(
+            b, view, foot_sigma_u, foot_sigma_v, max_range, min_depression, bottom_margin,
+            foot_offset, lean,
+        )  # fmt: skip
+
+
+def _back_project_boxes(
+    b: np.ndarray,
+    view: CameraView,
+    foot_sigma_u: float,
+    foot_sigma_v: float,
+    max_range: float,
+    min_depression: float,
+    bottom_margin: float,
+    foot_offset: float,
+    lean: bool,
+) -> GroundMeasurements:
+    """:func:`back_project` of float boxes ``b (n, 4)``, numpy's divide warnings silenced."""
     n = len(b)
     u, v = _foot_columns(b, view if lean else None)
-    dc = _camera_rays(u, v, view)
-    d, xy, J = _rays_jacobian(dc, view)
+    d, xy, J = _rays_jacobian(_camera_rays(u, v, view), view)
     norm = np.sqrt(np.add.reduce(d * d, axis=1))  # np.linalg.norm(d, axis=1), lighter
     truncated = v >= view.height - bottom_margin
-    no_ground = ~truncated & ~(-d[:, 2] > np.sin(min_depression) * norm)
-    pos = view.position
-    rng = np.hypot(xy[:, 0] - pos[0], xy[:, 1] - pos[1])
-    far = ~truncated & ~no_ground & ~(rng <= max_range)
-    valid = ~(truncated | no_ground | far)
+    below = -d[:, 2] > _sin(min_depression) * norm  # NaN rays: not below the horizon
+    g = xy - np.asarray(view.position, dtype=np.float64)[:2]
+    rng = np.hypot(g[:, 0], g[:, 1])
+    ground = below & ~truncated  # meets the ground, not cut by the bottom edge
+    valid = ground & (rng <= max_range)
     if foot_offset:
-        g = xy - pos[:2]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            xy = xy + foot_offset * g / np.hypot(g[:, 0], g[:, 1])[:, None]
+        xy = xy + foot_offset * g / rng[:, None]
     w = b[:, 2]
     side = (b[:, 0] <= bottom_margin) | (b[:, 0] + w >= view.width - bottom_margin)
     var = np.empty((n, 8))
@@ -230,11 +248,19 @@ def back_project(
     if n_valid < n:
         xy = np.where(valid[:, None], xy, np.nan)
         cov = np.where(valid[:, None, None], cov, np.nan)
-    n_trunc = int(np.count_nonzero(truncated))
-    n_far = int(np.count_nonzero(far))
-    n_none = n - n_valid - n_trunc - n_far  # the three reasons are exclusive
-    dropped = {"no_ground": n_none, "beyond_range": n_far, "truncated": n_trunc}
+    n_trunc, n_ground = int(np.count_nonzero(truncated)), int(np.count_nonzero(ground))
+    dropped = {
+        "no_ground": n - n_trunc - n_ground,
+        "beyond_range": n_ground - n_valid,
+        "truncated": n_trunc,
+    }
     return GroundMeasurements(xy, cov, valid, dropped)
+
+
+@lru_cache(maxsize=8)
+def _sin(angle: float) -> float:
+    """``sin(angle)`` as numpy computes it, cached (a per-call constant)."""
+    return float(np.sin(angle))
 
 
 def warp_boxes(boxes: np.ndarray, prev: CameraView, cur: CameraView) -> np.ndarray:

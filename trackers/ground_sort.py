@@ -36,7 +36,7 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from trackers.base import Tracker
-from trackers.ground_camera import ViewAware, project_ground_jacobian
+from trackers.ground_camera import ViewAware, _project_ground_jacobian
 from trackers.ground_projection import GroundMeasurements, back_project
 from trackers.kalman import ground_cv_matrices, ground_update, inv2, kf_predict
 from trackers.types import Detections, TrackFrame
@@ -263,6 +263,7 @@ class GroundSortTracker(GroundTracker):
         self.dropped: dict[str, int] = {}
         self.reported_ground = np.zeros((0, 2))
         self._model_key: tuple[float, float] | None = None
+        self._gate_inverses: tuple | None = None
         self._new_key: float | None = None
         self._new_vals = (0.0, 0.0)
         self._model: tuple[np.ndarray, np.ndarray] = (np.eye(4), np.zeros((4, 4)))
@@ -296,11 +297,11 @@ class GroundSortTracker(GroundTracker):
         x, P = (self._x, self._P) if sel is None else (self._x[sel], self._P[sel])
         if len(x) == 0:
             return np.zeros(0, np.int64)
-        uv, J = project_ground_jacobian(v, x[:, :2])
-        p00, p01, p11 = P[:, 0, 0], P[:, 0, 1], P[:, 1, 1]
-        a, b = J[:, :, 0], J[:, :, 1]  # (k, 2): d(u, v)/dx, d(u, v)/dy
-        var = a * a * p00[:, None] + 2.0 * a * b * p01[:, None] + b * b * p11[:, None]
-        with np.errstate(invalid="ignore"):
+        with np.errstate(invalid="ignore", divide="ignore"):
+            uv, J = _project_ground_jacobian(v, x[:, :2])
+            p00, p01, p11 = P[:, 0, 0], P[:, 0, 1], P[:, 1, 1]
+            a, b = J[:, :, 0], J[:, :, 1]  # (k, 2): d(u, v)/dx, d(u, v)/dy
+            var = a * a * p00[:, None] + 2.0 * a * b * p01[:, None] + b * b * p11[:, None]
             s = self.view_sigma * np.sqrt(np.maximum(var, 0.0))
             inside = (uv[:, 0] - s[:, 0] >= 0) & (uv[:, 0] + s[:, 0] < v.width)
             inside &= (uv[:, 1] - s[:, 1] >= 0) & (uv[:, 1] + s[:, 1] < v.height - 1.0)
@@ -329,6 +330,7 @@ class GroundSortTracker(GroundTracker):
             return cost, gated
         S = Pk[ti] + R[di]
         Sinv, det = inv2(S)
+        self._gate_inverses = (di, ti, Sinv, n, k)
         v = np.empty((len(di), 2))
         v[:, 0], v[:, 1] = nu_x[di, ti], nu_y[di, ti]
         d2 = np.einsum("pi,pij,pj->p", v, Sinv, v)
@@ -389,15 +391,29 @@ class GroundSortTracker(GroundTracker):
 
     def _update(self, pairs: np.ndarray, z: np.ndarray, R: np.ndarray, boxes: np.ndarray) -> None:
         d, t = pairs[:, 0], pairs[:, 1]
-        self._x[t], self._P[t] = ground_update(self._x[t], self._P[t], z[d], R[d])
+        Sinv = self._pair_inverses(d, t)
+        self._x[t], self._P[t] = ground_update(self._x[t], self._P[t], z[d], R[d], Sinv)
         self._since_update[t] = 0
         self._hit_streak[t] += 1
         self._boxes[t] = boxes[d]
         self._last_time[t] = self.time
 
+    def _pair_inverses(self, d: np.ndarray, t: np.ndarray) -> np.ndarray | None:
+        """``S⁻¹ (k, 2, 2)`` of pairs ``(d, t)`` as :meth:`_cost` computed them this frame
+        (the same ``P + R``, so the same values), or None if a pair was not pre-gated."""
+        cache = self._gate_inverses
+        if cache is None:
+            return None
+        di, ti, Sinv, n, k = cache
+        lookup = np.full((n, k), -1, np.int64)
+        lookup[di, ti] = np.arange(len(di))
+        idx = lookup[d, t]
+        return None if (idx < 0).any() else Sinv[idx]
+
     def step(self, detections: Detections, dt: float) -> TrackFrame:
         """Process one frame of detections, ``dt`` s after the previous one."""
         self.frame_count += 1
+        self._gate_inverses = None  # filled by _cost for this frame
         self.time += float(dt)
         rows, z, R = self._measurements(detections)
         self._predict(dt)
