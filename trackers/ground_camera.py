@@ -11,8 +11,9 @@ it (the simulator's node, or a dataset's calibration).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from functools import cached_property
+from typing import Any, Generic, TypeVar
 
 import numpy as np
 
@@ -34,6 +35,26 @@ def _mix(a: float, p: tuple[float, ...], b: float, q: tuple[float, ...]) -> list
     """``a p + b q`` of two 3-vectors, element by element (Python floats: a tiny per-view
     computation that numpy's per-call overhead would dominate)."""
     return [a * p[0] + b * q[0], a * p[1] + b * q[1], a * p[2] + b * q[2]]
+
+
+_T = TypeVar("_T")
+
+
+class _once(Generic[_T]):
+    """A per-instance cached property without :func:`functools.cached_property`'s lock
+    (Python 3.11 takes one per first access): a view's derived matrices are computed once
+    per frame, and that overhead was a noticeable part of a ground tracker's step."""
+
+    def __init__(self, func: Callable[[Any], _T]) -> None:
+        self.func, self.name = func, func.__name__
+        self.__doc__ = func.__doc__
+
+    def __get__(self, obj: Any, owner: type | None = None) -> _T:
+        if obj is None:
+            return self  # type: ignore[return-value]
+        value = self.func(obj)
+        obj.__dict__[self.name] = value  # shadows this (non-data) descriptor from now on
+        return value
 
 
 @dataclass(frozen=True)
@@ -73,12 +94,12 @@ class CameraView:
     pose_sigma_abs: np.ndarray = field(default_factory=lambda: np.zeros(6))
     time: float = 0.0
 
-    @cached_property
+    @_once
     def rotation(self) -> np.ndarray:
         """World-to-camera rotation ``(3, 3)`` (computed once)."""
         return camera_rotation(self.yaw, self.pitch, self.roll)
 
-    @cached_property
+    @_once
     def _rotation_derivative_rows(self) -> np.ndarray:
         """``d R / d(yaw, pitch, roll)`` ``(3, 3, 3)`` in closed form (computed once)."""
         cy, sy = math.cos(self.yaw), math.sin(self.yaw)
@@ -97,12 +118,12 @@ class CameraView:
         dR.append([_mix(-sr, right0, cr, down0), _mix(-cr, right0, -sr, down0), list(zero)])
         return np.array(dR)
 
-    @cached_property
+    @_once
     def rotation_derivatives(self) -> np.ndarray:
         """``d Rᵀ / d(yaw, pitch, roll)`` ``(3, 3, 3)`` in closed form (computed once)."""
         return np.ascontiguousarray(self._rotation_derivative_rows.transpose(0, 2, 1))
 
-    @cached_property
+    @_once
     def rotation_derivative_matrix(self) -> np.ndarray:
         """:attr:`rotation_derivatives` side by side as ``(3, 9)``: columns ``3 i .. 3 i + 2``
         are ``(d Rᵀ / d angle_i)ᵀ``, so ``dc @ M`` gives every angle's ray derivative at once.
@@ -112,27 +133,27 @@ class CameraView:
         separate products ``dc @ (d Rᵀ / d angle_i)ᵀ`` had."""
         return np.asfortranarray(self._rotation_derivative_rows.transpose(1, 0, 2).reshape(3, 9))
 
-    @cached_property
+    @_once
     def pixel_ray_derivatives(self) -> np.ndarray:
         """``d(Rᵀ d_cam) / d(u, v)`` ``(3, 2)``, 1/px: the world ray's change per pixel."""
         return (self.rotation[:2] / self.focal).T
 
-    @cached_property
+    @_once
     def pose_variance(self) -> np.ndarray:
         """``pose_sigma²`` ``(6,)``."""
         return np.asarray(self.pose_sigma, dtype=np.float64) ** 2
 
-    @cached_property
+    @_once
     def vertical_vanishing_point(self) -> np.ndarray:
         """Homogeneous pixel ``(3,)`` of the world's downward vertical direction."""
         return self.intrinsic_matrix @ self.rotation @ np.array([0.0, 0.0, -1.0])
 
-    @cached_property
+    @_once
     def intrinsic_matrix(self) -> np.ndarray:
         """``K`` ``(3, 3)``."""
         return np.array([[self.focal, 0.0, self.cx], [0.0, self.focal, self.cy], [0.0, 0.0, 1.0]])
 
-    @cached_property
+    @_once
     def ground_to_image(self) -> np.ndarray:
         """Homography ``G`` ``(3, 3)``: ground points ``(x, y, 1)`` to homogeneous pixels."""
         R = self.rotation

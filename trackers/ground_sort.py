@@ -130,10 +130,11 @@ def _augmented_assignment(
     m = len(active)
     aug = np.full((m, n_trk + m), big)
     aug[:, :n_trk] = np.where(g, c, big)
-    aug[np.arange(m), n_trk + np.arange(m)] = u_act
+    aug.reshape(-1)[n_trk :: n_trk + m + 1] = u_act  # aug[i, n_trk + i] = u_act[i]
     r, k = linear_sum_assignment(aug)
+    # A pair outside the gate (cost ``big``) is never optimal: the row's own birth column,
+    # cheaper by more than 1e6, is free or held by another row at cost ``big``.
     ok = k < n_trk
-    ok[ok] &= g[r[ok], k[ok]]
     solved = np.empty((int(np.count_nonzero(ok)), 2), np.int64)
     solved[:, 0] = active[r[ok]]
     solved[:, 1] = cols[k[ok]]
@@ -299,12 +300,9 @@ class GroundSortTracker(GroundTracker):
             return np.zeros(0, np.int64)
         with np.errstate(invalid="ignore", divide="ignore"):
             uv, J = _project_ground_jacobian(v, x[:, :2])
-            p00, p01, p11 = P[:, 0, 0], P[:, 0, 1], P[:, 1, 1]
-            a, b = J[:, :, 0], J[:, :, 1]  # (k, 2): d(u, v)/dx, d(u, v)/dy
-            var = a * a * p00[:, None] + 2.0 * a * b * p01[:, None] + b * b * p11[:, None]
+            var = ((J @ P[:, :2, :2]) * J).sum(axis=2)  # (k, 2): diag(J P Jᵀ), px²
             s = self.view_sigma * np.sqrt(np.maximum(var, 0.0))
-            inside = (uv[:, 0] - s[:, 0] >= 0) & (uv[:, 0] + s[:, 0] < v.width)
-            inside &= (uv[:, 1] - s[:, 1] >= 0) & (uv[:, 1] + s[:, 1] < v.height - 1.0)
+            inside = (uv - s >= 0).all(axis=1) & (uv + s < (v.width, v.height - 1.0)).all(axis=1)
         rng = np.hypot(x[:, 0] - v.position[0], x[:, 1] - v.position[1])
         return (inside & (rng <= self.max_range)).astype(np.int64)
 
@@ -376,11 +374,10 @@ class GroundSortTracker(GroundTracker):
         if self.min_score is not None:
             rows = rows[detections.scores >= self.min_score]
         m = self.measure(detections, rows)
+        floor = self.meas_floor**2 * _EYE2
         if m.valid.all():
-            return rows, m.xy, m.cov + self.meas_floor**2 * _EYE2
-        rows = rows[m.valid]
-        R = m.cov[m.valid] + self.meas_floor**2 * _EYE2
-        return rows, m.xy[m.valid], R
+            return rows, m.xy, m.cov + floor
+        return rows[m.valid], m.xy[m.valid], m.cov[m.valid] + floor
 
     def _match(self, detections: Detections, rows: np.ndarray, z: np.ndarray, R: np.ndarray):  # type: ignore[no-untyped-def]
         """``(detection, track)`` pairs (indices into ``rows`` and the tracks) and the

@@ -365,12 +365,15 @@ def inv2(S: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Inverses and determinants of stacked 2×2 matrices ``S (..., 2, 2)`` in closed form."""
     a, b, c, d = S[..., 0, 0], S[..., 0, 1], S[..., 1, 0], S[..., 1, 1]
     det = a * d - b * c
-    inv = np.empty(S.shape)
-    inv[..., 0, 0] = d / det
-    inv[..., 1, 1] = a / det
-    inv[..., 0, 1] = -b / det
-    inv[..., 1, 0] = -c / det
+    # [[d, -b], [-c, a]] / det in two array operations (negation is exact, so each
+    # element is the same division as written out); C order for the products after.
+    inv = np.multiply(np.swapaxes(S[..., ::-1, ::-1], -1, -2), _ADJ_SIGN, order="C")
+    inv /= det[..., None, None]
     return inv, det
+
+
+_ADJ_SIGN = np.array([[1.0, -1.0], [-1.0, 1.0]])
+_ADJ_SIGN.setflags(write=False)
 
 
 def ground_update(
