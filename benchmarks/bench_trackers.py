@@ -17,7 +17,8 @@ Figures (``run() -> dict``):
 - ``ground_sort_ms_per_frame`` / ``image_sort_ms_per_frame`` / ``ground_over_image_sort``:
   per-frame time of the ground-plane SORT (back-projection through the pose included) and
   of the image-plane SORT on the same detections of 10, 50 and 100 walkers seen by a
-  moving drone (goal: ratio <= 1.5).
+  moving drone (goal: ratio <= 1.5), best of 5 runs each, the two trackers' runs
+  alternated.
 
 Run as ``python benchmarks/bench_trackers.py`` (from the repository root). BLAS threading is
 pinned to one thread when this file is the entry point: on a shared machine OpenBLAS threads
@@ -188,13 +189,15 @@ def ground_scene(
     return frames, views
 
 
-def _sort_cost(n_targets: int, n_frames: int = 150, warmup: int = 20) -> tuple[float, float]:
-    """Per-frame ms of the ground and the image SORT on the same ground scene."""
+def _sort_cost(
+    n_targets: int, n_frames: int = 150, warmup: int = 20, repeats: int = 5
+) -> tuple[float, float]:
+    """Per-frame ms of the ground and the image SORT on the same ground scene: best of
+    ``repeats`` runs each, the two trackers' runs alternated so both see the same load."""
     frames, views = ground_scene(n_targets, n_frames + warmup, np.random.default_rng(n_targets))
-    out = []
-    for frame in ("ground", "image"):
-        best = np.inf
-        for _ in range(3):
+    best = {"ground": np.inf, "image": np.inf}
+    for _ in range(repeats):
+        for frame in ("ground", "image"):
             tracker = make_tracker("sort", {"max_age": 4, "min_hits": 2}, frame=frame)
             elapsed = 0.0
             for i, (dets, view) in enumerate(zip(frames, views, strict=True)):
@@ -204,9 +207,8 @@ def _sort_cost(n_targets: int, n_frames: int = 150, warmup: int = 20) -> tuple[f
                 tracker.step(dets, 0.2)
                 if i >= warmup:
                     elapsed += time.perf_counter() - start
-            best = min(best, elapsed)
-        out.append(1000.0 * best / n_frames)
-    return out[0], out[1]
+            best[frame] = min(best[frame], elapsed)
+    return 1000.0 * best["ground"] / n_frames, 1000.0 * best["image"] / n_frames
 
 
 def run(repeats: int = 3) -> dict:
