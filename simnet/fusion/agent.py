@@ -14,7 +14,8 @@ track (:func:`representation`) and in when messages go out:
   (:class:`ObservationMessage`) to the fusion centre node, which runs one multi-camera
   tracker over all of them (:mod:`simnet.fusion.central`); nodes do not associate;
 - ``positions``: gallery messages without features, carrying each track's ground-plane
-  state (:mod:`simnet.fusion.positions`); association by position alone;
+  state (:mod:`simnet.fusion.positions`), in the compact wire layout (version 4, no boxes;
+  label-only messages too); association by position alone;
 - ``none``: nothing is sent.
 
 With ``position_gating`` (always for ``positions``), gallery messages carry ground states
@@ -392,6 +393,7 @@ class FusionAgent:
             precision=self.cfg.precision,
             sparse=kind == "gallery" and self.spec.kind == "full",
             ground=ground,
+            compact=self.cfg.policy == "positions",  # the cheapest message: version 4
         )
         self.out.send(msg.encode(), kind)
         self.stats.sent += 1

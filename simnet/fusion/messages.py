@@ -18,6 +18,22 @@ Gallery message (kind 1)::
                 each vector D values: fp32 (4 B), fp16 (2 B) or int8 (1 B, with one f32
                 scale per vector stored before the int8 block)
 
+Compact gallery message (kind 1, version 4; the ``positions`` policy): the same header,
+then only what a receiver uses — no box (a box in another camera's image means nothing to
+the receiver), a 4-byte global id, and the aliases grouped by track::
+
+    per track     local_id u32 | global_id i32 | first_seen f32 | last_seen f32
+                  | counts L×u16                                        (16 + 2L bytes)
+    alias counts  n_tracks × u8: aliases of each track, in track order
+    aliases       n_aliases × key u32 = node · 2²⁰ + track             (4 bytes each)
+    ground        as in version 2 (flag 2)                            (18 bytes each)
+    features      as in version 2
+
+A positions-only message (L = D = 0) costs 28 + 35 k + 4 a bytes for k tracks with a
+aliases (version 2: 28 + 54 k + 8 a). The encoder refuses what the compact fields cannot
+hold exactly (global ids outside int32, nodes ≥ 4096, tracks outside [0, 2²⁰), more than
+255 aliases of a track).
+
 Detection message (kind 2, the ``detections`` policy: every detection to the neighbours)::
 
     prefix | sender u16 | frame u32 | time f64 | n u16 | dim D u16 | precision u8
@@ -42,6 +58,8 @@ Observation message (kind 3, version 3: a node's detections for the fusion centr
 Version 2 added the ground block (flag 2); a version-1 message is a version-2 message
 without it and is still decoded. Version 3 added the observation message (kind 3); gallery
 and detection messages are still written as version 2, so their bytes are unchanged.
+Version 4 added the compact gallery layout (written only when a message asks for it:
+``GalleryMessage.compact``); versions 1 and 2 still decode.
 """
 
 from __future__ import annotations
@@ -54,7 +72,8 @@ import numpy as np
 MAGIC = b"SN"
 VERSION = 2  # of gallery and detection messages
 OBSERVATION_VERSION = 3
-VERSIONS = (1, 2, 3)
+COMPACT_VERSION = 4  # of compact gallery messages
+VERSIONS = (1, 2, 3, 4)
 KIND_GALLERY, KIND_DETECTIONS, KIND_OBSERVATIONS = 1, 2, 3
 PRECISIONS = {"fp32": 0, "fp16": 1, "int8": 2}
 _PRECISION_NAMES = {v: k for k, v in PRECISIONS.items()}
@@ -64,6 +83,8 @@ FLAG_KEYPOINTS = 1  # observation messages
 GROUND_DTYPE = np.dtype([("xy", "<f4", (2,)), ("vel", "<f2", (2,)), ("cov", "<f2", (3,))])
 GROUND_RECORD_BYTES = GROUND_DTYPE.itemsize
 FP16_MAX = 65000.0
+_COMPACT_TRACK_BITS = 20  # compact alias key: node << 20 | track
+_COMPACT_MAX_NODE = 1 << (32 - _COMPACT_TRACK_BITS)
 
 _GALLERY_HEADER = struct.Struct("<2sBBHIdHHHBBH")
 _DETECTION_HEADER = struct.Struct("<2sBBHIdHHBBH")
@@ -90,6 +111,12 @@ def gallery_track_bytes(n_slots: int) -> int:
     return _track_dtype(n_slots).itemsize
 
 
+def compact_track_bytes(n_slots: int) -> int:
+    """Bytes of one track's fixed fields in a compact (version 4) gallery message, its
+    alias count included."""
+    return _compact_track_dtype(n_slots).itemsize + 1
+
+
 def vector_bytes(dim: int, precision: str) -> int:
     """Bytes of one feature vector of ``dim`` values (int8 includes its f32 scale)."""
     return {"fp32": 4 * dim, "fp16": 2 * dim, "int8": dim + 4}[precision]
@@ -103,6 +130,18 @@ def _track_dtype(n_slots: int) -> np.dtype:
             ("first_seen", "<f4"),
             ("last_seen", "<f4"),
             ("box", "<f4", (4,)),
+            ("counts", "<u2", (n_slots,)),
+        ]
+    )
+
+
+def _compact_track_dtype(n_slots: int) -> np.dtype:
+    return np.dtype(
+        [
+            ("local_id", "<u4"),
+            ("global_id", "<i4"),
+            ("first_seen", "<f4"),
+            ("last_seen", "<f4"),
             ("counts", "<u2", (n_slots,)),
         ]
     )
@@ -146,6 +185,10 @@ class GalleryMessage:
         ground-plane state at ``created_at``; NaN rows for tracks without one.
     features : FeatureBlock or None
         The still-encoded bins of a lazily decoded message (``bins`` is then a placeholder).
+    compact : bool
+        Encode in the compact layout (version 4: no boxes, int32 global ids, aliases
+        grouped by track); a decoded compact message has NaN ``boxes`` and its aliases
+        in track order.
     """
 
     sender: int
@@ -163,6 +206,7 @@ class GalleryMessage:
     sparse: bool = False
     ground: np.ndarray | None = None
     features: FeatureBlock | None = None
+    compact: bool = False
 
     def __len__(self) -> int:
         return len(self.local_ids)
@@ -175,7 +219,7 @@ class GalleryMessage:
         )
         head = _GALLERY_HEADER.pack(
             MAGIC,
-            VERSION,
+            COMPACT_VERSION if self.compact else VERSION,
             KIND_GALLERY,
             self.sender,
             self.batch,
@@ -187,19 +231,25 @@ class GalleryMessage:
             flags,
             len(self.aliases),
         )
-        rec = np.zeros(k, dtype=_track_dtype(n_slots))
+        counts = np.minimum(self.counts, 65535)
+        if self.compact:
+            rec = np.zeros(k, dtype=_compact_track_dtype(n_slots))
+            rec["global_id"] = _checked(self.global_ids, -(2**31), 2**31 - 1, "global id")
+            aliases = _encode_compact_aliases(self.aliases, k)
+        else:
+            rec = np.zeros(k, dtype=_track_dtype(n_slots))
+            rec["global_id"] = self.global_ids
+            rec["box"] = self.boxes
+            aliases = np.asarray(self.aliases, ALIAS_DTYPE).tobytes()
         rec["local_id"] = self.local_ids
-        rec["global_id"] = self.global_ids
         rec["first_seen"] = self.first_seen
         rec["last_seen"] = self.last_seen
-        rec["box"] = self.boxes
-        counts = np.minimum(self.counts, 65535)
         rec["counts"] = counts
         vectors = self.bins[counts > 0] if self.sparse else self.bins.reshape(k * n_slots, dim)
         return (
             head
             + rec.tobytes()
-            + np.asarray(self.aliases, ALIAS_DTYPE).tobytes()
+            + aliases
             + _encode_ground(self.ground, k)
             + encode_vectors(vectors, self.precision)
         )
@@ -216,13 +266,20 @@ class GalleryMessage:
         fields = _unpack(_GALLERY_HEADER, data, KIND_GALLERY)
         sender, batch, created, k, n_slots, dim, prec, flags, n_alias = fields
         precision = _precision(prec)
-        tdt = _track_dtype(n_slots)
+        compact = data[2] == COMPACT_VERSION
+        tdt = _compact_track_dtype(n_slots) if compact else _track_dtype(n_slots)
         off = GALLERY_HEADER_BYTES
-        _need(data, off + k * tdt.itemsize + n_alias * ALIAS_DTYPE.itemsize)
+        alias_bytes = k + 4 * n_alias if compact else n_alias * ALIAS_DTYPE.itemsize
+        _need(data, off + k * tdt.itemsize + alias_bytes)
         rec = np.frombuffer(data, dtype=tdt, count=k, offset=off)
         off += k * tdt.itemsize
-        aliases = np.frombuffer(data, ALIAS_DTYPE, n_alias, off).copy()
-        off += n_alias * ALIAS_DTYPE.itemsize
+        if compact:
+            aliases = _decode_compact_aliases(data, off, k, n_alias)
+            boxes = np.full((k, 4), np.nan, np.float32)
+        else:
+            aliases = np.frombuffer(data, ALIAS_DTYPE, n_alias, off).copy()
+            boxes = rec["box"].astype(np.float32)
+        off += alias_bytes
         ground = None
         if flags & FLAG_GROUND:
             _need(data, off + k * GROUND_RECORD_BYTES)
@@ -246,7 +303,7 @@ class GalleryMessage:
             rec["global_id"].astype(np.int64),
             rec["first_seen"].astype(np.float64),
             rec["last_seen"].astype(np.float64),
-            rec["box"].astype(np.float32),
+            boxes,
             counts,
             bins,
             aliases,
@@ -254,6 +311,7 @@ class GalleryMessage:
             sparse,
             ground,
             block,
+            compact,
         )
 
 
@@ -538,8 +596,9 @@ def _unpack(header: struct.Struct, data: bytes, kind: int) -> tuple:
     if len(data) < header.size:
         raise MessageFormatError(f"message of {len(data)} bytes is shorter than its header")
     magic, version, got_kind, *rest = header.unpack_from(data)
-    if magic != MAGIC or version not in (1, 2) or got_kind != kind:
-        raise MessageFormatError(f"not a version 1 or 2 message of kind {kind}")
+    known = (1, 2, COMPACT_VERSION) if kind == KIND_GALLERY else (1, 2)
+    if magic != MAGIC or version not in known or got_kind != kind:
+        raise MessageFormatError(f"not a version {known} message of kind {kind}")
     if version == 1 and kind == KIND_GALLERY and rest[-2] & FLAG_GROUND:
         raise MessageFormatError("a version-1 gallery message cannot carry a ground block")
     return tuple(rest)
@@ -563,6 +622,42 @@ def _decode_ground(data: bytes, off: int, k: int) -> np.ndarray:
     out[:, 0:2] = rec["xy"]
     out[:, 2:4] = rec["vel"]
     out[:, 4:7] = rec["cov"]
+    return out
+
+
+def _checked(values: np.ndarray, low: int, high: int, what: str) -> np.ndarray:
+    """``values`` as int64, or ValueError if any is outside ``[low, high]``."""
+    v = np.asarray(values, np.int64)
+    if v.size and (v.min() < low or v.max() > high):
+        raise ValueError(f"{what} outside [{low}, {high}] cannot be sent in a compact message")
+    return v
+
+
+def _encode_compact_aliases(aliases: np.ndarray, k: int) -> bytes:
+    """Per-track alias counts ``k × u8`` then the keys ``u32`` grouped by track."""
+    a = np.asarray(aliases, ALIAS_DTYPE)
+    rows = a["row"].astype(np.int64)
+    if len(a) and rows.max() >= k:
+        raise ValueError(f"alias row {rows.max()} of a message with {k} tracks")
+    per_track = np.bincount(rows, minlength=k)
+    if len(a) and per_track.max() > 255:
+        raise ValueError("more than 255 aliases of one track cannot be sent compact")
+    node = _checked(a["node"], 0, _COMPACT_MAX_NODE - 1, "alias node")
+    track = _checked(a["track"], 0, (1 << _COMPACT_TRACK_BITS) - 1, "alias track")
+    order = np.argsort(rows, kind="stable")
+    keys = (node[order] << _COMPACT_TRACK_BITS) | track[order]
+    return per_track.astype(np.uint8).tobytes() + keys.astype("<u4").tobytes()
+
+
+def _decode_compact_aliases(data: bytes, off: int, k: int, n_alias: int) -> np.ndarray:
+    per_track = np.frombuffer(data, np.uint8, k, off).astype(np.int64)
+    if per_track.sum() != n_alias:
+        raise MessageFormatError("compact alias counts do not add up to the header's")
+    keys = np.frombuffer(data, "<u4", n_alias, off + k).astype(np.int64)
+    out = np.zeros(n_alias, ALIAS_DTYPE)
+    out["row"] = np.repeat(np.arange(k), per_track)
+    out["node"] = keys >> _COMPACT_TRACK_BITS
+    out["track"] = keys & ((1 << _COMPACT_TRACK_BITS) - 1)
     return out
 
 

@@ -11,6 +11,7 @@ from simnet.fusion.messages import (
     GALLERY_HEADER_BYTES,
     GROUND_RECORD_BYTES,
     GalleryMessage,
+    compact_track_bytes,
     decode_message,
     gallery_track_bytes,
 )
@@ -155,8 +156,13 @@ def test_gating_rejects_a_look_alike_10_m_away_and_accepts_the_same_person(polic
     assert a.labels.find((1, 2)) != a.labels.find((0, 1))
     msg = decode_message(payload)
     assert isinstance(msg, GalleryMessage) and msg.ground is not None
-    if policy == "positions":
-        assert msg.bins.shape == (2, 0, 0)
+    if policy == "positions":  # compact (version 4): 28 + 2 x (16 + 1 + 18), no aliases yet
+        assert msg.bins.shape == (2, 0, 0) and msg.compact
         assert len(payload) == GALLERY_HEADER_BYTES + 2 * (
+            compact_track_bytes(0) + GROUND_RECORD_BYTES
+        )
+        assert len(payload) == 98
+    else:
+        assert not msg.compact and len(payload) > GALLERY_HEADER_BYTES + 2 * (
             gallery_track_bytes(0) + GROUND_RECORD_BYTES
         )
