@@ -144,6 +144,11 @@ def _augmented_assignment(
     return out[np.argsort(out[:, 0])]
 
 
+def _take(a: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    """``a[rows]`` for sorted unique ``rows``, without the copy when they are all rows."""
+    return a if len(rows) == len(a) else a[rows]
+
+
 class GroundTracker(ViewAware, Tracker):
     """Base of trackers whose state lives on the ground plane.
 
@@ -165,7 +170,7 @@ class GroundTracker(ViewAware, Tracker):
         if self.view is None:
             raise ValueError("a ground-plane tracker needs set_view() before every step")
         m = back_project(
-            detections.boxes[rows],
+            _take(detections.boxes, rows),
             self.view,
             self.foot_sigma_u,
             self.foot_sigma_v,
@@ -295,12 +300,14 @@ class GroundSortTracker(GroundTracker):
         """
         assert self.view is not None
         v = self.view
-        x, P = (self._x, self._P) if sel is None else (self._x[sel], self._P[sel])
+        x, P2 = (
+            (self._x, self._P[:, :2, :2]) if sel is None else (self._x[sel], self._P[sel, :2, :2])
+        )
         if len(x) == 0:
             return np.zeros(0, np.int64)
         with np.errstate(invalid="ignore", divide="ignore"):
             uv, J = _project_ground_jacobian(v, x[:, :2])
-            var = ((J @ P[:, :2, :2]) * J).sum(axis=2)  # (k, 2): diag(J P Jᵀ), px²
+            var = ((J @ P2) * J).sum(axis=2)  # (k, 2): diag(J P Jᵀ), px²
             s = self.view_sigma * np.sqrt(np.maximum(var, 0.0))
             inside = (uv - s >= 0).all(axis=1) & (uv + s < (v.width, v.height - 1.0)).all(axis=1)
         rng = np.hypot(x[:, 0] - v.position[0], x[:, 1] - v.position[1])
@@ -419,7 +426,7 @@ class GroundSortTracker(GroundTracker):
         missed[pairs[:, 1]] = False
         if missed.any():
             self._since_update[missed] += self._in_view(missed)  # matched: reset below
-        boxes = detections.boxes[rows]
+        boxes = _take(detections.boxes, rows)
         det_of_track = np.full(len(self._x), -1, np.int64)
         if len(pairs):
             self._update(pairs, z, R, boxes)
