@@ -38,7 +38,7 @@ from scipy.optimize import linear_sum_assignment
 from trackers.base import Tracker
 from trackers.ground_camera import ViewAware, _project_ground_jacobian
 from trackers.ground_projection import GroundMeasurements, back_project
-from trackers.kalman import ground_cv_matrices, ground_update, inv2, kf_predict
+from trackers.kalman import ground_cv_matrices, ground_predict, ground_update, inv2
 from trackers.types import Detections, TrackFrame
 
 #: 99 % quantile of the chi-square distribution with 2 degrees of freedom.
@@ -142,6 +142,16 @@ def _augmented_assignment(
         return solved
     out = np.concatenate([direct_pairs, solved])
     return out[np.argsort(out[:, 0])]
+
+
+def _ellipse_variance(J: np.ndarray, P: np.ndarray) -> np.ndarray:
+    """``diag(J P Jᵀ)`` ``(k, 2)`` of Jacobians ``J (k, 2, 2)`` and covariances ``P (k, 2, 2)``:
+    as batched products for a few tracks, element by element for many (whichever numpy
+    does faster; it only decides the in-view test)."""
+    if len(J) < 48:
+        return ((J @ P) * J).sum(axis=2)
+    a, b = J[:, :, 0], J[:, :, 1]
+    return a * a * P[:, None, 0, 0] + 2.0 * a * b * P[:, None, 0, 1] + b * b * P[:, None, 1, 1]
 
 
 def _take(a: np.ndarray, rows: np.ndarray) -> np.ndarray:
@@ -285,7 +295,7 @@ class GroundSortTracker(GroundTracker):
         if self._model_key != key:  # the frame interval rarely changes: build F, Q once
             self._model_key, self._model = key, ground_cv_matrices(*key)
         if len(self._x):
-            self._x, self._P = kf_predict(self._x, self._P, *self._model)
+            self._x, self._P = ground_predict(self._x, self._P, *self._model)
 
     def _in_view(self, sel: np.ndarray | None = None) -> np.ndarray:
         """``(k,)`` int: 1 where a track (of ``sel``, a boolean mask; all by default) is
@@ -307,7 +317,7 @@ class GroundSortTracker(GroundTracker):
             return np.zeros(0, np.int64)
         with np.errstate(invalid="ignore", divide="ignore"):
             uv, J = _project_ground_jacobian(v, x[:, :2])
-            var = ((J @ P2) * J).sum(axis=2)  # (k, 2): diag(J P Jᵀ), px²
+            var = _ellipse_variance(J, P2)
             s = self.view_sigma * np.sqrt(np.maximum(var, 0.0))
             inside = (uv - s >= 0).all(axis=1) & (uv + s < (v.width, v.height - 1.0)).all(axis=1)
         rng = np.hypot(x[:, 0] - v.position[0], x[:, 1] - v.position[1])

@@ -361,6 +361,25 @@ def ground_cv_matrices(dt: float, sigma_acc: float) -> tuple[np.ndarray, np.ndar
     return F, Q
 
 
+def ground_predict(
+    x: np.ndarray, P: np.ndarray, F: np.ndarray, Q: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`kf_predict` of ``k`` ground CV states ``x (k, 4)``, ``P (k, 4, 4)``, the same
+    values: with many tracks ``F P Fᵀ`` is computed as two single matrix products over all
+    tracks side by side (one BLAS call each instead of one per track; the products per
+    element are the same, and so are the results, bit for bit)."""
+    k = len(P)
+    if k < _ONE_PRODUCT_FROM:
+        return kf_predict(x, P, F, Q)
+    x_pred = np.einsum("...ij,...j->...i", F, x)
+    FP = (F @ P.transpose(1, 0, 2).reshape(4, 4 * k)).reshape(4, k, 4).transpose(1, 0, 2)
+    P_pred = (FP.reshape(4 * k, 4) @ np.swapaxes(F, -1, -2)).reshape(k, 4, 4) + Q
+    return x_pred, P_pred
+
+
+_ONE_PRODUCT_FROM = 32  # tracks; below, the per-track products are as fast
+
+
 def inv2(S: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Inverses and determinants of stacked 2×2 matrices ``S (..., 2, 2)`` in closed form."""
     a, b, c, d = S[..., 0, 0], S[..., 0, 1], S[..., 1, 0], S[..., 1, 1]
