@@ -279,7 +279,6 @@ class GroundSortTracker(GroundTracker):
         self.dropped: dict[str, int] = {}
         self.reported_ground = np.zeros((0, 2))
         self._model_key: tuple[float, float] | None = None
-        self._gate_inverses: tuple | None = None
         self._new_key: float | None = None
         self._new_vals = (0.0, 0.0)
         self._model: tuple[np.ndarray, np.ndarray] = (np.eye(4), np.zeros((4, 4)))
@@ -345,7 +344,6 @@ class GroundSortTracker(GroundTracker):
             return cost, gated
         S = Pk[ti] + R[di]
         Sinv, det = inv2(S)
-        self._gate_inverses = (di, ti, Sinv, n, k)
         v = np.empty((len(di), 2))
         v[:, 0], v[:, 1] = nu_x[di, ti], nu_y[di, ti]
         d2 = np.einsum("pi,pij,pj->p", v, Sinv, v)
@@ -405,29 +403,15 @@ class GroundSortTracker(GroundTracker):
 
     def _update(self, pairs: np.ndarray, z: np.ndarray, R: np.ndarray, boxes: np.ndarray) -> None:
         d, t = pairs[:, 0], pairs[:, 1]
-        Sinv = self._pair_inverses(d, t)
-        self._x[t], self._P[t] = ground_update(self._x[t], self._P[t], z[d], R[d], Sinv)
+        self._x[t], self._P[t] = ground_update(self._x[t], self._P[t], z[d], R[d])
         self._since_update[t] = 0
         self._hit_streak[t] += 1
         self._boxes[t] = boxes[d]
         self._last_time[t] = self.time
 
-    def _pair_inverses(self, d: np.ndarray, t: np.ndarray) -> np.ndarray | None:
-        """``S⁻¹ (k, 2, 2)`` of pairs ``(d, t)`` as :meth:`_cost` computed them this frame
-        (the same ``P + R``, so the same values), or None if a pair was not pre-gated."""
-        cache = self._gate_inverses
-        if cache is None:
-            return None
-        di, ti, Sinv, n, k = cache
-        lookup = np.full((n, k), -1, np.int64)
-        lookup[di, ti] = np.arange(len(di))
-        idx = lookup[d, t]
-        return None if (idx < 0).any() else Sinv[idx]
-
     def step(self, detections: Detections, dt: float) -> TrackFrame:
         """Process one frame of detections, ``dt`` s after the previous one."""
         self.frame_count += 1
-        self._gate_inverses = None  # filled by _cost for this frame
         self.time += float(dt)
         rows, z, R = self._measurements(detections)
         self._predict(dt)

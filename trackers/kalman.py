@@ -396,7 +396,7 @@ _ADJ_SIGN.setflags(write=False)
 
 
 def ground_update(
-    x: np.ndarray, P: np.ndarray, z: np.ndarray, R: np.ndarray, Sinv: np.ndarray | None = None
+    x: np.ndarray, P: np.ndarray, z: np.ndarray, R: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
     """Measurement update of ground CV states by positions, in closed form.
 
@@ -408,9 +408,6 @@ def ground_update(
         Measured positions, m.
     R : ndarray, shape (k, 2, 2)
         Their covariances, m².
-    Sinv : ndarray, shape (k, 2, 2), optional
-        ``inv2(P[:, :2, :2] + R)`` when the caller already has it (the association computes
-        it for every gated pair); computed here otherwise.
 
     Returns
     -------
@@ -418,8 +415,7 @@ def ground_update(
         The :func:`kf_update` result with ``H = GROUND_H`` (``P - K S Kᵀ`` symmetrized,
         the 2×2 innovation covariance inverted in closed form).
     """
-    if Sinv is None:
-        Sinv, _ = inv2(P[:, :2, :2] + R)
+    Sinv, _ = inv2(P[:, :2, :2] + R)
     PHt = P[:, :, :2]  # (k, 4, 2)
     K = PHt @ Sinv
     x_post = x + np.einsum("kij,kj->ki", K, z - x[:, :2])
