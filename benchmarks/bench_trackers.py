@@ -17,7 +17,7 @@ Figures (``run() -> dict``):
 - ``ground_sort_ms_per_frame`` / ``image_sort_ms_per_frame`` / ``ground_over_image_sort``:
   per-frame time of the ground-plane SORT (back-projection through the pose included) and
   of the image-plane SORT on the same detections of 10, 50 and 100 walkers seen by a
-  moving drone (goal: ratio <= 1.5), best of 5 runs each, the two trackers' runs
+  moving drone (goal: ratio <= 1.5), best of 7 runs each, the two trackers' runs
   alternated.
 
 Run as ``python benchmarks/bench_trackers.py`` (from the repository root). BLAS threading is
@@ -190,7 +190,7 @@ def ground_scene(
 
 
 def _sort_cost(
-    n_targets: int, n_frames: int = 150, warmup: int = 20, repeats: int = 5
+    n_targets: int, n_frames: int = 150, warmup: int = 20, repeats: int = 7
 ) -> tuple[float, float]:
     """Per-frame ms of the ground and the image SORT on the same ground scene: best of
     ``repeats`` runs each, the two trackers' runs alternated so both see the same load."""

@@ -47,6 +47,8 @@ CHI2_99_2DOF = 9.2103
 _EYE2 = np.eye(2)
 _EYE2.setflags(write=False)
 _LOG_2PI_X2 = float(2.0 * np.log(2.0 * np.pi))
+_NO_ROWS = np.zeros(0, np.int64)
+_NO_ROWS.setflags(write=False)
 
 
 def gated_assignment(
@@ -425,15 +427,16 @@ class GroundSortTracker(GroundTracker):
         if len(pairs):
             self._update(pairs, z, R, boxes)
             det_of_track[pairs[:, 1]] = rows[pairs[:, 0]]
+        born = rows[unmatched] if len(unmatched) else _NO_ROWS
         if len(unmatched):
             self._birth(z[unmatched], R[unmatched], boxes[unmatched])
-            det_of_track = np.concatenate([det_of_track, rows[unmatched]])
-        self._on_born(detections, rows[unmatched])
-        shown = (det_of_track >= 0) & (
-            (self._hit_streak >= self.min_hits) | (self.frame_count <= self.min_hits)
-        )
+            det_of_track = np.concatenate([det_of_track, born])
+        self._on_born(detections, born)
+        shown = det_of_track >= 0
+        if self.frame_count > self.min_hits:  # early frames report every matched track
+            shown &= self._hit_streak >= self.min_hits
         out = TrackFrame(self._ids[shown], self._boxes[shown], det_of_track[shown])
-        self.reported_ground = self._x[shown, :2].copy()
+        self.reported_ground = self._x[shown, :2]  # a copy (boolean index)
         alive = (self._since_update <= self.max_age) & (
             self.time - self._last_time <= self.max_coast
         )
