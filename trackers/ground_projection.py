@@ -72,15 +72,16 @@ def foot_points(boxes: np.ndarray, view: CameraView | None = None) -> np.ndarray
 def _foot_columns(b: np.ndarray, view: CameraView | None) -> tuple[np.ndarray, np.ndarray]:
     """Foot point columns ``u (n,)`` and rows ``v (n,)`` px of ltwh boxes ``b (n, 4)``
     (:func:`foot_points`; the caller silences numpy's divide warnings)."""
-    uc, vb = b[:, 0] + 0.5 * b[:, 2], b[:, 1] + b[:, 3]
+    centre = b[:, :2] + 0.5 * b[:, 2:]  # (n, 2): box centre column uc and row vm
+    vb = b[:, 1] + b[:, 3]
     if view is None or len(b) == 0:
-        return uc, vb
+        return centre[:, 0], vb
     vp = view.vertical_vanishing_point
-    vm = b[:, 1] + 0.5 * b[:, 3]
-    du = vp[0] - vp[2] * uc  # direction from the box centre towards the vanishing point
-    dv = vp[1] - vp[2] * vm
-    slope = np.where(np.abs(dv) > 1e-12, du / dv, 0.0)
-    return uc + (vb - vm) * slope, vb
+    # direction (du, dv) from the box centre towards the vanishing point
+    duv = vp[:2] - vp[2] * centre
+    dv = duv[:, 1]
+    slope = np.where(np.abs(dv) > 1e-12, duv[:, 0] / dv, 0.0)
+    return centre[:, 0] + (vb - centre[:, 1]) * slope, vb
 
 
 def _camera_rays(u: np.ndarray, v: np.ndarray, view: CameraView) -> np.ndarray:
@@ -116,10 +117,18 @@ def ray_ground(uv: np.ndarray, view: CameraView) -> tuple[np.ndarray, np.ndarray
 def _ground_hits(dc: np.ndarray, view: CameraView) -> tuple[np.ndarray, np.ndarray]:
     """World directions ``(n, 3)`` of camera-frame rays ``dc (n, 3)`` and their ground
     intersections ``(n, 2)`` (:func:`ray_ground`; the caller silences divide warnings)."""
+    d, xy, _ = _ground_hits_along(dc, view)
+    return d, xy
+
+
+def _ground_hits_along(
+    dc: np.ndarray, view: CameraView
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`_ground_hits` and the ray parameter ``λ (n,)`` of each hit (``-c_z / d_z``)."""
     d = dc @ view.rotation  # Rᵀ dc per row
     c = np.asarray(view.position, dtype=np.float64)
     lam = -c[2] / d[:, 2]
-    return d, c[:2] + lam[:, None] * d[:, :2]
+    return d, c[:2] + lam[:, None] * d[:, :2], lam
 
 
 def back_project_jacobian(uv: np.ndarray, view: CameraView) -> tuple[np.ndarray, np.ndarray]:
@@ -147,12 +156,12 @@ def _rays_jacobian(dc: np.ndarray, view: CameraView) -> tuple[np.ndarray, np.nda
     """:func:`_back_project` from the camera-frame rays ``dc (n, 3)`` of the pixels (the
     caller silences numpy's divide warnings)."""
     n = len(dc)
-    d, xy = _ground_hits(dc, view)
+    d, xy, lam = _ground_hits_along(dc, view)
     cz = float(view.position[2])
     dz = d[:, 2]
     # xy = c_xy - c_z d_xy / d_z: derivative with respect to the direction d
     dxy_dd = np.zeros((n, 2, 3))
-    dxy_dd[:, 0, 0] = dxy_dd[:, 1, 1] = -cz / dz
+    dxy_dd[:, 0, 0] = dxy_dd[:, 1, 1] = lam  # -c_z / d_z
     dxy_dd[:, :, 2] = cz * d[:, :2] / (dz**2)[:, None]
     dxy_dcz = -d[:, :2] / dz[:, None]
     dd = np.empty((n, 3, 5))
@@ -240,7 +249,9 @@ def _back_project_boxes(
     w = b[:, 2]
     side = (b[:, 0] <= bottom_margin) | (b[:, 0] + w >= view.width - bottom_margin)
     var = np.empty((n, 8))
-    var[:, 0] = np.where(side, (0.5 * w) ** 2, (foot_sigma_u * w) ** 2)
+    var[:, 0] = (foot_sigma_u * w) ** 2
+    if side.any():
+        var[side, 0] = (0.5 * w[side]) ** 2
     var[:, 1] = (foot_sigma_v * b[:, 3]) ** 2
     var[:, 2:] = view.pose_variance
     cov = np.einsum("nik,nk,njk->nij", J, var, J)

@@ -122,6 +122,10 @@ def _augmented_assignment(
     direct_pairs[:, 1] = first[direct]
     if len(active) == 0:
         return direct_pairs
+    if len(active) == 1:  # one contested detection: its cheapest allowed track (< its birth)
+        i = int(active[0])
+        j = int(np.argmin(np.where(gated[i], cost[i], np.inf)))  # first minimum, as LSA
+        return _merge_pairs(direct_pairs, np.array([[i, j]], np.int64))
     g_rows = gated[active]
     cols = np.flatnonzero(g_rows.any(axis=0))
     c = cost[active][:, cols]
@@ -140,9 +144,15 @@ def _augmented_assignment(
     solved = np.empty((int(np.count_nonzero(ok)), 2), np.int64)
     solved[:, 0] = active[r[ok]]
     solved[:, 1] = cols[k[ok]]
+    return _merge_pairs(direct_pairs, solved)
+
+
+def _merge_pairs(direct: np.ndarray, solved: np.ndarray) -> np.ndarray:
+    """Two sets of ``(detection, track)`` pairs ``(k, 2)``, each sorted by detection, as one
+    sorted by detection."""
     if len(direct) == 0:
         return solved
-    out = np.concatenate([direct_pairs, solved])
+    out = np.concatenate([direct, solved])
     return out[np.argsort(out[:, 0])]
 
 
