@@ -46,3 +46,16 @@ def test_rotation_derivative_matrix_holds_the_three_derivatives_side_by_side() -
     np.testing.assert_array_equal(separate, together)
     Rt = view.rotation.T
     np.testing.assert_array_equal(view.pixel_ray_derivatives, Rt[:, :2] / view.focal)
+
+
+def test_one_contested_detection_takes_its_cheapest_allowed_track() -> None:
+    """Detection 1 may take track 0 or 2 (track 1 is cheaper but outside its gate);
+    detection 0 is alone on track 3; detection 2 is cheaper as a birth than on track 2."""
+    from trackers.ground_sort import gated_assignment
+
+    inf = np.inf
+    cost = np.array([[inf, inf, inf, 2.0], [6.0, 1.0, 5.0, inf], [inf, inf, 12.0, inf]])
+    gated = np.array([[0, 0, 0, 1], [1, 0, 1, 0], [0, 0, 1, 0]], bool)
+    pairs, free_d, free_t = gated_assignment(cost, gated, unmatched_cost=10.0)
+    assert pairs.tolist() == [[0, 3], [1, 2]]
+    assert free_d.tolist() == [2] and free_t.tolist() == [0, 1]
