@@ -207,13 +207,17 @@ def _project_ground_jacobian(view: CameraView, xy: np.ndarray) -> tuple[np.ndarr
     hom[:, :2] = xy
     h = hom @ G.T
     uv = h[:, :2] / h[:, 2:3]
-    # d(h_i / h_2)/dx_k = (G_ik - uv_i G_2k) / h_2
-    J = (G[None, :2, :2] - uv[:, :, None] * G[None, 2:3, :2]) / h[:, 2, None, None]
+    # d(h_i / h_2)/dx_k = (G_ik - uv_i G_2k) / h_2, as (n, 4) rows (i, k) = 00, 01, 10, 11
+    J = ((G[:2, :2].reshape(4) - uv[:, _I_OF_IK] * G[2, _K_OF_IK]) / h[:, 2:3]).reshape(-1, 2, 2)
     behind = h[:, 2] <= 0
     if behind.any():
         uv[behind] = np.nan
         J[behind] = np.nan
     return uv, J
+
+
+_I_OF_IK = np.array([0, 0, 1, 1])  # row i and column k of the flattened 2 x 2 Jacobian
+_K_OF_IK = np.array([0, 1, 0, 1])
 
 
 def image_motion_homography(prev: CameraView, cur: CameraView) -> np.ndarray:

@@ -330,7 +330,8 @@ class GroundSortTracker(GroundTracker):
             uv, J = _project_ground_jacobian(v, x[:, :2])
             var = _ellipse_variance(J, P2)
             s = self.view_sigma * np.sqrt(np.maximum(var, 0.0))
-            inside = (uv - s >= 0).all(axis=1) & (uv + s < (v.width, v.height - 1.0)).all(axis=1)
+            ok = (uv - s >= 0) & (uv + s < (v.width, v.height - 1.0))  # (k, 2): u, v
+            inside = ok[:, 0] & ok[:, 1]
         rng = np.hypot(x[:, 0] - v.position[0], x[:, 1] - v.position[1])
         return (inside & (rng <= self.max_range)).astype(np.int64)
 
