@@ -29,8 +29,10 @@ transmission; there is no SimPy process per packet. Semantics:
 from __future__ import annotations
 
 import math
+import weakref
 from collections.abc import Callable
 from functools import partial
+from pathlib import Path
 from typing import Any
 
 import pandas as pd
@@ -43,6 +45,7 @@ from simnet.network.connectivity import Connectivity
 from simnet.network.draws import DrawStream
 from simnet.network.interface import Message, Transmitter, Tx
 from simnet.network.links import Link
+from simnet.network.record_stream import IntendedLog
 from simnet.network.records import RecordTable
 
 _INF = float("inf")
@@ -128,6 +131,7 @@ class PacketNetwork(Network):
         self.cfg, self.conn = cfg, conn
         conn.on_maybe_up = self._release_held
         self.records: RecordTable = RecordTable()  # type: ignore[assignment]
+        self._live: weakref.WeakSet[Message] = weakref.WeakSet()  # messages that may still act
         self.index = {name: i for i, name in enumerate(self.nodes)}
         self._up, self._down_count = [True] * n, [0] * n
         self._handlers: list[Handler | None] = [None] * n
@@ -151,7 +155,7 @@ class PacketNetwork(Network):
         self._next_tx = 0
         self.stats = {"sends_while_down": 0, "silent_transmissions": 0}
         #: Per message sent: (id, src, final dst or "", kind, intended recipients).
-        self.intended: list[tuple[int, str, str, str, int]] = []
+        self.intended = IntendedLog()
         self.drivers: list[Callable[[], None]] = []
         self.range_driver: Any = None
         self._started = self.finished = False
@@ -192,6 +196,7 @@ class PacketNetwork(Network):
         seen = {s} if self._forward is not None else None
         size += nfrag * self._frag_header
         msg = Message(mid, s, kind, payload, now, size, nfrag, d, seen, now + self._ttl)
+        self._live.add(msg)
         hop = d
         if seen is not None and d >= 0 and not self.conn.usable(self.conn.link(s, d)):
             hop = -1  # not a neighbour now: flood towards it
@@ -253,8 +258,26 @@ class PacketNetwork(Network):
         return self._next_tx
 
     def records_frame(self) -> pd.DataFrame:
-        """The ``messages`` table (every ``MessageRecord`` field as a column)."""
+        """The ``messages`` table (every ``MessageRecord`` field as a column), rows in the
+        order they were recorded (a streamed table: after :meth:`close_records`)."""
         return self.records.to_frame()
+
+    def stream_records(self, folder: Path) -> Path:
+        """Stream the ``messages`` rows, sorted by send time, to ``folder`` while the run
+        goes (see :mod:`simnet.network.record_stream`); returns the table's file."""
+        self.records.stream(folder, self.horizon)
+        self.intended.stream(folder)
+        return self.records.stream_out.path
+
+    def close_records(self) -> None:
+        """End of the run (after :meth:`finish`): write out the streamed rows still held."""
+        self.records.close()
+        self.intended.close()
+
+    def horizon(self) -> float:
+        """A time, s, before which no message is live: every row sent earlier is final."""
+        oldest = min((m.sent_at for m in self._live), default=_INF)
+        return min(float(self.env.now), oldest)
 
     def intended_frame(self) -> pd.DataFrame:
         """Every message sent: ``id, src, dst`` ("" = broadcast), ``kind``, ``recipients``.
@@ -265,9 +288,7 @@ class PacketNetwork(Network):
         whatever the state of windows, failures and partitions (at least 1, so a
         broadcast to nobody counts as one undelivered).
         """
-        cols = ["id", "src", "dst", "kind", "recipients"]
-        frame = pd.DataFrame(self.intended, columns=cols)
-        return frame.astype({"id": "int64", "recipients": "int64"})
+        return self.intended.frame()
 
     def summary(self) -> dict[str, Any]:
         """Figures for ``metrics.json["network"]`` (see :mod:`analysis.communication`)."""
