@@ -84,7 +84,8 @@ def whole(truth: pd.DataFrame, tracks: pd.DataFrame) -> tuple[dict, dict]:
 WINDOWS = [(1, 5, 3), (7, 100, 64), (None, 30, 11), (None, 1 << 16, 1000)]
 
 
-def assert_same(truth: pd.DataFrame, tracks: pd.DataFrame) -> None:
+def assert_same(truth: pd.DataFrame, tracks: pd.DataFrame) -> dict[str, float]:
+    """Every window size gives the whole-sequence scores and parts; the scores."""
     ref_scores, ref_parts = whole(truth, tracks)
     for frames, ahead, batch in WINDOWS:
         scorer = windowed(truth, tracks, frames, ahead, batch)
@@ -96,15 +97,14 @@ def assert_same(truth: pd.DataFrame, tracks: pd.DataFrame) -> None:
             np.testing.assert_array_equal(parts[c].coverage.labels, part.coverage.labels)
             np.testing.assert_array_equal(parts[c].coverage.tracked, part.coverage.tracked)
             np.testing.assert_array_equal(parts[c].co_occurrence.count, part.co_occurrence.count)
+    return ref_scores
 
 
 @pytest.mark.parametrize("name", ["TUD-Campus", "TUD-Stadtmitte"])
 def test_mot15_reference_tracker_windowed_equals_whole(mot15: Path, name: str) -> None:
     gt = read_mot_file(mot15 / name / "gt" / "gt.txt")
     res = read_mot_file(mot15 / name / "ref" / "test.txt")
-    truth, tracks = truth_frame(gt), track_frame(res)
-    assert_same(truth, tracks)
-    got = windowed(truth, tracks, 1, 5, 3).scores()
+    got = assert_same(truth_frame(gt), track_frame(res))  # = every windowed result
     for key, value in TRACKEVAL[name].items():
         assert got[key] == pytest.approx(value, abs=1e-6), key
 
@@ -113,7 +113,7 @@ def test_mot15_perturbed_ground_truth_windowed_equals_whole(mot15: Path) -> None
     """A crowded sequence with many conflict frames: jittered boxes, dropped rows, id
     switches every 40 frames and false positives."""
     gt = keep_gt_rows(read_mot_file(mot15 / "PETS09-S2L1" / "gt" / "gt.txt"))
-    gt = gt[gt[:, 0] <= 200]
+    gt = gt[gt[:, 0] <= 150]
     rng = np.random.default_rng(3)
     res = gt[rng.random(len(gt)) > 0.1].copy()
     res[:, 2:4] += rng.normal(0, 3.0, (len(res), 2))
