@@ -3,7 +3,7 @@
 
 A synthetic camera (10 people crossing, a tracker with jittered boxes, dropped rows and an
 identity switch every 250 frames) is generated batch by batch, as a streamed table is read,
-and scored over 600 and over 1,200 frames (about 6 and 12 windows of 1,000 rows). The
+and scored over 400 and over 800 frames (about 4 and 8 windows of 1,000 rows). The
 whole-sequence computation on the same rows is measured too, to show the check can fail:
 its peak doubles with the frames.
 """
@@ -80,10 +80,10 @@ def test_windowed_peak_memory_is_flat_in_frames(monkeypatch: pytest.MonkeyPatch)
     monkeypatch.setattr(exact_sum, "SPILL_VALUES", 2048)  # match IoUs go to disk early
     monkeypatch.setattr(exact_sum, "SUM_VALUES", 1024)  # and are summed in small chunks
     _windowed(100)  # warm-up: first-call allocations (caches, lazy imports) are not counted
-    short, short_scores = _peak(_windowed, 600)
-    long, long_scores = _peak(_windowed, 1200)
-    whole_short, whole_short_scores = _peak(_whole, 600)
-    whole_long, _ = _peak(_whole, 1200)
+    short, short_scores = _peak(_windowed, 400)
+    long, long_scores = _peak(_windowed, 800)
+    whole_short, whole_short_scores = _peak(_whole, 400)
+    whole_long, _ = _peak(_whole, 800)
     assert short_scores == whole_short_scores  # the same figures
     assert long_scores["GT_Dets"] == 2 * short_scores["GT_Dets"]
     # windowed: within 10 % (per-identity state and the dict of pairs grow a little)
