@@ -115,8 +115,7 @@ def hota_metrics(seq: AlignedSequence) -> HotaResult:
     """
     n_alpha = len(ALPHAS)
     if seq.n_gt == 0 or seq.n_res == 0:
-        zeros = np.zeros(n_alpha)
-        return HotaResult(zeros, zeros, zeros, np.ones(n_alpha), zeros, zeros, zeros, zeros, zeros)
+        return empty_hota()
     score, inverse, keys, counts = _pair_scores(seq)
     m = hota_matches(seq, score)
     sim = seq.pair_iou[m]
@@ -127,12 +126,45 @@ def hota_metrics(seq: AlignedSequence) -> HotaResult:
     flat = (np.arange(n_alpha)[:, np.newaxis] * n_keys + inverse[m][np.newaxis, :])[passes]
     tpa = np.bincount(flat, minlength=n_alpha * n_keys).reshape(n_alpha, n_keys).astype(float)
     gt_n, res_n = counts
+    return hota_from_counts(tp, tpa, gt_n, res_n, seq.n_gt, seq.n_res, loc_sum)
+
+
+def empty_hota() -> HotaResult:
+    """The HOTA result of a sequence without ground truth or without tracker rows."""
+    zeros = np.zeros(len(ALPHAS))
+    return HotaResult(zeros, zeros, zeros, np.ones(len(ALPHAS)), zeros, zeros, zeros, zeros, zeros)
+
+
+def hota_from_counts(
+    tp: np.ndarray,
+    tpa: np.ndarray,
+    gt_n: np.ndarray,
+    res_n: np.ndarray,
+    n_gt: int,
+    n_res: int,
+    loc_sum: np.ndarray,
+) -> HotaResult:
+    """HOTA sub-metrics from the matching's counts.
+
+    Parameters
+    ----------
+    tp : ndarray, shape (A,)
+        True positives per alpha.
+    tpa : ndarray, shape (A, K)
+        True positives per alpha and (gt, tracker) pair, pairs in key order.
+    gt_n, res_n : ndarray, shape (K,)
+        Boxes of each pair's gt and tracker identity.
+    n_gt, n_res : int
+        Ground-truth and tracker rows.
+    loc_sum : ndarray, shape (A,)
+        Summed IoU of the true positives per alpha.
+    """
     denom_tp = np.maximum(1.0, tp)
     ass_a = (tpa * tpa / np.maximum(1.0, gt_n + res_n - tpa)).sum(axis=1) / denom_tp
     ass_re = (tpa * tpa / np.maximum(1.0, gt_n)).sum(axis=1) / denom_tp
     ass_pr = (tpa * tpa / np.maximum(1.0, res_n)).sum(axis=1) / denom_tp
-    fn = seq.n_gt - tp
-    fp = seq.n_res - tp
+    fn = n_gt - tp
+    fp = n_res - tp
     det_re = tp / np.maximum(1.0, tp + fn)
     det_pr = tp / np.maximum(1.0, tp + fp)
     det_a = tp / np.maximum(1.0, tp + fn + fp)

@@ -24,7 +24,7 @@ import numpy as np
 from analysis.clear_stream import grow
 from analysis.exact_sum import StreamSum
 from analysis.frames import AlignedSequence
-from analysis.hota import ALPHAS, HotaResult, hota_matches
+from analysis.hota import ALPHAS, HotaResult, empty_hota, hota_from_counts, hota_matches
 from analysis.iou import EPS
 
 _SHIFT = np.int64(1 << 32)
@@ -128,11 +128,8 @@ class HotaStream:
         gt_labels, res_labels : ndarray, int64
             Label of each gt / tracker slot (pairs are summed in label order).
         """
-        n_alpha = len(ALPHAS)
         if self.alignment is None:
-            zeros = np.zeros(n_alpha)
-            ones = np.ones(n_alpha)
-            return HotaResult(zeros, zeros, zeros, ones, zeros, zeros, zeros, zeros, zeros)
+            return empty_hota()
         kg, kt = self._pair_ids()
         order = np.lexsort((res_labels[kt], gt_labels[kg]))  # the whole-sequence key order
         # C order, as the whole-sequence array: NumPy then sums each row pairwise, not in
@@ -140,29 +137,8 @@ class HotaStream:
         tpa = np.ascontiguousarray(self.tpa[:, order], dtype=np.float64)
         gt_n = self.gt_count[kg[order]].astype(np.float64)
         res_n = self.res_count[kt[order]].astype(np.float64)
-        tp = self.tp
         loc_sum = self.loc.totals(_passes)
-        denom_tp = np.maximum(1.0, tp)
-        ass_a = (tpa * tpa / np.maximum(1.0, gt_n + res_n - tpa)).sum(axis=1) / denom_tp
-        ass_re = (tpa * tpa / np.maximum(1.0, gt_n)).sum(axis=1) / denom_tp
-        ass_pr = (tpa * tpa / np.maximum(1.0, res_n)).sum(axis=1) / denom_tp
-        fn = self.n_gt - tp
-        fp = self.n_res - tp
-        det_re = tp / np.maximum(1.0, tp + fn)
-        det_pr = tp / np.maximum(1.0, tp + fp)
-        det_a = tp / np.maximum(1.0, tp + fn + fp)
-        loc_a = np.maximum(1e-10, loc_sum) / np.maximum(1e-10, tp)
-        return HotaResult(
-            hota=np.sqrt(det_a * ass_a),
-            det_a=det_a,
-            ass_a=ass_a,
-            loc_a=loc_a,
-            det_re=det_re,
-            det_pr=det_pr,
-            ass_re=ass_re,
-            ass_pr=ass_pr,
-            tp=tp,
-        )
+        return hota_from_counts(self.tp, tpa, gt_n, res_n, self.n_gt, self.n_res, loc_sum)
 
     def close(self) -> None:
         """Remove the temporary file of summed IoUs."""
