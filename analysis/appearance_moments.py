@@ -163,27 +163,7 @@ class PairRegression:
             Mean-variance terms: ``tr Var(μ̂) = θ · v``.
         """
         times = _times(ell)
-        timed = [self._DRIFT, *range(4, 3 + len(times))]
-        c = 3 + len(times)
-        design = [self._timed_design(t) for t in times]  # per time: v, per-block flat kernels
-        idx = list(self._FIXED)
-        gram, rhs, v = np.zeros((c, c)), np.zeros(c), np.zeros(c)
-        gram[np.ix_(idx, idx)] = self._gram_fixed
-        rhs[idx], v[idx] = self._rhs_fixed, self._v_fixed
-        for j, (col, (v_t, flats)) in enumerate(zip(timed, design, strict=True)):
-            v[col] = v_t
-            for b, kt, fixed, w in zip(self.blocks, flats, self._fixed, self._weights, strict=True):
-                cross = w * fixed @ kt
-                gram[col, idx] += cross
-                gram[idx, col] += cross
-                rhs[col] += w * float(kt @ b.products.reshape(-1))
-            for col2, (_, flats2) in zip(timed[j:], design[j:], strict=True):
-                g = sum(
-                    w * float(kt @ kt2)
-                    for kt, kt2, w in zip(flats, flats2, self._weights, strict=True)
-                )
-                gram[col, col2] = gram[col2, col] = g
-        return gram, rhs, self.total, v
+        return self.assemble(self.kernel_summaries(np.asarray(times)), tuple(range(len(times))))
 
     def kernel_summaries(self, ells: np.ndarray) -> dict[str, np.ndarray]:
         """The normal-equation pieces of many time kernels at once, one block at a time.
@@ -239,17 +219,6 @@ class PairRegression:
             for col2, k2 in zip(timed, picks, strict=True):
                 gram[col, col2] = summaries["gram"][k, k2]
         return gram, rhs, self.total, v
-
-    def _timed_design(self, ell: float) -> tuple[float, list[np.ndarray]]:
-        """A time kernel's mean-variance term and its corrected, flattened block matrices."""
-        n_ids = len(self.blocks)
-        kernels = [np.exp(-b.lags / ell) for b in self.blocks]
-        v_t = sum(k.mean() for k in kernels) / n_ids**2
-        flats = []
-        for k in kernels:
-            r = k.mean(axis=1)
-            flats.append((k - (r[:, None] + r[None, :]) / n_ids + v_t).reshape(-1))
-        return float(v_t), flats
 
 
 def solve_nonnegative(gram: np.ndarray, rhs: np.ndarray, total: float) -> tuple[np.ndarray, float]:
