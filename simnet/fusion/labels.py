@@ -90,6 +90,14 @@ def _root(parent: dict[int, int], key: int) -> int:
     return root
 
 
+def _root_of(parent: dict[int, int], key: int) -> int:
+    """:func:`_root` over a forest that holds only the keys linked so far."""
+    if key not in parent:
+        parent[key] = key
+        return key
+    return _root(parent, key)
+
+
 class _Component:
     """A connected component of the evidence graph: its keys (by node), its links in
     canonical order, which of them the last resolution refused, and ``start``: None when
@@ -155,21 +163,49 @@ class GlobalLabels:
             return
         # Lifetimes only grow, so cannot-links only appear. One between keys of different
         # current sets changes nothing: the sets at every point of the canonical order are
-        # finer than the current ones (also while a later part awaits resolution), so no
-        # accepted union joined the two keys, and refused unions stay refused. One inside a
-        # set invalidates it.
+        # finer than the current ones (also while a later part awaits resolution: the
+        # decisions before it are those that built the current sets), so no accepted union
+        # joined the two keys, and refused unions stay refused. One inside a set
+        # invalidates the decisions from the accepted link that first joined the two keys
+        # on (the sets before it kept them apart).
         rep = self._rep.get(g, g)
-        for other in comp.by_node.get(key[0], ()):
-            if other == g:
+        members = self._sets.get(rep)
+        if members is None:
+            return  # alone in its set
+        node = key[0]
+        clashing = [
+            other
+            for other in members
+            if other != g
+            and _node(other) == node
+            and _overlap(new, life := self._life.get(other))
+            and not _overlap(old, life)
+        ]
+        if clashing:
+            comp.redo(self._first_joining(comp, g, clashing))
+
+    def _first_joining(self, comp: _Component, g: int, others: list[int]) -> Entry | None:
+        """The first accepted link, in canonical order, after which ``g`` shares a set with
+        one of ``others`` (the decisions as they stand, before ``comp.start`` if a later
+        part awaits resolution); None if no decided link joins them."""
+        entries, refused = comp.entries, comp.refused
+        stop = bisect_left(entries, comp.start) if comp.start is not None else len(entries)
+        parent: dict[int, int] = {}
+        for entry in entries[:stop]:
+            _, a, b = entry
+            if (a, b) in refused:
                 continue
-            life = self._life.get(other)
-            if (
-                _overlap(new, life)
-                and not _overlap(old, life)
-                and (comp.start is not None or self._rep.get(other, other) == rep)
-            ):
-                comp.start = FIRST  # decide the component again from its first link
-                return
+            ra, rb = _root_of(parent, a), _root_of(parent, b)
+            if ra == rb:
+                continue
+            if ra < rb:
+                parent[rb] = ra
+            else:
+                parent[ra] = rb
+            root = _root_of(parent, g)
+            if any(_root_of(parent, o) == root for o in others):
+                return entry
+        return None
 
     def union(self, a: Key, b: Key, cost: float = REMOTE) -> Key | None:
         """Add the evidence that ``a`` and ``b`` are one person (``cost``: the match's

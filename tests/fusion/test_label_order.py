@@ -118,3 +118,37 @@ def test_incremental_labels_equal_the_canonical_resolution(seed: int) -> None:
             assert {k: lab.find(k) for k in ref} == ref
     ref = _reference(links, life)
     assert {k: lab.find(k) for k in ref} == ref
+
+
+@pytest.mark.parametrize("seed", range(30))
+def test_growing_lifetimes_between_rare_reads_give_the_canonical_resolution(seed: int) -> None:
+    """Lifetimes that grow a little at a time (tracks seen again), many links, and reads
+    so rare that most lifetime changes land while part of a component awaits resolution:
+    the labels still equal the brute-force canonical resolution."""
+    rng = np.random.default_rng(1000 + seed)
+    lab = GlobalLabels()
+    links: dict[tuple, float] = {}
+    life: dict[tuple, tuple[float, float]] = {}
+    keys = [(n, t) for n in range(4) for t in range(8)]
+    for _ in range(300):
+        if rng.random() < 0.5:
+            k = keys[rng.integers(len(keys))]
+            old = life.get(k)
+            if old is None or rng.random() < 0.1:
+                t0 = float(rng.integers(0, 30))
+                first, last = t0, t0 + float(rng.integers(0, 3))
+            else:
+                first, last = old[0], old[1] + float(rng.integers(1, 3))  # seen again
+            lab.note_lifetime(k, first, last)
+            life[k] = (first, last) if old is None else (min(old[0], first), max(old[1], last))
+        else:
+            i, j = rng.choice(len(keys), 2, replace=False)
+            a, b = min(keys[i], keys[j]), max(keys[i], keys[j])
+            cost = float("inf") if rng.random() < 0.5 else float(rng.integers(0, 20))
+            lab.add_link(a, b, cost)
+            links[(a, b)] = min(cost, links.get((a, b), float("inf")))
+        if rng.random() < 0.08:
+            ref = _reference(links, life)
+            assert {k: lab.find(k) for k in ref} == ref
+    ref = _reference(links, life)
+    assert {k: lab.find(k) for k in ref} == ref
