@@ -291,17 +291,18 @@ class GlobalLabels:
 
     def _resolve(self, comp: _Component) -> None:
         """Decide the component's links in canonical order from ``comp.start`` on, refusing
-        cannot-link unions; the links before it are replayed as decided, without checks."""
+        cannot-link unions; the links before it are replayed as decided, without checks.
+
+        A set's lifetimes (node -> spans) are gathered when a link after ``start`` first
+        needs them, and only the sets that differ from the stored ones are stored again.
+        """
         entries, refused = comp.entries, comp.refused
         start = bisect_left(entries, comp.start) if comp.start is not None else len(entries)
         parent = {k: k for k in comp.keys}
-
-        def root(k: int) -> int:
-            return _root(parent, k)
-
         for _, a, b in entries[:start]:
             if (a, b) not in refused:
-                ra, rb = root(a), root(b)
+                ra = a if parent[a] == a else _root(parent, a)
+                rb = b if parent[b] == b else _root(parent, b)
                 if ra != rb:
                     if ra < rb:
                         parent[rb] = ra
@@ -309,16 +310,21 @@ class GlobalLabels:
                         parent[ra] = rb
         sets: dict[int, list[int]] = {}
         for k in comp.keys:
-            sets.setdefault(root(k), []).append(k)
+            sets.setdefault(k if parent[k] == k else _root(parent, k), []).append(k)
         # per set: node -> the lifetimes of its keys there, so that a conflict check costs
         # the smaller set's size (merged small into large)
-        lives = {r: self._lives(members) for r, members in sets.items()}
+        lives: dict[int, dict[int, list[Span]]] = {}
         for _, a, b in entries[start:]:
-            ra, rb = root(a), root(b)
+            ra = a if parent[a] == a else _root(parent, a)
+            rb = b if parent[b] == b else _root(parent, b)
             if ra == rb:
                 refused.discard((a, b))
                 continue
-            la, lb = lives[ra], lives[rb]
+            la, lb = lives.get(ra), lives.get(rb)
+            if la is None:
+                la = lives[ra] = self._lives(sets[ra])
+            if lb is None:
+                lb = lives[rb] = self._lives(sets[rb])
             if len(la) > len(lb):
                 la, lb = lb, la
             if _clash(la, lb):
@@ -336,11 +342,14 @@ class GlobalLabels:
                 lb.setdefault(node, []).extend(spans)
             lives[lo] = lb
             del lives[hi]
+        stored = self._sets
         for members in sets.values():
             members.sort()
+            if stored.get(members[0]) == members:
+                continue  # the same set as stored: its keys' representative is unchanged
             self._store(members)
             for k in members[1:]:
-                self._sets.pop(k, None)
+                stored.pop(k, None)
         comp.start = None
 
     def _lives(self, keys: list[int]) -> dict[int, list[Span]]:
