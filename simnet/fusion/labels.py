@@ -99,31 +99,34 @@ def _root_of(parent: dict[int, int], key: int) -> int:
 
 
 class _Component:
-    """A connected component of the evidence graph: its keys (by node), its links in
-    canonical order, which of them the last resolution refused, and ``start``: None when
-    the sets are resolved, else the first entry from which they must be decided again
-    (the decisions before it stand)."""
+    """A connected component of the evidence graph: its keys, its links in canonical
+    order, which of them the last resolution refused, and ``start``: None when the sets
+    are resolved, else the first entry from which they must be decided again (the
+    decisions before it stand). Since the last resolution: ``fresh``, the links added or
+    moved (not decided yet); ``dirty``, keys whose sets must be checked again (a new
+    cannot-link inside their set, a link moved away from its decided place)."""
 
-    __slots__ = ("by_node", "entries", "keys", "refused", "start")
+    __slots__ = ("dirty", "entries", "fresh", "keys", "refused", "start")
 
     def __init__(self, key: int) -> None:
         self.keys: list[int] = [key]
-        self.by_node: dict[int, list[int]] = {_node(key): [key]}
         self.entries: list[Entry] = []  # sorted
         self.refused: set[tuple[int, int]] = set()
         self.start: Entry | None = None  # a single key is resolved: it is its own set
+        self.fresh: set[Entry] = set()
+        self.dirty: set[int] = set()
 
     def absorb(self, other: _Component) -> None:
-        """Take ``other``'s keys, links and refusals (the links stay sorted)."""
+        """Take ``other``'s keys, links, refusals and pending changes (links stay sorted)."""
         self.keys += other.keys
-        for node, keys in other.by_node.items():
-            self.by_node.setdefault(node, []).extend(keys)
         if len(other.entries) <= 8:
             for entry in other.entries:
                 insort(self.entries, entry)
         else:
             self.entries = sorted(self.entries + other.entries)  # two runs: a linear merge
         self.refused |= other.refused
+        self.fresh |= other.fresh
+        self.dirty |= other.dirty
         self.redo(other.start)
 
     def redo(self, entry: Entry | None) -> None:
@@ -182,6 +185,8 @@ class GlobalLabels:
             and not _overlap(old, life)
         ]
         if clashing:
+            comp.dirty.add(g)
+            comp.dirty.update(clashing)
             comp.redo(self._first_joining(comp, g, clashing))
 
     def _first_joining(self, comp: _Component, g: int, others: list[int]) -> Entry | None:
@@ -250,6 +255,10 @@ class GlobalLabels:
         entry = (cost, ga, gb)
         if old is not None:  # a cheaper cost moves the link earlier in the order
             del comp.entries[bisect_left(comp.entries, (old, ga, gb))]
+            # fresh again at its new place; its old place is gone, so after it the sets of
+            # both ends may differ from the decided ones: checked again (dirty)
+            comp.fresh.discard((old, ga, gb))
+            comp.dirty.update(link)
         insort(comp.entries, entry)
         if ca != cb:
             lo, hi = (ca, cb) if ca < cb else (cb, ca)
@@ -258,6 +267,7 @@ class GlobalLabels:
             comp = self._comps[lo]
         comp.refused.discard(link)
         if comp.start is not None:
+            comp.fresh.add(entry)
             comp.redo(entry)
             return
         rep_a, rep_b = self._rep.get(ga, ga), self._rep.get(gb, gb)
@@ -265,6 +275,7 @@ class GlobalLabels:
             return  # already one set: the link changes nothing
         set_a, set_b = self._sets.get(rep_a, [ga]), self._sets.get(rep_b, [gb])
         if self._conflict(set_a, set_b):
+            comp.fresh.add(entry)
             comp.redo(entry)
         else:
             self._store(sorted(set_a + set_b), drop=(rep_a, rep_b))
@@ -293,10 +304,16 @@ class GlobalLabels:
         """Decide the component's links in canonical order from ``comp.start`` on, refusing
         cannot-link unions; the links before it are replayed as decided, without checks.
 
-        A set's lifetimes (node -> spans) are gathered when a link after ``start`` first
-        needs them, and only the sets that differ from the stored ones are stored again.
+        After ``start`` a set is *touched* once it may differ from the set the last
+        decisions built at the same point of the order: it holds a dirty key, or came from
+        a link decided differently or a fresh link. The link between two untouched sets
+        keeps its last decision, since the sets are the same and no cannot-link appeared
+        inside them (that would have made a key dirty). Every other link is checked. So
+        the result is the full resolution's, and the checks are confined to what changed.
+        A set's lifetimes (node -> spans) are gathered when a check first needs them, and
+        only touched sets that differ from the stored ones are stored again.
         """
-        entries, refused = comp.entries, comp.refused
+        entries, refused, fresh = comp.entries, comp.refused, comp.fresh
         start = bisect_left(entries, comp.start) if comp.start is not None else len(entries)
         parent = {k: k for k in comp.keys}
         for _, a, b in entries[:start]:
@@ -311,14 +328,23 @@ class GlobalLabels:
         sets: dict[int, list[int]] = {}
         for k in comp.keys:
             sets.setdefault(k if parent[k] == k else _root(parent, k), []).append(k)
+        touched = {_root(parent, k) for k in comp.dirty if k in parent}
         # per set: node -> the lifetimes of its keys there, so that a conflict check costs
         # the smaller set's size (merged small into large)
         lives: dict[int, dict[int, list[Span]]] = {}
-        for _, a, b in entries[start:]:
+        for entry in entries[start:]:
+            _, a, b = entry
             ra = a if parent[a] == a else _root(parent, a)
             rb = b if parent[b] == b else _root(parent, b)
             if ra == rb:
                 refused.discard((a, b))
+                continue
+            new = entry in fresh if fresh else False
+            if not new and ra not in touched and rb not in touched:
+                if (a, b) not in refused:  # accepted as before: the same union
+                    lives.pop(ra, None)
+                    lives.pop(rb, None)
+                    self._join(parent, sets, ra, rb)
                 continue
             la, lb = lives.get(ra), lives.get(rb)
             if la is None:
@@ -328,22 +354,24 @@ class GlobalLabels:
             if len(la) > len(lb):
                 la, lb = lb, la
             if _clash(la, lb):
+                if not new and (a, b) not in refused:  # accepted last time: both differ now
+                    touched.add(ra)
+                    touched.add(rb)
                 refused.add((a, b))
                 continue
             refused.discard((a, b))
-            lo, hi = (ra, rb) if ra < rb else (rb, ra)
-            parent[hi] = lo
-            big, small = sets[lo], sets.pop(hi)
-            if len(big) < len(small):
-                big, small = small, big
-            big += small
-            sets[lo] = big
+            lo, hi = self._join(parent, sets, ra, rb)
             for node, spans in la.items():
                 lb.setdefault(node, []).extend(spans)
             lives[lo] = lb
-            del lives[hi]
+            lives.pop(hi, None)
+            touched.add(lo)
+        # an untouched set is the set the last decisions built, which is stored
         stored = self._sets
-        for members in sets.values():
+        for root in touched:
+            members = sets.get(root)
+            if members is None:
+                continue  # absorbed by another touched set
             members.sort()
             if stored.get(members[0]) == members:
                 continue  # the same set as stored: its keys' representative is unchanged
@@ -351,6 +379,23 @@ class GlobalLabels:
             for k in members[1:]:
                 stored.pop(k, None)
         comp.start = None
+        fresh.clear()
+        comp.dirty.clear()
+
+    @staticmethod
+    def _join(
+        parent: dict[int, int], sets: dict[int, list[int]], ra: int, rb: int
+    ) -> tuple[int, int]:
+        """Unite the sets rooted at ``ra`` and ``rb`` (the smaller root stays); returns
+        ``(kept root, absorbed root)``."""
+        lo, hi = (ra, rb) if ra < rb else (rb, ra)
+        parent[hi] = lo
+        big, small = sets[lo], sets.pop(hi)
+        if len(big) < len(small):
+            big, small = small, big
+        big += small
+        sets[lo] = big
+        return lo, hi
 
     def _lives(self, keys: list[int]) -> dict[int, list[Span]]:
         """Node -> the lifetimes of ``keys`` seen on it (keys without one left out)."""

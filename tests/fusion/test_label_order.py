@@ -152,3 +152,37 @@ def test_growing_lifetimes_between_rare_reads_give_the_canonical_resolution(seed
             assert {k: lab.find(k) for k in ref} == ref
     ref = _reference(links, life)
     assert {k: lab.find(k) for k in ref} == ref
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_links_learnt_again_at_lower_costs_give_the_canonical_resolution(seed: int) -> None:
+    """A small pool of links heard again and again at ever lower costs (each move takes a
+    link out of its decided place), with lifetimes and rare reads: the labels still equal
+    the brute-force canonical resolution."""
+    rng = np.random.default_rng(5000 + seed)
+    lab = GlobalLabels()
+    links: dict[tuple, float] = {}
+    life: dict[tuple, tuple[float, float]] = {}
+    keys = [(n, t) for n in range(3) for t in range(4)]
+    pool = [tuple(sorted((keys[i], keys[j]))) for i, j in rng.integers(0, len(keys), (14, 2))]
+    pool = [p for p in pool if p[0] != p[1]]
+    for k in keys:
+        t0 = float(rng.integers(0, 12))
+        lab.note_lifetime(k, t0, t0 + float(rng.integers(0, 4)))
+        life[k] = lab._life[k[0] * 1_000_000 + k[1]]
+    for _ in range(150):
+        if rng.random() < 0.15:
+            k = keys[rng.integers(len(keys))]
+            old = life[k]
+            lab.note_lifetime(k, old[0], old[1] + 1.0)
+            life[k] = (old[0], old[1] + 1.0)
+        else:
+            a, b = pool[rng.integers(len(pool))]
+            cost = float(rng.integers(0, 30)) if rng.random() < 0.9 else float("inf")
+            lab.add_link(a, b, cost)
+            links[(a, b)] = min(cost, links.get((a, b), float("inf")))
+        if rng.random() < 0.1:
+            ref = _reference(links, life)
+            assert {k: lab.find(k) for k in ref} == ref
+    ref = _reference(links, life)
+    assert {k: lab.find(k) for k in ref} == ref
