@@ -19,6 +19,7 @@ import pandas as pd
 import pyarrow.parquet as pq
 import simpy
 
+from simnet.fusion.registration import BiasModel
 from simnet.ground_view import ViewSource
 from simnet.logs import MESSAGE_COLUMNS, RunLogs, TableSink, TableStore, spool_name
 from simnet.network.base import Network
@@ -135,8 +136,24 @@ class Simulation:
             self.network.attach(s.id, node.on_delivery)
             self.nodes.append(node)
         self._by_id = {n.id: n for n in self.nodes}
+        self._registration(sc)
         self.view_batch = self._view_batch()
         self.network.on_node_state(self._node_state)
+
+    def _registration(self, sc: Scenario) -> None:
+        """Give every node the platforms' configured GNSS bias models (registration on)."""
+        if not sc.fusion.registration.enabled:
+            return
+        models = {}
+        for i, s in enumerate(sc.sensors):
+            err = self.platforms[s.id].pose_error.cfg
+            models[i] = BiasModel(err.bias_sigma, err.bias_tau)
+        for node in self.nodes:
+            node.agent.set_bias_models(models)
+        nodes = list(self.nodes)
+        self.network.summary_hooks.append(
+            ("registration", lambda: {n.id: n.agent.registration_summary() for n in nodes})
+        )
 
     def _platform(self, sid: str, cfg: PlatformConfig, base: Any) -> Platform:
         """One platform; its pose-error stream is drawn only when it has a pose error."""

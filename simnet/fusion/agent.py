@@ -19,7 +19,10 @@ track (:func:`representation`) and in when messages go out:
 - ``none``: nothing is sent.
 
 With ``position_gating`` (always for ``positions``), gallery messages carry ground states
-and the association cost adds the position term of :mod:`simnet.fusion.positions`.
+and the association cost adds the position term of :mod:`simnet.fusion.positions`; with
+``fusion.registration.enabled`` each receiver also estimates every sender's ground-frame
+offset from confidently matched pairs and gates the sender's positions shifted by it
+(:mod:`simnet.fusion.registration`).
 
 Every message also carries the sender's label evidence (aliases), so labels converge
 over multi-hop networks; see :mod:`simnet.fusion.labels`.
@@ -47,6 +50,7 @@ from simnet.fusion.messages import (
     decode_message,
 )
 from simnet.fusion.positions import PositionParams, position_cost
+from simnet.fusion.registration import BiasModel, Registration, RegistrationParams
 from simnet.network.base import Delivery, Network
 from simnet.network.csma import SharedMediumNetwork
 from trackers.association import match, time_gate, weighted_bin_distance
@@ -149,6 +153,7 @@ class FusionAgent:
             cfg.overlap_s,
             cfg.max_walk_speed,
         )
+        self.bias_models: dict[int, BiasModel] = {}
         self.out = make_disseminator(cfg.dissemination, index, node_id, network)
         self.jitter = cfg.batch_jitter
         if self.jitter == "auto":
@@ -175,6 +180,32 @@ class FusionAgent:
         self.sent_labels: dict[int, tuple[int, ...]] = {}  # track -> label evidence last sent
         self.own_ground: dict[int, tuple[float, np.ndarray]] = {}  # track -> (time, row)
         self.remote_ground: dict[int, dict[int, tuple[float, np.ndarray]]] = {}
+        self.registration = self._new_registration()
+
+    def _new_registration(self) -> Registration | None:
+        """The offset estimator (None unless ``fusion.registration.enabled`` with positions)."""
+        reg = self.cfg.registration
+        if not (reg.enabled and self.cfg.shares_positions):
+            return None
+        models = {
+            i: BiasModel(
+                m.sigma if reg.bias_sigma is None else reg.bias_sigma,
+                m.tau if reg.bias_tau is None else reg.bias_tau,
+            )
+            for i, m in self.bias_models.items()
+        }
+        default = None  # platforms not described (a bare agent): the configured values
+        if reg.bias_sigma is not None:
+            default = BiasModel(reg.bias_sigma, 60.0 if reg.bias_tau is None else reg.bias_tau)
+        peers = {i: m for i, m in models.items() if i != self.index}
+        params = RegistrationParams(reg.gate, reg.min_pairs, reg.adapt, reg.scale_min, reg.memory)
+        return Registration(params, models.get(self.index, default), peers, default)
+
+    def set_bias_models(self, models: dict[int, BiasModel]) -> None:
+        """The configured horizontal GNSS bias of every platform, by node index (their
+        nominal error model, as a data sheet gives it), for registration."""
+        self.bias_models = dict(models)
+        self.registration = self._new_registration()
 
     def reset(self) -> None:
         """Forget tracks and caches (node restart); labels already learnt stay valid."""
@@ -347,12 +378,22 @@ class FusionAgent:
                 if old is None or old[0] <= msg.created_at:
                     table[tid] = (msg.created_at, row)
 
+    def _pair_rows(
+        self, rows: np.ndarray, sender: int, view: RemoteView
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Own ground rows and times of book ``rows``, then the sender's for its tracks."""
+        own, own_t = self._ground_rows(self.own_ground, self.book.ids[rows])
+        remote, remote_t = self._ground_rows(self.remote_ground.get(sender, {}), view.local_ids)
+        return own, own_t, remote, remote_t
+
     def _position_term(
         self, rows: np.ndarray, sender: int, view: RemoteView, now: float
     ) -> np.ndarray:
-        """The position cost ``(own rows, remote tracks)`` against ``sender``'s tracks."""
-        own, own_t = self._ground_rows(self.own_ground, self.book.ids[rows])
-        remote, remote_t = self._ground_rows(self.remote_ground.get(sender, {}), view.local_ids)
+        """The position cost ``(own rows, remote tracks)`` against ``sender``'s tracks
+        (registered by the sender's estimated offset when registration is on)."""
+        own, own_t, remote, remote_t = self._pair_rows(rows, sender, view)
+        if self.registration is not None:
+            own, remote = self.registration.apply(sender, now, own, remote)
         return position_cost(
             own,
             own_t,
@@ -364,6 +405,40 @@ class FusionAgent:
             self.positions,
             evidence_only=self.cfg.policy == "positions",
         )
+
+    def _register(
+        self,
+        rows: np.ndarray,
+        sender: int,
+        view: RemoteView,
+        now: float,
+        matched: tuple[np.ndarray, np.ndarray],
+    ) -> None:
+        """Feed the sender's offset estimate with associated pairs (``registration.source``:
+        this association's ``matches``, or every pair of an own and a sender's track under
+        one global label, ``labels``) whose states are known and were updated within
+        ``overlap_s`` of each other (both cameras saw the person at about the same time)."""
+        assert self.registration is not None
+        r, c = matched
+        if self.cfg.registration.source == "labels":
+            own_gid = self.global_ids(self.book.ids[rows])
+            remote_gid = np.array(
+                [self.labels.global_id(sender, int(k)) for k in view.local_ids], np.int64
+            )
+            r, c = np.nonzero(own_gid[:, None] == remote_gid[None, :])
+        if len(r) == 0:
+            return
+        own, own_t, remote, remote_t = self._pair_rows(rows, sender, view)
+        keep = np.isfinite(own[r, :2]).all(axis=1) & np.isfinite(remote[c, :2]).all(axis=1)
+        keep &= np.abs(self.book.last_seen[rows][r] - view.last_seen[c]) <= self.cfg.overlap_s
+        r, c = r[keep], c[keep]
+        self.registration.update(
+            sender, now, (own[r], own_t[r]), (remote[c], remote_t[c]), self.positions
+        )
+
+    def registration_summary(self) -> dict[str, dict[str, float | int]]:
+        """Per sender index: estimated offset, its std and the pairs used (empty when off)."""
+        return {} if self.registration is None else self.registration.summary()
 
     # --- sending --------------------------------------------------------------------------
 
@@ -644,6 +719,8 @@ class FusionAgent:
             for i, j in zip(r.tolist(), c.tolist(), strict=True):
                 own, other = (self.index, int(own_ids[i])), (sender, int(view.local_ids[j]))
                 self.labels.add_link(own, other, float(dist[i, j]))  # cost: canonical order
+            if self.registration is not None:
+                self._register(rows, sender, view, t, (r, c))
             self.stats.associations += 1
             self.stats.matches += len(r)
 

@@ -73,6 +73,56 @@ class CentralConfig(Section):
     )
 
 
+class RegistrationConfig(Section):
+    """Sensor registration of position-gated association (simnet/fusion/registration.py).
+
+    Each receiver estimates, per sender, the 2-D offset between the sender's ground frame
+    and its own (the difference of the two platforms' GNSS biases) from confidently matched
+    track pairs, and gates the sender's positions shifted by it, with the offset's
+    uncertainty in place of both platforms' bias variance. Off by default.
+    """
+
+    enabled: bool = Field(False, description="estimate and apply the relative offsets")
+    bias_sigma: float | None = Field(
+        None,
+        ge=0,
+        description="stationary std per horizontal axis of every platform's slowly varying "
+        "ground-frame error (the offset's prior and process noise), m (null = each "
+        "platform's configured pose_error.bias_sigma)",
+    )
+    bias_tau: float | None = Field(
+        None,
+        gt=0,
+        description="time constant of every platform's bias, s "
+        "(null = each platform's configured pose_error.bias_tau, or 60 s when only "
+        "bias_sigma is known)",
+    )
+    gate: float = Field(
+        CHI2_99_2DOF,
+        gt=0,
+        description="squared Mahalanobis gate of a pair's innovation against the offset",
+    )
+    min_pairs: int = Field(
+        5, ge=1, description="accepted pairs before a sender's offset is applied"
+    )
+    adapt: bool = Field(
+        False,
+        description="scale the registered pairs' covariance to their normalized "
+        "innovations (innovation-based adaptive estimation), between scale_min and 1",
+    )
+    scale_min: float = Field(0.1, gt=0, le=1, description="smallest covariance scale of adapt")
+    memory: float = Field(
+        200.0, gt=0, description="pairs the covariance scale of adapt averages over"
+    )
+    source: Literal["labels", "matches"] = Field(
+        "labels",
+        description="pairs measured at each association: labels = every own and sender's "
+        "track united under one global label (this association's matches included); "
+        "matches = this association's matches only. Either way both must have been "
+        "updated within overlap_s of each other",
+    )
+
+
 class FusionConfig(Section):
     """Decentralized fusion.
 
@@ -205,6 +255,11 @@ class FusionConfig(Section):
 
     central: CentralConfig = Field(
         default_factory=CentralConfig, description="fusion centre of the central policy"
+    )
+
+    registration: RegistrationConfig = Field(
+        default_factory=RegistrationConfig,
+        description="relative-bias estimation between platforms for position gating",
     )
 
     dissemination: DisseminationConfig = Field(
