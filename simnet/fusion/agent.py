@@ -198,7 +198,10 @@ class FusionAgent:
         if reg.bias_sigma is not None:
             default = BiasModel(reg.bias_sigma, 60.0 if reg.bias_tau is None else reg.bias_tau)
         peers = {i: m for i, m in models.items() if i != self.index}
-        params = RegistrationParams(reg.gate, reg.min_pairs, reg.adapt, reg.scale_min, reg.memory)
+        names = ("gate", "min_pairs", "adapt", "scale_min", "memory", "bandwidth", "window_s")
+        params = RegistrationParams(
+            **{k: getattr(reg, k) for k in names}, max_offset=reg.max_offset
+        )
         return Registration(params, models.get(self.index, default), peers, default)
 
     def set_bias_models(self, models: dict[int, BiasModel]) -> None:
@@ -414,27 +417,51 @@ class FusionAgent:
         now: float,
         matched: tuple[np.ndarray, np.ndarray],
     ) -> None:
-        """Feed the sender's offset estimate with associated pairs (``registration.source``:
-        this association's ``matches``, or every pair of an own and a sender's track under
-        one global label, ``labels``) whose states are known and were updated within
-        ``overlap_s`` of each other (both cameras saw the person at about the same time)."""
+        """Feed the sender's offset estimate with pairs (``registration.source``): this
+        association's ``matches``; every pair of an own and a sender's track under one
+        global label (``labels``); or the pairs near the consensus of all pairs'
+        differences (``consensus``, no association needed). Either way both states must
+        be known, the own track must have been followed when the sender's was last updated
+        (within ``overlap_s``: both cameras saw the person at about the same time), and be
+        live now, the sender's live when its message was made (within ``overlap_s``)."""
         assert self.registration is not None
-        r, c = matched
-        if self.cfg.registration.source == "labels":
-            own_gid = self.global_ids(self.book.ids[rows])
-            remote_gid = np.array(
-                [self.labels.global_id(sender, int(k)) for k in view.local_ids], np.int64
-            )
-            r, c = np.nonzero(own_gid[:, None] == remote_gid[None, :])
-        if len(r) == 0:
-            return
         own, own_t, remote, remote_t = self._pair_rows(rows, sender, view)
+        r, c = self._register_candidates(rows, sender, view, matched)
         keep = np.isfinite(own[r, :2]).all(axis=1) & np.isfinite(remote[c, :2]).all(axis=1)
-        keep &= np.abs(self.book.last_seen[rows][r] - view.last_seen[c]) <= self.cfg.overlap_s
+        own_first, own_last = self.book.first_seen[rows][r], self.book.last_seen[rows][r]
+        remote_last, gap = view.last_seen[c], self.cfg.overlap_s
+        keep &= (own_first <= remote_last + gap) & (own_last >= remote_last - gap)
+        keep &= (own_last >= now - gap) & (remote_last >= remote_t[c] - gap)  # live tracks
         r, c = r[keep], c[keep]
+        if self.cfg.registration.source == "consensus":
+            near = self.registration.consensus_pairs(
+                sender, now, (own, own_t), (remote, remote_t), (r, c), self.positions
+            )
+            r, c = r[near], c[near]
         self.registration.update(
             sender, now, (own[r], own_t[r]), (remote[c], remote_t[c]), self.positions
         )
+
+    def _register_candidates(
+        self,
+        rows: np.ndarray,
+        sender: int,
+        view: RemoteView,
+        matched: tuple[np.ndarray, np.ndarray],
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Candidate pairs ``(own rows, remote rows)`` of the configured source."""
+        source = self.cfg.registration.source
+        if source == "matches":
+            return matched
+        if source == "consensus":
+            a, b = np.meshgrid(np.arange(len(rows)), np.arange(len(view.local_ids)), indexing="ij")
+            return a.ravel(), b.ravel()
+        own_gid = self.global_ids(self.book.ids[rows])
+        remote_gid = np.array(
+            [self.labels.global_id(sender, int(k)) for k in view.local_ids], np.int64
+        )
+        r, c = np.nonzero(own_gid[:, None] == remote_gid[None, :])
+        return r, c
 
     def registration_summary(self) -> dict[str, dict[str, float | int]]:
         """Per sender index: estimated offset, its std and the pairs used (empty when off)."""

@@ -114,12 +114,23 @@ class RegistrationConfig(Section):
     memory: float = Field(
         200.0, gt=0, description="pairs the covariance scale of adapt averages over"
     )
-    source: Literal["labels", "matches"] = Field(
+    source: Literal["labels", "matches", "consensus"] = Field(
         "labels",
         description="pairs measured at each association: labels = every own and sender's "
         "track united under one global label (this association's matches included); "
-        "matches = this association's matches only. Either way both must have been "
-        "updated within overlap_s of each other",
+        "matches = this association's matches only; consensus = the pairs near the mode "
+        "of all current pairs' position differences over window_s (no association "
+        "needed: for position-only association). Either way both must have been updated "
+        "within overlap_s of each other",
+    )
+    bandwidth: float = Field(
+        1.0, gt=0, description="kernel bandwidth of the consensus of source consensus, m"
+    )
+    window_s: float = Field(
+        10.0, gt=0, description="differences of this many seconds form the consensus, s"
+    )
+    max_offset: float = Field(
+        10.0, gt=0, description="longest position difference the consensus considers, m"
     )
 
 

@@ -37,6 +37,16 @@ scale follows the innovations (innovation-based adaptive estimation): after an u
 innovation squared of a consistent filter has mean 2), ``α = n / (n + memory)``, clipped to
 ``[scale_min, 1]``.
 
+Which pairs are measured is the caller's choice (the agent's ``registration.source``). For
+position-only association, whose matches are themselves made with the unregistered gate,
+:meth:`OffsetEstimate.consensus` picks them without any association: the differences
+``x_b − x_a`` of *every* pair of current tracks of the two nodes, over the last
+``window_s`` s, pile up at the offset for the pairs that are one person and spread over
+tens of metres for the others; the mode of their kernel density (Gaussian, bandwidth
+``h``: the densest difference, refined by mean shift) is the consensus offset, and the
+current pairs within ``2 h`` of it — each the only one in its row and column — are the
+measurements. Differences longer than ``max_offset`` are left out.
+
 Pairs measured again and again (every batch) are treated as independent, so ``Σ`` is
 optimistic when the per-track errors are correlated in time; the process noise ``Q`` bounds
 how small it gets.
@@ -79,6 +89,9 @@ class RegistrationParams:
     adapt: bool = False
     scale_min: float = 0.1
     memory: float = 200.0  # pairs
+    bandwidth: float = 1.0  # m, of the consensus
+    window_s: float = 10.0  # s, of the consensus
+    max_offset: float = 10.0  # m, largest difference the consensus considers
 
 
 @dataclass
@@ -93,6 +106,7 @@ class OffsetEstimate:
     scale: float = 1.0
     accepted: int = 0
     rejected: int = 0
+    window: list[tuple[float, np.ndarray]] = field(default_factory=list)
 
     def __post_init__(self) -> None:
         self.cov = self.prior_var * np.eye(2)
@@ -143,6 +157,41 @@ class OffsetEstimate:
             scale = (1 - alpha) * self.scale + alpha * target
             self.scale = float(np.clip(scale, params.scale_min, 1.0))
         return ok
+
+    def consensus(self, t: float, z: np.ndarray, params: RegistrationParams) -> np.ndarray | None:
+        """The consensus offset ``(2,)`` m of the differences seen over the last
+        ``window_s`` s, ``z (n, 2)`` of time ``t`` included (None: none within
+        ``max_offset``); the mode is sought among the current differences."""
+        z = z[np.hypot(z[:, 0], z[:, 1]) <= params.max_offset]
+        self.window = [(s, d) for s, d in self.window if s > t - params.window_s]
+        if len(z):
+            self.window.append((t, z))
+        if not len(z):
+            return None
+        points = np.concatenate([d for _, d in self.window])
+        return density_mode(points, z, params.bandwidth)
+
+
+def density_mode(points: np.ndarray, starts: np.ndarray, h: float, iters: int = 5) -> np.ndarray:
+    """Mode ``(2,)`` of the Gaussian kernel density (bandwidth ``h``) of ``points (n, 2)``:
+    the densest of ``starts (m, 2)``, then ``iters`` mean-shift steps."""
+    d2 = ((starts[:, None, :] - points[None, :, :]) ** 2).sum(axis=-1)
+    mode = starts[int(np.argmax(np.exp(-d2 / (2 * h * h)).sum(axis=1)))]
+    for _ in range(iters):
+        w = np.exp(-((points - mode) ** 2).sum(axis=1) / (2 * h * h))
+        mode = w @ points / w.sum()
+    return mode
+
+
+def unique_near(
+    z: np.ndarray, r: np.ndarray, c: np.ndarray, mode: np.ndarray, radius: float
+) -> np.ndarray:
+    """Mask ``(n,)`` of pairs ``(r, c)`` whose difference ``z (n, 2)`` is within ``radius``
+    of ``mode`` and that are the only such pair of their row and of their column."""
+    near = np.hypot(*(z - mode).T) <= radius
+    rows = np.bincount(r[near], minlength=int(r.max(initial=-1)) + 1)
+    cols = np.bincount(c[near], minlength=int(c.max(initial=-1)) + 1)
+    return near & (rows[r] == 1) & (cols[c] == 1)
 
 
 def scale_rows(rows: np.ndarray, scale: float) -> np.ndarray:
@@ -243,6 +292,28 @@ class Registration:
         z, P = pair_measurements(own[0], own[1], remote[0], remote[1], now, params)
         est.predict(now)
         return int(est.update(z, P, self.params).sum())
+
+    def consensus_pairs(
+        self,
+        sender: int,
+        now: float,
+        own: tuple[np.ndarray, np.ndarray],
+        remote: tuple[np.ndarray, np.ndarray],
+        pairs: tuple[np.ndarray, np.ndarray],
+        params: PositionParams,
+    ) -> np.ndarray:
+        """Mask of candidate ``pairs = (own rows (n,), remote rows (n,))`` of the tracks
+        ``own = (rows (a, 7), times (a,))``, ``remote`` likewise, near the consensus offset
+        (see the module docstring)."""
+        r, c = pairs
+        est = self.estimate(sender)
+        if est is None:
+            return np.zeros(len(r), bool)
+        z, _ = pair_measurements(own[0][r], own[1][r], remote[0][c], remote[1][c], now, params)
+        mode = est.consensus(now, z, self.params)
+        if mode is None or len(r) == 0:
+            return np.zeros(len(r), bool)
+        return unique_near(z, r, c, mode, 2.0 * self.params.bandwidth)
 
     def summary(self) -> dict[str, dict[str, float | int]]:
         """Per sender: the offset (m), its std per axis (m), accepted and rejected pairs."""
