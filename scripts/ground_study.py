@@ -29,6 +29,14 @@ sys.path.insert(0, str(REPO))
 
 N_SENSORS = {"drone_swarm": 11, "plaza_overlap": 5}
 
+#: Position gating across one batch period: the galleries a node associates at a batch are
+#: the ones its neighbours sent at the previous batch (one period, 2 s, earlier), so with
+#: the default ``overlap_s`` (1 s) every pair of live tracks is checked by transit time and
+#: the Mahalanobis gate never applies; 2.5 s covers the period and the latency.
+OVERLAP = "fusion.overlap_s=2.5"
+#: Sensor registration as measured in docs/ground.md (chosen on tuning seeds 101, 102).
+REGISTRATION = "fusion.registration={enabled: true, adapt: true, memory: 20}"
+
 
 def _zero_error(scenario: str) -> list[str]:
     return [f"sensors[{i}].platform.pose_error={{}}" for i in range(N_SENSORS[scenario])]
@@ -54,6 +62,15 @@ def variants(scenario: str) -> dict[str, list[str]]:
                 "fusion orientation, no gating": ["fusion.position_gating=false"],
                 "fusion positions": ["fusion.policy=positions"],
                 "fusion detections (central)": ["fusion.policy=detections"],
+                "fusion orientation, overlap 2.5 s": [OVERLAP],
+                "fusion orientation, overlap 2.5 s + registration": [OVERLAP, REGISTRATION],
+                "fusion positions, overlap 2.5 s": ["fusion.policy=positions", OVERLAP],
+                "fusion positions, overlap 2.5 s + registration": [
+                    "fusion.policy=positions",
+                    OVERLAP,
+                    REGISTRATION,
+                ],
+                "fusion positions + registration": ["fusion.policy=positions", REGISTRATION],
             }
         )
         if _has_policy("central"):

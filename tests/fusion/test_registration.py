@@ -269,3 +269,23 @@ def test_bad_registration_config_is_one_line(
     assert rc == 2
     assert capsys.readouterr().err.strip() == expected
     assert not (tmp_path / "out").exists()
+
+
+def test_a_run_with_registration_reports_each_receivers_estimates(tmp_path: Path) -> None:
+    """Two drones (default pose error: 1.2 m bias per axis each) over 8 walkers, positions
+    only, 6 s: every receiver reports its estimate of the other; it used pairs, and its
+    std is below the prior's (1.2 √2 m per axis)."""
+    from tests.ground.test_ground_run import _run, _scenario
+
+    data = _scenario(moving=True, policy="positions")
+    data["fusion"]["overlap_s"] = 1.5  # above the batch period (5 frames at 5 fps)
+    data["fusion"]["registration"] = {"enabled": True, "min_pairs": 2}
+    metrics, _ = _run(tmp_path, data)
+    reg = metrics["network"]["registration"]
+    assert set(reg) == {"d0", "d1"}
+    assert set(reg["d0"]) == {"1"} and set(reg["d1"]) == {"0"}
+    for node in reg.values():
+        (est,) = node.values()
+        assert est["accepted"] > 0
+        assert est["std_x"] < 1.2 * np.sqrt(2) and est["std_y"] < 1.2 * np.sqrt(2)
+        assert np.isfinite([est["offset_x"], est["offset_y"]]).all()
