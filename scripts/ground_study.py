@@ -35,7 +35,7 @@ N_SENSORS = {"drone_swarm": 11, "plaza_overlap": 5}
 #: the Mahalanobis gate never applies; 2.5 s covers the period and the latency.
 OVERLAP = "fusion.overlap_s=2.5"
 #: Sensor registration as measured in docs/ground.md (chosen on tuning seeds 101, 102).
-REGISTRATION = "fusion.registration={enabled: true, adapt: true, memory: 20}"
+REGISTRATION = "fusion.registration={enabled: true}"
 
 
 def _zero_error(scenario: str) -> list[str]:
@@ -62,6 +62,7 @@ def variants(scenario: str) -> dict[str, list[str]]:
                 "fusion orientation, no gating": ["fusion.position_gating=false"],
                 "fusion positions": ["fusion.policy=positions"],
                 "fusion detections (central)": ["fusion.policy=detections"],
+                "fusion orientation + registration": [REGISTRATION],
                 "fusion orientation, overlap 2.5 s": [OVERLAP],
                 "fusion orientation, overlap 2.5 s + registration": [OVERLAP, REGISTRATION],
                 "fusion positions, overlap 2.5 s": ["fusion.policy=positions", OVERLAP],

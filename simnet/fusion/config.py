@@ -246,7 +246,9 @@ class FusionConfig(Section):
     overlap_s: float = Field(
         1.0,
         ge=0,
-        description="tracks last updated further apart than this are checked by transit time",
+        description="tracks last updated further apart than this are checked by transit "
+        "time (received states are up to one batch period old: set it above the period "
+        "for live pairs to be gated by position)",
     )
     max_walk_speed: float = Field(
         2.5, gt=0, description="fastest plausible walking speed of the transit check, m/s"
