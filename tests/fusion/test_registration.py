@@ -17,6 +17,8 @@ from simnet.fusion.registration import (
     OffsetEstimate,
     Registration,
     RegistrationParams,
+    density_mode,
+    unique_near,
 )
 from simnet.network.base import Delivery
 from trackers.ground_sort import CHI2_99_2DOF
@@ -128,6 +130,37 @@ def test_adaptive_scale_follows_the_innovations() -> None:
             e.update(z, R, p)
     assert plain.scale == 1.0
     assert 0.05 <= est.scale < 0.2
+
+
+def test_consensus_finds_the_offset_among_all_pairs_without_association() -> None:
+    """Two cameras see the same 8 people, the second 3 m east and 2 m south (plus 0.3 m
+    noise): of the 64 differences of all pairs, 8 are the offset and 56 are spread over
+    tens of metres. Over 5 snapshots the mode is within 0.2 m of the offset; of the last
+    snapshot's pairs only true ones are picked, at least 5 of the 8 (a true pair that has
+    a wrong one within 2 m in its row or column is left out)."""
+    rng = np.random.default_rng(11)
+    offset = np.array([3.0, -2.0])
+    est = OffsetEstimate(MODEL, MODEL)
+    params = RegistrationParams(max_offset=30.0)
+    for k in range(5):
+        people = rng.uniform(0, 20, (8, 2))
+        xa = people + rng.normal(0, 0.3, (8, 2))
+        xb = people + offset + rng.normal(0, 0.3, (8, 2))
+        r, c = (g.ravel() for g in np.meshgrid(np.arange(8), np.arange(8), indexing="ij"))
+        mode = est.consensus(float(k), xb[c] - xa[r], params)
+    assert mode is not None and np.hypot(*(mode - offset)) < 0.2
+    picked = unique_near(xb[c] - xa[r], r, c, mode, 2.0)
+    assert (r[picked] == c[picked]).all()  # only true pairs (ambiguous rows are left out)
+    assert picked.sum() >= 5
+
+
+def test_density_mode_and_unique_near_on_hand_built_points() -> None:
+    pts = np.array([[0.0, 0.0], [0.1, 0.0], [-0.1, 0.0], [5.0, 5.0]])
+    np.testing.assert_allclose(density_mode(pts, pts, 0.5), [0.0, 0.0], atol=1e-6)
+    z = np.array([[0.0, 0.0], [0.5, 0.0], [3.0, 0.0], [0.2, 0.1]])
+    r, c = np.array([0, 0, 1, 2]), np.array([0, 1, 1, 2])
+    # row 0 has two pairs near the mode: neither is unique; (1, 1) is far; (2, 2) is kept
+    assert unique_near(z, r, c, np.zeros(2), 1.0).tolist() == [False, False, False, True]
 
 
 def _rows(xy: list[list[float]], var: float) -> np.ndarray:
