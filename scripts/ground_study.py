@@ -7,6 +7,7 @@ interval of the mean, Student t) from that file.
 
     python scripts/ground_study.py --scenario drone_swarm --seeds 3 4 5 --out runs/ground.jsonl
     python scripts/ground_study.py --table runs/ground.jsonl
+    python scripts/ground_study.py --ratio runs/ground.jsonl   # online IDF1 / detections'
 
 ``--sweep DIR`` reads an exported ``scenarios/sweeps/pose_error.yaml`` sweep
 (``results.parquet``), prints per policy the mean multi-camera IDF1 over seeds for every
@@ -170,6 +171,30 @@ def table(path: Path) -> str:
     return "\n".join(out)
 
 
+def ratio_table(path: Path, reference: str = "fusion detections (central)") -> str:
+    """Per seed, each variant's multi-camera online IDF1 over ``reference``'s (same seed)."""
+    rows = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+    ref = {r["seed"]: r["multicam_online_idf1"] for r in rows if r["variant"] == reference}
+    seeds = sorted(ref)
+    if not seeds:
+        return f"no {reference!r} runs in {path}"
+    out = ["| variant | " + " | ".join(f"seed {s}" for s in seeds) + " | mean |"]
+    out.append("|---" * (len(seeds) + 2) + "|")
+    for v in dict.fromkeys(r["variant"] for r in rows):
+        got = {
+            r["seed"]: r["multicam_online_idf1"] / ref[r["seed"]]
+            for r in rows
+            if r["variant"] == v and r["seed"] in ref
+        }
+        if len(got) != len(seeds):
+            continue
+        cells = [f"{100 * got[s]:.1f} %" for s in seeds]
+        out.append(
+            f"| {v} | " + " | ".join(cells) + f" | {100 * np.mean(list(got.values())):.1f} % |"
+        )
+    return "\n".join(out)
+
+
 BIAS = "sensors[0].platform.pose_error.bias_sigma"
 YAW = "sensors[0].platform.pose_error.yaw_sigma"
 
@@ -242,6 +267,7 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, nargs="+", default=[3, 4, 5])
     ap.add_argument("--out", type=Path)
     ap.add_argument("--table", type=Path)
+    ap.add_argument("--ratio", type=Path, help="per-seed online IDF1 / the detections policy's")
     ap.add_argument("--sweep", type=Path, help="exported pose_error sweep folder")
     ap.add_argument("--figure", type=Path, help="with --sweep: write this PNG")
     ap.add_argument("--metric", default="multicam_idf1", help="with --sweep: the metric")
@@ -255,6 +281,9 @@ def main() -> None:
     args = ap.parse_args()
     if args.table:
         print(table(args.table))
+        return
+    if args.ratio:
+        print(ratio_table(args.ratio))
         return
     if args.sweep:
         import pandas as pd
