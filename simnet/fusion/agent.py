@@ -19,7 +19,10 @@ track (:func:`representation`) and in when messages go out:
 - ``none``: nothing is sent.
 
 With ``position_gating`` (always for ``positions``), gallery messages carry ground states
-and the association cost adds the position term of :mod:`simnet.fusion.positions`.
+and the association cost adds the position term of :mod:`simnet.fusion.positions`; with
+``fusion.registration.enabled`` each receiver also estimates every sender's ground-frame
+offset from confidently matched pairs and gates the sender's positions shifted by it
+(:mod:`simnet.fusion.registration`).
 
 Every message also carries the sender's label evidence (aliases), so labels converge
 over multi-hop networks; see :mod:`simnet.fusion.labels`.
@@ -47,6 +50,7 @@ from simnet.fusion.messages import (
     decode_message,
 )
 from simnet.fusion.positions import PositionParams, position_cost
+from simnet.fusion.registration import BiasModel, Registration, RegistrationParams
 from simnet.network.base import Delivery, Network
 from simnet.network.csma import SharedMediumNetwork
 from trackers.association import match, time_gate, weighted_bin_distance
@@ -149,6 +153,7 @@ class FusionAgent:
             cfg.overlap_s,
             cfg.max_walk_speed,
         )
+        self.bias_models: dict[int, BiasModel] = {}
         self.out = make_disseminator(cfg.dissemination, index, node_id, network)
         self.jitter = cfg.batch_jitter
         if self.jitter == "auto":
@@ -175,6 +180,35 @@ class FusionAgent:
         self.sent_labels: dict[int, tuple[int, ...]] = {}  # track -> label evidence last sent
         self.own_ground: dict[int, tuple[float, np.ndarray]] = {}  # track -> (time, row)
         self.remote_ground: dict[int, dict[int, tuple[float, np.ndarray]]] = {}
+        self.registration = self._new_registration()
+
+    def _new_registration(self) -> Registration | None:
+        """The offset estimator (None unless ``fusion.registration.enabled`` with positions)."""
+        reg = self.cfg.registration
+        if not (reg.enabled and self.cfg.shares_positions):
+            return None
+        models = {
+            i: BiasModel(
+                m.sigma if reg.bias_sigma is None else reg.bias_sigma,
+                m.tau if reg.bias_tau is None else reg.bias_tau,
+            )
+            for i, m in self.bias_models.items()
+        }
+        default = None  # platforms not described (a bare agent): the configured values
+        if reg.bias_sigma is not None:
+            default = BiasModel(reg.bias_sigma, 60.0 if reg.bias_tau is None else reg.bias_tau)
+        peers = {i: m for i, m in models.items() if i != self.index}
+        names = ("gate", "min_pairs", "adapt", "scale_min", "memory", "bandwidth", "window_s")
+        params = RegistrationParams(
+            **{k: getattr(reg, k) for k in names}, max_offset=reg.max_offset
+        )
+        return Registration(params, models.get(self.index, default), peers, default)
+
+    def set_bias_models(self, models: dict[int, BiasModel]) -> None:
+        """The configured horizontal GNSS bias of every platform, by node index (their
+        nominal error model, as a data sheet gives it), for registration."""
+        self.bias_models = dict(models)
+        self.registration = self._new_registration()
 
     def reset(self) -> None:
         """Forget tracks and caches (node restart); labels already learnt stay valid."""
@@ -347,12 +381,22 @@ class FusionAgent:
                 if old is None or old[0] <= msg.created_at:
                     table[tid] = (msg.created_at, row)
 
+    def _pair_rows(
+        self, rows: np.ndarray, sender: int, view: RemoteView
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Own ground rows and times of book ``rows``, then the sender's for its tracks."""
+        own, own_t = self._ground_rows(self.own_ground, self.book.ids[rows])
+        remote, remote_t = self._ground_rows(self.remote_ground.get(sender, {}), view.local_ids)
+        return own, own_t, remote, remote_t
+
     def _position_term(
         self, rows: np.ndarray, sender: int, view: RemoteView, now: float
     ) -> np.ndarray:
-        """The position cost ``(own rows, remote tracks)`` against ``sender``'s tracks."""
-        own, own_t = self._ground_rows(self.own_ground, self.book.ids[rows])
-        remote, remote_t = self._ground_rows(self.remote_ground.get(sender, {}), view.local_ids)
+        """The position cost ``(own rows, remote tracks)`` against ``sender``'s tracks
+        (registered by the sender's estimated offset when registration is on)."""
+        own, own_t, remote, remote_t = self._pair_rows(rows, sender, view)
+        if self.registration is not None:
+            own, remote = self.registration.apply(sender, now, own, remote)
         return position_cost(
             own,
             own_t,
@@ -364,6 +408,64 @@ class FusionAgent:
             self.positions,
             evidence_only=self.cfg.policy == "positions",
         )
+
+    def _register(
+        self,
+        rows: np.ndarray,
+        sender: int,
+        view: RemoteView,
+        now: float,
+        matched: tuple[np.ndarray, np.ndarray],
+    ) -> None:
+        """Feed the sender's offset estimate with pairs (``registration.source``): this
+        association's ``matches``; every pair of an own and a sender's track under one
+        global label (``labels``); or the pairs near the consensus of all pairs'
+        differences (``consensus``, no association needed). Either way both states must
+        be known, the own track must have been followed when the sender's was last updated
+        (within ``overlap_s``: both cameras saw the person at about the same time), and be
+        live now, the sender's live when its message was made (within ``overlap_s``)."""
+        assert self.registration is not None
+        own, own_t, remote, remote_t = self._pair_rows(rows, sender, view)
+        r, c = self._register_candidates(rows, sender, view, matched)
+        keep = np.isfinite(own[r, :2]).all(axis=1) & np.isfinite(remote[c, :2]).all(axis=1)
+        own_first, own_last = self.book.first_seen[rows][r], self.book.last_seen[rows][r]
+        remote_last, gap = view.last_seen[c], self.cfg.overlap_s
+        keep &= (own_first <= remote_last + gap) & (own_last >= remote_last - gap)
+        keep &= (own_last >= now - gap) & (remote_last >= remote_t[c] - gap)  # live tracks
+        r, c = r[keep], c[keep]
+        if self.cfg.registration.source == "consensus":
+            near = self.registration.consensus_pairs(
+                sender, now, (own, own_t), (remote, remote_t), (r, c), self.positions
+            )
+            r, c = r[near], c[near]
+        self.registration.update(
+            sender, now, (own[r], own_t[r]), (remote[c], remote_t[c]), self.positions
+        )
+
+    def _register_candidates(
+        self,
+        rows: np.ndarray,
+        sender: int,
+        view: RemoteView,
+        matched: tuple[np.ndarray, np.ndarray],
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Candidate pairs ``(own rows, remote rows)`` of the configured source."""
+        source = self.cfg.registration.source
+        if source == "matches":
+            return matched
+        if source == "consensus":
+            a, b = np.meshgrid(np.arange(len(rows)), np.arange(len(view.local_ids)), indexing="ij")
+            return a.ravel(), b.ravel()
+        own_gid = self.global_ids(self.book.ids[rows])
+        remote_gid = np.array(
+            [self.labels.global_id(sender, int(k)) for k in view.local_ids], np.int64
+        )
+        r, c = np.nonzero(own_gid[:, None] == remote_gid[None, :])
+        return r, c
+
+    def registration_summary(self) -> dict[str, dict[str, float | int]]:
+        """Per sender index: estimated offset, its std and the pairs used (empty when off)."""
+        return {} if self.registration is None else self.registration.summary()
 
     # --- sending --------------------------------------------------------------------------
 
@@ -644,6 +746,8 @@ class FusionAgent:
             for i, j in zip(r.tolist(), c.tolist(), strict=True):
                 own, other = (self.index, int(own_ids[i])), (sender, int(view.local_ids[j]))
                 self.labels.add_link(own, other, float(dist[i, j]))  # cost: canonical order
+            if self.registration is not None:
+                self._register(rows, sender, view, t, (r, c))
             self.stats.associations += 1
             self.stats.matches += len(r)
 
