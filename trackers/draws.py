@@ -5,9 +5,10 @@ A frame's options (:class:`trackers.proposal.Options`) are drawn for all particl
 detections in one vectorized step as if no track were taken. Detection ``i`` can only see a
 track taken by an earlier detection that offers the same slot; :func:`resolve_taken` finds
 the first draw where that happened and redraws from there, with the taken tracks masked,
-only the detections that share slots — one at a time when they are few, else in
-dependency levels (:func:`draw_levels`) whose detections share no slot and are redrawn
-together. Every number is the one a detection-by-detection draw gives.
+only the detections that share slots: one at a time when they are few, else all of them at
+once, round after round, until every draw saw the tracks its earlier draws took
+(usually one round and a check). Every number is the one a detection-by-detection draw
+gives.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ import numpy as np
 
 from trackers.arrays import nonzero
 
-_SEQUENTIAL = 12  # redraw at most this many positions one at a time, more by levels
+_SEQUENTIAL = 12  # redraw at most this many positions one at a time, more in rounds
 _SMALL_DRAW = 256  # draws of at most this many (position, particle) columns: plain exp and
 # accumulate (fewer calls); beyond, exp on finite logits and a running sum per option
 
@@ -64,8 +65,8 @@ def resolve_taken(
 
     Every position from the first one where, in some particle, an earlier draw took one of
     its options is redrawn (where a particle is affected) with the taken tracks masked: one
-    at a time in draw order when few positions share slots (at most ``_SEQUENTIAL``),
-    else level by level of :func:`draw_levels`, all positions of a level at once.
+    at a time in draw order when few positions share slots (at most ``_SEQUENTIAL``), else
+    all at once in rounds (:func:`_redraw_until_consistent`).
 
     Parameters
     ----------
@@ -83,49 +84,61 @@ def resolve_taken(
     check_zero : bool
         Some uniform is exactly 0 (see :func:`no_zero_pick`).
     """
-    n_d = len(slot)
-    src_pos, src_col, dst_pos = _slot_chains(slot, n_t)
-    first = _first_taken(src_pos, src_col, dst_pos, out[2], n_d)
-    if first == n_d:
-        return
-    involved = np.zeros(n_d, bool)  # positions sharing a slot with another, from first
-    involved[src_pos] = involved[dst_pos] = True
+    holders = shared_holders(slot, n_t)
+    hidden = _hidden(holders, out[2])
+    if not len(hidden[0]):
+        return  # no draw took a track a later position offers
+    pos = holders[0]
+    first = int(np.minimum.reduce(pos[hidden[0]]))
+    involved = np.zeros(len(slot), bool)  # positions sharing a slot with another, from first
+    involved[pos] = True
     involved = involved[first:].nonzero()[0] + first
     if len(involved) <= _SEQUENTIAL:
         _redraw_sequential(slot, n_t, first, involved, lg_all, u, out, check_zero)
     else:
-        level = _levels(src_pos, dst_pos, n_d)
-        _redraw_levels(slot, n_t, level, lg_all, u, out, check_zero)
+        _redraw_until_consistent(holders, hidden, lg_all, u, out, check_zero)
 
 
-def _slot_chains(slot: np.ndarray, n_t: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Consecutive holders of each slot among the draw positions' options.
+def shared_holders(slot: np.ndarray, n_t: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The options that can be taken by an earlier draw: every (position, column) of
+    ``slot`` offering a track slot that another position offers too.
 
-    ``slot (N, K)`` as in :attr:`Options.slot`. Returns, for each pair of consecutive
-    positions offering one slot (position ``src_pos`` at column ``src_col`` of ``slot``,
-    then ``dst_pos > src_pos``), the three ``(E,)`` int64 arrays.
+    Parameters
+    ----------
+    slot : ndarray, shape (N, K), int64
+        Options of each draw position (:attr:`trackers.proposal.Options.slot`).
+    n_t : int
+        Number of slots ``T``.
+
+    Returns
+    -------
+    pos, col, start : ndarray, shape (M,), int64
+        Position and column of each such option, sorted by slot then position, and the
+        index (into these arrays) of the first option of the same slot.
     """
     pos, col = nonzero((slot >= 0) & (slot < n_t))
     held = slot[pos, col]
     srt = (held * len(slot) + pos).argsort(kind="stable")  # by slot, then position
     held, pos, col = held[srt], pos[srt], col[srt]
-    chain = (held[1:] == held[:-1]).nonzero()[0]
-    return pos[chain], col[chain], pos[chain + 1]
+    head = np.ones(len(held), bool)  # first holder of its slot
+    head[1:] = held[1:] != held[:-1]
+    last = np.ones(len(held), bool)  # last holder of its slot
+    last[:-1] = head[1:]
+    keep = ~(head & last)  # a slot one position holds is never taken before it
+    pos, col, head = pos[keep], col[keep], head[keep]
+    segment = np.add.accumulate(head) - 1
+    return pos, col, head.nonzero()[0][segment]
 
 
-def _first_taken(
-    src_pos: np.ndarray, src_col: np.ndarray, dst_pos: np.ndarray, pick: np.ndarray, n_d: int
-) -> int:
-    """First draw position where, in some particle, a track drawn earlier is an option
-    (``n_d`` if none): the next holder of a slot some draw ``pick (N, n_p)`` took at a
-    chain source of :func:`_slot_chains`.
-
-    Before it, the draws made as if no track were taken are already the sequential ones.
-    """
-    if not len(src_pos):
-        return n_d
-    taken = np.logical_or.reduce(pick[src_pos] == src_col[:, None], axis=1)
-    return int(np.minimum.reduce(dst_pos[taken], initial=n_d))
+def _hidden(
+    holders: tuple[np.ndarray, np.ndarray, np.ndarray], pick: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Options of :func:`shared_holders` that an earlier position took under the draws
+    ``pick (N, n_p)``: indices into the holders and particles, ``(h,)`` int64 each."""
+    pos, col, start = holders
+    drawn = pick[pos] == col[:, None]  # (M, n_p): the option drawn at its own position
+    before = drawn.cumsum(axis=0) - drawn  # draws of the option's slot before it (+ offset)
+    return nonzero(before > before[start])
 
 
 def _redraw_sequential(
@@ -138,9 +151,10 @@ def _redraw_sequential(
     out: tuple[np.ndarray, np.ndarray, np.ndarray],
     check_zero: bool,
 ) -> None:
-    """:func:`_redraw_levels` one position at a time, for few positions: the positions
-    ``positions (m,)`` (ascending, from ``first``) that share a slot with another, in draw
-    order; the draws before ``first`` are final."""
+    """Redraw, one at a time in draw order, the positions ``positions (m,)`` (ascending,
+    from ``first``) that share a slot with another, each with the tracks earlier draws took
+    masked (few positions: fewer steps than :func:`_redraw_until_consistent`); the draws
+    before ``first`` are final. Arguments as in :func:`resolve_taken`."""
     n_opt, _, n_p = lg_all.shape
     read = slot.T.copy()  # (K, N) penalty row read by each option: row n_t is
     read[read < 0] = n_t  # never set, for padding and birth
@@ -161,101 +175,51 @@ def _redraw_sequential(
         penalty[write[pick[i] + n_opt * i], prow] = -np.inf
 
 
-def _levels(src: np.ndarray, dst: np.ndarray, n_d: int) -> np.ndarray:
-    """Longest-path levels ``(N,)`` of positions under the edges ``src -> dst`` (``E,``)."""
-    level = np.zeros(n_d, np.int64)
-    if not len(src):
-        return level
-    srt = dst.argsort(kind="stable")
-    src, dst = src[srt], dst[srt]
-    first = np.concatenate(([0], (dst[1:] != dst[:-1]).nonzero()[0] + 1))
-    dst = dst[first]
-    while True:
-        step = np.maximum.reduceat(level[src] + 1, first)
-        if not np.count_nonzero(step > level[dst]):
-            return level
-        np.maximum(level[dst], step, out=step)
-        level[dst] = step
-
-
-def _redraw_levels(
-    slot: np.ndarray,
-    n_t: int,
-    level: np.ndarray,
+def _redraw_until_consistent(
+    holders: tuple[np.ndarray, np.ndarray, np.ndarray],
+    hidden: tuple[np.ndarray, np.ndarray],
     lg_all: np.ndarray,
     u: np.ndarray,
     out: tuple[np.ndarray, np.ndarray, np.ndarray],
     check_zero: bool,
 ) -> None:
-    """Redraw, level by level (:func:`draw_levels`), the positions whose options earlier
-    draws took, with those masked; updates ``out = (top, total, pick)`` (each
-    ``(N, n_p)``) in place. ``slot (N, K)`` as in :attr:`Options.slot`, ``level (N,)``,
-    ``lg_all (K, N, n_p)`` the logits per particle, ``u (N, n_p)`` the uniforms."""
-    n_opt, _, n_p = lg_all.shape
-    by_level = level.argsort(kind="stable")
-    ends = np.add.accumulate(np.bincount(level)).tolist()
-    read = slot.T.copy()  # (K, N) penalty row read by each option: row n_t is
-    read[read < 0] = n_t  # never set, for padding and birth
-    write = slot.reshape(-1)  # row set by a draw: its slot, -1 (last row) for a birth
-    penalty = np.zeros((n_t + 2, n_p))  # 0 or -inf per (track, particle)
-    prow = np.arange(n_p)
-    pick = out[2]
-    for lev, (start, end) in enumerate(zip([0, *ends[:-1]], ends, strict=True)):
-        at = by_level[start:end]
-        if lev:
-            _redraw(lg_all, u, penalty[read[:, at]], at, out, check_zero)
-        if end < ends[-1]:
-            penalty[write[pick[at] + n_opt * at[:, None]], prow] = -np.inf
+    """Redraw, all at once, every position whose masked logits (the tracks earlier
+    positions' current draws took set to ``-inf``) differ from those it was drawn with,
+    until none does; updates ``out = (top, total, pick)`` (each ``(N, n_p)``) in place.
 
+    Each round makes at least the first inconsistent position final (the positions before
+    it are), so the loop ends after at most ``N`` rounds, and when it ends every position
+    was drawn with the tracks its earlier positions took masked: the sequential draws. A
+    position whose mask ends up hiding no finite logit keeps its first draw; the others are
+    drawn from ``lg + mask`` (0 or ``-inf``), the numbers of the one-at-a-time redraw.
+    Usually one round and a check suffice, however long the chains of shared slots are.
 
-def draw_levels(slot: np.ndarray, n_t: int) -> np.ndarray:
-    """Dependency level of each draw position, for drawing positions level by level.
-
-    A draw at position ``i`` depends on the draws at earlier positions that share one of
-    its candidate slots (they may take it). Level 0: no such position; level ``l``: one
-    more than the highest level of the earlier positions sharing a slot with it. Positions
-    of one level share no slot, so, once all lower levels are drawn, each sees exactly the
-    tracks that the earlier positions took from its own options.
-
-    Parameters
-    ----------
-    slot : ndarray, shape (N, K), int64
-        Options of each draw position (:attr:`Options.slot`: slots, padding ``n_t``, birth
-        ``-1``).
-    n_t : int
-        Number of slots.
-
-    Returns
-    -------
-    ndarray, shape (N,), int64
+    ``holders`` from :func:`shared_holders`, ``hidden`` the options the first draws took
+    (:func:`_hidden`); ``lg_all (K, N, n_p)`` the logits per particle, ``u (N, n_p)`` the
+    uniforms.
     """
-    src_pos, _, dst_pos = _slot_chains(slot, n_t)
-    return _levels(src_pos, dst_pos, len(slot))
-
-
-def _redraw(
-    lg_all: np.ndarray,
-    u: np.ndarray,
-    masked: np.ndarray,
-    at: np.ndarray,
-    out: tuple[np.ndarray, np.ndarray, np.ndarray],
-    check_zero: bool,
-) -> None:
-    """Redraw positions ``at (m,)`` where some particle has seen a possible option taken,
-    in place.
-
-    ``masked (K, m, n_p)`` holds 0 or ``-inf`` per option and particle; ``out`` is the
-    ``(top, total, pick)`` of :func:`resolve_taken`, each ``(N, n_p)``. A position where
-    no particle lost a finite option keeps its draw (a redraw would give the same numbers).
-    """
-    lg = lg_all[:, at]
-    lg_masked = lg + masked
-    need = np.logical_or.reduce(lg_masked != lg, axis=(0, 2)).nonzero()[0]
-    if not len(need):
-        return
-    sel = at[need]
-    t, c, k = draw(lg_masked[:, need], u[sel])
-    if check_zero:
-        no_zero_pick(c, k)
+    pos, col, _ = holders
     top, total, pick = out
-    top[sel], total[sel], pick[sel] = t, c[-1], k
+    first_draw = (top.copy(), total.copy(), pick.copy())
+    lg_cur = lg_all  # the logits each position was last drawn with
+    pen = np.zeros(lg_all.shape)
+    while True:
+        hit, prow = hidden
+        pen.fill(0.0)
+        pen[col[hit], pos[hit], prow] = -np.inf
+        lg_new = lg_all + pen
+        redo = np.logical_or.reduce(lg_new != lg_cur, axis=(0, 2)).nonzero()[0]
+        if not len(redo):
+            return
+        back = ~np.logical_or.reduce(lg_new[:, redo] != lg_all[:, redo], axis=(0, 2))
+        if back.any():  # nothing finite hidden any more: the first draw stands
+            at = redo[back]
+            top[at], total[at], pick[at] = (a[at] for a in first_draw)
+            redo = redo[~back]
+        if len(redo):
+            t, c, k = draw(lg_new[:, redo], u[redo])
+            if check_zero:
+                no_zero_pick(c, k)
+            top[redo], total[redo], pick[redo] = t, c[-1], k
+        lg_cur = lg_new
+        hidden = _hidden(holders, pick)

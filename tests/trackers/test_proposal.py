@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from trackers import draws
-from trackers.draws import draw_levels
+from trackers.draws import shared_holders
 from trackers.proposal import (
     branch,
     effective_sample_size,
@@ -146,9 +146,9 @@ def test_draws_equal_one_at_a_time_sequential_sampling(n_t, n_d, seed) -> None:
 
 
 @pytest.mark.parametrize("sequential", [0, 10**9])
-def test_redraws_by_levels_and_one_at_a_time_agree(monkeypatch, sequential) -> None:
-    """Both redraw paths (dependency levels, or one position at a time) against the
-    reference, on scenes with chains of shared candidates."""
+def test_redraws_in_rounds_and_one_at_a_time_agree(monkeypatch, sequential) -> None:
+    """Both redraw paths (all positions at once in rounds, or one position at a time)
+    against the reference, on scenes with chains of shared candidates."""
     monkeypatch.setattr(draws, "_SEQUENTIAL", sequential)
     rng = np.random.default_rng(3)
     for _ in range(60):
@@ -162,6 +162,48 @@ def test_redraws_by_levels_and_one_at_a_time_agree(monkeypatch, sequential) -> N
         assign, _ = sample_assignments(logits, birth, order, np.random.default_rng(seed), rows)
         u = np.random.default_rng(seed).random((n_d, 12))
         np.testing.assert_array_equal(assign, _reference_draws(logits, birth, order, rows, u))
+
+
+def test_redraw_rounds_follow_a_cascade(monkeypatch) -> None:
+    """Detection i may take track i - 1 (strongly preferred) or track i; detection 0 only
+    track 0. Drawn at once, every detection takes track i - 1; sequentially, each one finds
+    it taken and takes track i. Each round settles one more detection, so the rounds run
+    down the whole chain, and the result is the sequential one: detection i on track i,
+    each time against the birth alone."""
+    monkeypatch.setattr(draws, "_SEQUENTIAL", 0)
+    n = 8
+    logits = np.full((1, n, n), -np.inf)
+    for i in range(n):
+        logits[0, i, i] = 0.0
+        if i:
+            logits[0, i - 1, i] = 30.0
+    birth = np.full((1, n), -30.0)
+    calls = []
+    real_draw = draws.draw
+    monkeypatch.setattr(draws, "draw", lambda lg, u: calls.append(lg.shape[1]) or real_draw(lg, u))
+    assign, log_q = sample_assignments(logits, birth, np.arange(n), np.random.default_rng(1))
+    assert assign.tolist() == [list(range(n))]
+    assert len(calls) == n - 1  # rounds 1 .. n - 1 redraw, the last one only checks
+    lone = -np.log1p(np.exp(-30.0))  # track i against the birth, track i - 1 taken
+    assert log_q[0] == pytest.approx(n * lone, rel=1e-9)
+
+
+def test_shared_holders_against_the_definition() -> None:
+    """Every (position, column) offering a slot another position offers, by slot then
+    position, with the index of the first holder of its slot."""
+    rng = np.random.default_rng(12)
+    for _ in range(300):
+        n_t, n_d = (int(v) for v in rng.integers(1, [7, 9]))
+        cand = rng.random((n_t, n_d)) < rng.uniform(0.05, 0.7)
+        slot = option_slots(cand, n_t)
+        expected = []
+        for t in range(n_t):
+            held = [(i, c) for i in range(n_d) for c in range(slot.shape[1]) if slot[i, c] == t]
+            if len(held) > 1:
+                start = len(expected)
+                expected += [(i, c, start) for i, c in held]
+        pos, col, start = shared_holders(slot, n_t)
+        assert list(zip(pos.tolist(), col.tolist(), start.tolist(), strict=True)) == expected
 
 
 class _ZeroUniforms:
@@ -193,19 +235,3 @@ def test_option_slots_layout() -> None:
     cand = np.array([[True, False, True], [False, False, True], [True, False, False]])
     slot = option_slots(cand, 3)
     assert slot.tolist() == [[0, 2, -1], [3, 3, -1], [0, 1, -1]]
-
-
-def test_draw_levels_follow_shared_slots() -> None:
-    """Levels against the definition: 0 without an earlier position sharing a real slot,
-    else one more than the highest level of those positions."""
-    rng = np.random.default_rng(12)
-    for _ in range(300):
-        n_t, n_d = (int(v) for v in rng.integers(1, [7, 9]))
-        cand = rng.random((n_t, n_d)) < rng.uniform(0.05, 0.7)
-        slot = option_slots(cand, n_t)
-        real = [set(row[(row >= 0) & (row < n_t)].tolist()) for row in slot]
-        expected: list[int] = []
-        for i in range(n_d):
-            before = [expected[k] + 1 for k in range(i) if real[k] & real[i]]
-            expected.append(max(before, default=0))
-        assert draw_levels(slot, n_t).tolist() == expected
