@@ -57,24 +57,27 @@ class StableIds:
             Output ids, unique within the frame.
         """
         labs = np.asarray(labels, np.int64).tolist()
-        ids = np.full(len(labs), -1, np.int64)
         known = self._label_to_id
         claimed: set[int] = set()
+        out: list[int] = []
         todo = []
         for i, lab in enumerate(labs):
-            oid = known.get(lab)
-            if oid is not None and oid not in claimed:
-                ids[i] = oid
-                claimed.add(oid)
-            else:
+            oid = known.get(lab, -1)
+            if oid < 0 or oid in claimed:
                 todo.append(i)
+                oid = -1
+            else:
+                claimed.add(oid)
+            out.append(oid)
+        ids = np.array(out, np.int64)
         if todo:
             self._inherit(ids, np.array(todo, np.int64), boxes, claimed)
             for i in todo:
                 if ids[i] < 0:
                     ids[i] = self._next_id
                     self._next_id += 1
-        known.update(zip(labs, ids.tolist(), strict=True))
+            out = ids.tolist()
+        known.update(zip(labs, out, strict=True))
         self._prev_ids, self._prev_boxes = ids.copy(), np.array(boxes, np.float64)
         return ids
 

@@ -173,6 +173,34 @@ class TrackPool:
         upd = running_mean_rows(gal, gal_n, base[ok] + bin_of[ok], f[ok])
         bin_sq[row[ok] * n_bins + bin_of[ok]] = np.add.reduce(upd * upd, axis=1)
 
+    def start_galleries(
+        self, rows: slice, features: np.ndarray, bin_of: np.ndarray, spec: GallerySpec
+    ) -> None:
+        """:meth:`add_features` on the empty galleries of tracks just started
+        (:meth:`new_tracks`), written directly: a running mean of one feature is the
+        feature itself (with ``-0`` read as ``+0``, as ``0 + f`` gives), counted once.
+
+        Parameters as in :meth:`add_features`.
+        """
+        f = np.asarray(features, dtype=np.float32)
+        if len(f) == 0:
+            return
+        n_bins = self.gal.shape[1] - 1  # L; the overall mean is at L
+        g = f + np.float32(0.0)
+        self.gal[rows, n_bins] = g
+        self.gal_n[rows, n_bins] = 1
+        if spec.kind == "full":  # the ring's first slot holds the feature as given
+            self.gal[rows, 0] = f
+            self.gal_n[rows, 0] = 1
+            self.bin_sq[rows, 0] = np.add.reduce(f * f, axis=1)
+            return
+        ok = bin_of >= 0
+        row = np.arange(rows.start, rows.stop)[ok]
+        g = g[ok]
+        self.gal[row, bin_of[ok]] = g
+        self.gal_n[row, bin_of[ok]] = 1
+        self.bin_sq[row, bin_of[ok]] = np.add.reduce(g * g, axis=1)
+
     def with_feature_dim(self, spec: GallerySpec, dim: int) -> TrackPool:
         """Copy with empty galleries of dimension ``dim`` (existing tracks keep no features)."""
         empty = TrackPool.empty(spec, dim, self.capacity)

@@ -211,25 +211,17 @@ def branch(rows: np.ndarray, assign: np.ndarray) -> tuple[np.ndarray, np.ndarray
     new_assign : ndarray, shape (H', N), int64
         The association each new hypothesis applies.
     """
-    n_d = assign.shape[1]
-    base = int(assign.max(initial=-1)) + 2  # choices + 1 are digits in [0, base)
-    if (int(rows.max(initial=0)) + 1) * float(base) ** n_d < 2.0**62:
-        key = (assign + 1) @ (base ** np.arange(n_d, dtype=np.int64)) + rows * base**n_d
-        seen: dict[int, int] = {}
-        first_l: list[int] = []
-        inverse = []
-        for p, k in enumerate(key.tolist()):
-            h = seen.setdefault(k, len(first_l))
-            if h == len(first_l):
-                first_l.append(p)
-            inverse.append(h)
-        first = np.array(first_l, np.int64)
-        return rows[first], np.array(inverse, np.int64), assign[first]
-    # Too many digits for one integer key.
-    same = rows[:, None] == rows[None, :]
-    same &= np.logical_and.reduce(assign[:, None, :] == assign[None, :, :], axis=2)
-    first_of = same.argmax(axis=1)  # first particle with the same choices
-    is_first = first_of == np.arange(len(rows))
-    first = is_first.nonzero()[0]
-    new_rows = (is_first.cumsum() - 1)[first_of]
-    return rows[first], new_rows.astype(np.int64, copy=False), assign[first]
+    keys = np.empty((len(rows), assign.shape[1] + 1), np.int64)  # (hypothesis, choices)
+    keys[:, 0] = rows
+    keys[:, 1:] = assign
+    flat, width = keys.tobytes(), keys.shape[1] * 8
+    seen: dict[bytes, int] = {}
+    first_l: list[int] = []
+    inverse = []
+    for p in range(len(rows)):
+        h = seen.setdefault(flat[p * width : (p + 1) * width], len(first_l))
+        if h == len(first_l):
+            first_l.append(p)
+        inverse.append(h)
+    first = np.array(first_l, np.int64)
+    return rows[first], np.array(inverse, np.int64), assign[first]

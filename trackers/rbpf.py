@@ -346,7 +346,7 @@ class RBPFTracker(Tracker):
         self._next_label += len(dets)
         pool.new_tracks(new, *self.motion.initiate(z[dets]), labels)
         if feats is not None and slots is not None:
-            pool.add_features(new, feats[dets], slots[dets], self.spec)
+            pool.start_galleries(new, feats[dets], slots[dets], self.spec)
         row_of = np.empty(len(z), np.int64)
         row_of[dets] = np.arange(start, pool.n)
         h, t = state.free_slots(births)

@@ -9,7 +9,8 @@ random stream). The digests below were recorded on the code before that work (ma
 floating-point results or the random draws depend on.
 
 Cases: the four paper presets on a synthetic scene of 50 walkers
-(:func:`benchmarks.bench_trackers.synthetic_scene`; pos-ori also at 100) and on the first
+(:func:`benchmarks.bench_trackers.synthetic_scene`; pos-ori also at 100, and the ``full``
+and ``random`` galleries and the Gaussian spatial score there too) and on the first
 300 frames of PETS09-S2L1 with public detections and the calibrated appearance
 (:func:`tests.trackers.mot15_runs.load_sequence`), and the ground-plane pos-ori on the
 drone scene of the ground SORT benchmark (:func:`benchmarks.bench_trackers.ground_scene`).
@@ -29,6 +30,11 @@ from trackers.base import Tracker
 from trackers.rbpf import RBPFTracker
 
 PRESETS = ("pos-ori", "pos-mean", "reid-ori", "reid-mean")
+VARIANTS: dict[str, tuple[str, dict]] = {  # other galleries and the Gaussian spatial score
+    "full": ("rbpf", {"gallery": "full", "budget": 12}),
+    "random": ("rbpf", {"gallery": "random"}),
+    "gaussian": ("pos-ori", {"spatial_score": "gaussian"}),
+}
 SYNTHETIC_FRAMES = 120
 PETS_FRAMES = 300
 GROUND_FRAMES = 60
@@ -38,6 +44,9 @@ DIGESTS: dict[str, str] = {
     "synthetic50/pos-mean": "8f1c245a2607d642fac51ded1add520fa53ad27710bbf53bd950af65b656229e",
     "synthetic50/reid-ori": "84b22b99d8a098ac93ef33a1dfa6acb27f94d3897d08fe2d18c2b971492f3535",
     "synthetic50/reid-mean": "a2ebc56778f205dfb82f9312833ffbffc17db5547baee8343b353b37f4fd25fa",
+    "synthetic50/full": "dc244ccfacac7064d39a7eeca94728b9c4a71b18a49e8753acbeb8ab29081ce9",
+    "synthetic50/random": "cec9e26319207bdbc29a3b69a2b5a5bc79f22de7e745d370e74ec9ba69e2c5a5",
+    "synthetic50/gaussian": "8db97e0d892911a57f5e504edb43aadf3d1b20bb626111a6402eed369d5984dc",
     "synthetic100/pos-ori": "00f341b5dc85da039ffc54aff6059ef9fe9818e12fe27f4a858a0b390c8ab65c",
     "pets300/pos-ori": "547d1b996af2baf0425b040d8a7b356fcbaa4aeb3d316dd5da53434c72823357",
     "pets300/pos-mean": "ccd354eda557e3e58638676c17283434195504b71cb7eba20375d42a4aaa5b97",
@@ -82,6 +91,7 @@ def run_digest(
 def case_digest(case: str, data_root: Path | None) -> str:
     """Digest of one ``"<sequence>/<preset>"`` case."""
     seq, preset = case.split("/")
+    preset, params = VARIANTS.get(preset, (preset, {}))
     rng = np.random.default_rng(0)
     views = None
     if seq.startswith("synthetic"):
@@ -98,12 +108,12 @@ def case_digest(case: str, data_root: Path | None) -> str:
         dt = 0.2
         trk = make_tracker(preset, rng=rng, frame="ground")
         return run_digest(trk, trk.inner, frames, dt, views)  # type: ignore[attr-defined]
-    trk = make_tracker(preset, rng=rng)
+    trk = make_tracker(preset, params, rng=rng)
     assert isinstance(trk, RBPFTracker)
     return run_digest(trk, trk, frames, dt, views)
 
 
-@pytest.mark.parametrize("preset", PRESETS)
+@pytest.mark.parametrize("preset", PRESETS + tuple(VARIANTS))
 def test_synthetic_scene_same_bits(preset: str) -> None:
     assert case_digest(f"synthetic50/{preset}", None) == DIGESTS[f"synthetic50/{preset}"]
 
