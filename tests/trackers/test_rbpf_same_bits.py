@@ -4,7 +4,8 @@ Each case runs one tracker over a fixed sequence and hashes, frame by frame, eve
 tracker reports (ids, boxes, detection indices) and its whole filter state (particle
 weights and posteriors, hypothesis of each particle, the slot table, every in-use pool row
 — Kalman means and covariances, labels, hits, misses, galleries — and the state of its
-random stream). The digests below were recorded on the code before that work (main at
+random stream; the pool rows by the slots that refer to them, not by where they are
+stored). The digests below were recorded on the code before that work (main at
 ``bea1377``); a speed-up must reproduce them exactly, so it may reorder nothing that the
 floating-point results or the random draws depend on.
 
@@ -40,29 +41,39 @@ PETS_FRAMES = 300
 GROUND_FRAMES = 60
 
 DIGESTS: dict[str, str] = {
-    "synthetic50/pos-ori": "1a355f0f6925e4fa109060753e741f11658c63bfdb59017c0723fcde27f9b9a4",
-    "synthetic50/pos-mean": "8f1c245a2607d642fac51ded1add520fa53ad27710bbf53bd950af65b656229e",
-    "synthetic50/reid-ori": "84b22b99d8a098ac93ef33a1dfa6acb27f94d3897d08fe2d18c2b971492f3535",
-    "synthetic50/reid-mean": "a2ebc56778f205dfb82f9312833ffbffc17db5547baee8343b353b37f4fd25fa",
-    "synthetic50/full": "dc244ccfacac7064d39a7eeca94728b9c4a71b18a49e8753acbeb8ab29081ce9",
-    "synthetic50/random": "cec9e26319207bdbc29a3b69a2b5a5bc79f22de7e745d370e74ec9ba69e2c5a5",
-    "synthetic50/gaussian": "8db97e0d892911a57f5e504edb43aadf3d1b20bb626111a6402eed369d5984dc",
-    "synthetic100/pos-ori": "00f341b5dc85da039ffc54aff6059ef9fe9818e12fe27f4a858a0b390c8ab65c",
-    "pets300/pos-ori": "547d1b996af2baf0425b040d8a7b356fcbaa4aeb3d316dd5da53434c72823357",
-    "pets300/pos-mean": "ccd354eda557e3e58638676c17283434195504b71cb7eba20375d42a4aaa5b97",
-    "pets300/reid-ori": "351a1f070f20c99a89d94ff5dff9b323542b34d9ae219c54cc7f11e0f873dfd3",
-    "pets300/reid-mean": "698cee92d76f93616806c7083c9584261ea6dcdb43f598923f4c8885f0c5e84b",
-    "ground50/pos-ori": "be43e8830aaa1b44718bda038f7c8cb46bbe2faf1f76b1ff123a03708c9d86a6",
+    "synthetic50/pos-ori": "c30b6a684bd9b31dd4aaa07e1217011340c941fe3f7e0a2cb3161ffea8b9a9a2",
+    "synthetic50/pos-mean": "f6f3d9c96878773e724f96fe8bf78d067758709ce643aaf12325904a49e35614",
+    "synthetic50/reid-ori": "27c9d719bf9cae8a7ed0a50bbfefda1e68b8f20d4e8f269a47304488939ccfdc",
+    "synthetic50/reid-mean": "cd814ec0400a5fceeeb006d7d47ee675ab0b1ca0a87edc1279e9dd53de3764c8",
+    "synthetic50/full": "4f2922835b8098d429ddb481a37e2c9da6507afc6c048aed21d5e466bd2ca4d1",
+    "synthetic50/random": "0b480a37fd79bf18767c6db866ab18ffbdf297aa2a115be82d47cb3c1aedb5fc",
+    "synthetic50/gaussian": "1eaf0a5a306bcef6dfe5d6de873a34c6ad33d311c448a7b9ae2b3ca137a0aa45",
+    "synthetic100/pos-ori": "2c0785442ef632e00650da6d8f1801f05ad38135c15059826acf2deaddd3c554",
+    "pets300/pos-ori": "592a5948e110ef60054d3dbdca8409626f62aaf69dd930c5c7492fd283eb9b5d",
+    "pets300/pos-mean": "be569189804343223a45cf84ee9c781b6825c25189f45bc83aa375fd80294262",
+    "pets300/reid-ori": "f685dc9b840796ae40c0d7dba1ee99a794e3420ed30c227e24554f3d594e7415",
+    "pets300/reid-mean": "7029ba1cecdfcc1cbd47777a552bfe7948ff326836fc529a5ac6c900f4e528ea",
+    "ground50/pos-ori": "1a3a3bac555f1f6d263bde97c62393ccc585440915aa60222b14eebc127cd810",
 }
 
 
 def _hash_state(h: hashlib._Hash, trk: RBPFTracker) -> None:
-    """Fold the filter state of ``trk`` into ``h``."""
+    """Fold the filter state of ``trk`` into ``h``, independently of where in its pool the
+    tracks are stored: the slot table with pool rows renumbered in order of first reference
+    (row-major), then those rows' contents in that order (rows no slot refers to are not
+    state)."""
     state = trk._state
-    pool, n = state.pool, state.pool.n
-    arrays = [trk._log_w, trk._log_post, trk._hyp, state.ref]
-    arrays += [getattr(pool, f)[:n] for f in ("x", "P", "label", "hits", "since")]
-    arrays += [pool.gal[:n], pool.gal_n[:n], pool.bin_sq[:n]]
+    pool, ref = state.pool, state.ref
+    alive = ref >= 0
+    held = ref[alive]
+    uniq, first = np.unique(held, return_index=True)
+    rows = uniq[first.argsort()]  # in order of first reference
+    canon = np.full(max(pool.n, 1), -1, np.int64)
+    canon[rows] = np.arange(len(rows))
+    table = np.where(alive, canon[np.maximum(ref, 0)], -1)
+    arrays = [trk._log_w, trk._log_post, trk._hyp, table]
+    arrays += [getattr(pool, f)[rows] for f in ("x", "P", "label", "hits", "since")]
+    arrays += [pool.gal[rows], pool.gal_n[rows], pool.bin_sq[rows]]
     for a in arrays:
         h.update(str(a.shape).encode())
         h.update(np.ascontiguousarray(a).tobytes())
