@@ -27,22 +27,45 @@ def draw(lg: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndar
     uniforms ``u (M, n_p)``: the maxima ``(M, n_p)``, the CDFs of ``exp(lg - max)``
     ``(K, M, n_p)`` and the drawn options ``(M, n_p)``.
 
-    Beyond ``_SMALL_DRAW`` columns, the same numbers in fewer element operations: ``exp``
-    only where ``lg`` is finite (``exp(-inf) = 0``), the running sum one option at a time
-    (a strided accumulate is slower), and the first option reaching ``u`` times the total
-    as the count of options below it (the CDF is non-decreasing; a strided ``argmax`` is
-    slower).
+    Beyond ``_SMALL_DRAW`` columns, the same numbers in fewer element operations (see
+    :func:`_cdf`), and the first option reaching ``u`` times the total as the count of
+    options below it (the CDF is non-decreasing; a strided ``argmax`` is slower).
     """
     top = np.maximum.reduce(lg, axis=0)
-    shifted = lg - top
-    if shifted[0].size <= _SMALL_DRAW:
-        cdf = np.add.accumulate(np.exp(shifted), axis=0)
+    cdf = _cdf(lg - top)
+    if cdf[0].size <= _SMALL_DRAW:
         return top, cdf, (cdf >= u * cdf[-1]).argmax(axis=0)
-    cdf = np.zeros(lg.shape)
+    return top, cdf, np.add.reduce(cdf < u * cdf[-1], axis=0)
+
+
+def draw_shared(
+    lg: np.ndarray, rows: np.ndarray, u: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`draw` of ``lg[:, :, rows]`` for logits ``lg (K, M, H)`` shared by the
+    particles of each hypothesis (``rows (n_p,)``): maxima and CDFs are computed once per
+    hypothesis, then given to its particles (the same numbers, fewer operations)."""
+    top = np.maximum.reduce(lg, axis=0)
+    cdf = _cdf(lg - top)[:, :, rows]
+    top = top[:, rows]
+    if cdf[0].size <= _SMALL_DRAW:
+        return top, cdf, (cdf >= u * cdf[-1]).argmax(axis=0)
+    return top, cdf, np.add.reduce(cdf < u * cdf[-1], axis=0)
+
+
+def _cdf(shifted: np.ndarray) -> np.ndarray:
+    """Running sums over the first axis of ``exp(shifted)`` (``shifted <= 0``).
+
+    Beyond ``_SMALL_DRAW`` columns, ``exp`` only where ``shifted`` is finite
+    (``exp(-inf) = 0``) and the running sum one option at a time (a strided accumulate is
+    slower): the same numbers.
+    """
+    if shifted[0].size <= _SMALL_DRAW:
+        return np.add.accumulate(np.exp(shifted), axis=0)
+    cdf = np.zeros(shifted.shape)
     np.exp(shifted, out=cdf, where=shifted > -np.inf)
     for k in range(1, len(cdf)):
         np.add(cdf[k - 1], cdf[k], out=cdf[k])
-    return top, cdf, np.add.reduce(cdf < u * cdf[-1], axis=0)
+    return cdf
 
 
 def no_zero_pick(cdf: np.ndarray, pick: np.ndarray) -> None:

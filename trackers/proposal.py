@@ -20,7 +20,7 @@ from functools import lru_cache
 import numpy as np
 
 from trackers.arrays import nonzero
-from trackers.draws import draw, no_zero_pick, resolve_taken
+from trackers.draws import draw_shared, no_zero_pick, resolve_taken
 
 
 @dataclass(frozen=True)
@@ -150,7 +150,7 @@ def sample_options(
     write = opts.slot.reshape(-1)  # flat option slots: -1 a birth, n_t padding
     offset = n_opt * np.arange(n_d)[:, None]
     check_zero = np.count_nonzero(u) < u.size
-    top, cdf, pick = draw(lg_all, u)
+    top, cdf, pick = draw_shared(opts.logit, rows_h, u)
     total = cdf[-1]  # (a view; redraws below overwrite it)
     if check_zero:
         no_zero_pick(cdf, pick)
