@@ -17,7 +17,7 @@ import numpy as np
 
 from trackers.arrays import nonzero
 
-_SEQUENTIAL = 12  # redraw at most this many positions one at a time, more in rounds
+_SEQUENTIAL = 6  # redraw at most this many positions one at a time, more in rounds
 _SMALL_DRAW = 256  # draws of at most this many (position, particle) columns: plain exp and
 # accumulate (fewer calls); beyond, exp on finite logits and a running sum per option
 
