@@ -206,74 +206,43 @@ def _redraw_until_consistent(
     out: tuple[np.ndarray, np.ndarray, np.ndarray],
     check_zero: bool,
 ) -> None:
-    """Redraw, all at once, every position whose mask (the finite options that earlier
-    positions' current draws took, set to ``-inf``) differs from the one it was drawn
-    with, until none does; updates ``out = (top, total, pick)`` (each ``(N, n_p)``) in place.
+    """Redraw, all at once, every position whose masked logits (the tracks earlier
+    positions' current draws took set to ``-inf``) differ from those it was drawn with,
+    until none does; updates ``out = (top, total, pick)`` (each ``(N, n_p)``) in place.
 
     Each round makes at least the first inconsistent position final (the positions before
     it are), so the loop ends after at most ``N`` rounds, and when it ends every position
     was drawn with the tracks its earlier positions took masked: the sequential draws. A
-    position whose mask ends up empty keeps its first draw; the others are drawn from
-    ``lg + mask`` (0 or ``-inf``; masking an option at ``-inf`` changes nothing), the
-    numbers of the one-at-a-time redraw. Usually one round and a check suffice, however
-    long the chains of shared slots are.
+    position whose mask ends up hiding no finite logit keeps its first draw; the others are
+    drawn from ``lg + mask`` (0 or ``-inf``), the numbers of the one-at-a-time redraw.
+    Usually one round and a check suffice, however long the chains of shared slots are.
 
     ``holders`` from :func:`shared_holders`, ``hidden`` the options the first draws took
     (:func:`_hidden`); ``lg_all (K, N, n_p)`` the logits per particle, ``u (N, n_p)`` the
     uniforms.
     """
-    n_opt, n_d, n_p = lg_all.shape
-    stride = n_opt * n_p  # keys: (position * K + option) * n_p + particle
+    pos, col, _ = holders
     top, total, pick = out
     first_draw = (top.copy(), total.copy(), pick.copy())
-    drawn = np.zeros(0, np.int64)  # the masks the positions were last drawn with, as keys
+    lg_cur = lg_all  # the logits each position was last drawn with
+    pen = np.zeros(lg_all.shape)
     while True:
-        keys = _masked_keys(holders, hidden, lg_all)
-        changed = np.setxor1d(keys, drawn, assume_unique=True)
-        if not len(changed):
+        hit, prow = hidden
+        pen.fill(0.0)
+        pen[col[hit], pos[hit], prow] = -np.inf
+        lg_new = lg_all + pen
+        redo = np.logical_or.reduce(lg_new != lg_cur, axis=(0, 2)).nonzero()[0]
+        if not len(redo):
             return
-        redo = np.zeros(n_d, bool)
-        redo[changed // stride] = True
-        masked = np.zeros(n_d, bool)
-        masked[keys // stride] = True
-        back = (redo & ~masked).nonzero()[0]  # mask now empty: the first draw stands
-        if len(back):
-            top[back], total[back], pick[back] = (a[back] for a in first_draw)
-        at = (redo & masked).nonzero()[0]
-        if len(at):
-            t, c, k = draw(lg_all[:, at] + _mask(keys, at, n_d, lg_all.shape), u[at])
+        back = ~np.logical_or.reduce(lg_new[:, redo] != lg_all[:, redo], axis=(0, 2))
+        if back.any():  # nothing finite hidden any more: the first draw stands
+            at = redo[back]
+            top[at], total[at], pick[at] = (a[at] for a in first_draw)
+            redo = redo[~back]
+        if len(redo):
+            t, c, k = draw(lg_new[:, redo], u[redo])
             if check_zero:
                 no_zero_pick(c, k)
-            top[at], total[at], pick[at] = t, c[-1], k
-        drawn = keys
+            top[redo], total[redo], pick[redo] = t, c[-1], k
+        lg_cur = lg_new
         hidden = _hidden(holders, pick)
-
-
-def _masked_keys(
-    holders: tuple[np.ndarray, np.ndarray, np.ndarray],
-    hidden: tuple[np.ndarray, np.ndarray],
-    lg_all: np.ndarray,
-) -> np.ndarray:
-    """Sorted keys ``(position * K + option) * n_p + particle`` of the taken options
-    ``hidden`` (:func:`_hidden`) whose logits ``lg_all (K, N, n_p)`` are finite."""
-    pos, col, _ = holders
-    hit, prow = hidden
-    p, c = pos[hit], col[hit]
-    n_opt, _, n_p = lg_all.shape
-    keys = ((p * n_opt + c) * n_p + prow)[np.isfinite(lg_all[c, p, prow])]
-    keys.sort()
-    return keys
-
-
-def _mask(keys: np.ndarray, at: np.ndarray, n_d: int, shape: tuple[int, ...]) -> np.ndarray:
-    """``(K, len(at), n_p)`` mask of positions ``at``: ``-inf`` at the options of ``keys``
-    (:func:`_masked_keys`), 0 elsewhere."""
-    n_opt, _, n_p = shape
-    sub = np.full(n_d, -1, np.int64)
-    sub[at] = np.arange(len(at))
-    where = sub[keys // (n_opt * n_p)]
-    mine = where >= 0
-    rest = keys[mine] % (n_opt * n_p)
-    mask = np.zeros((n_opt, len(at), n_p))
-    mask[rest // n_p, where[mine], rest % n_p] = -np.inf
-    return mask
