@@ -14,6 +14,10 @@ Figures (``run() -> dict``):
 - ``rbpf_over_sort_by_targets``: their ratio at 10, 50 and 100 walkers, from one run of
   this benchmark (issue 19 goal: <= 2 at each);
 - ``rbpf_hypotheses``: mean number of distinct stored hypotheses in those runs;
+- ``rbpf_cpu_ms_per_frame`` / ``sort_cpu_ms_per_frame_synthetic`` /
+  ``rbpf_over_sort_cpu_by_targets``: the same comparison by the least load-sensitive
+  measure, the CPU time (``time.process_time``) of each frame's step, its minimum over 5
+  alternated runs of each tracker, averaged over the timed frames;
 - ``ground_sort_ms_per_frame`` / ``image_sort_ms_per_frame`` / ``ground_over_image_sort``:
   per-frame time of the ground-plane SORT (back-projection through the pose included) and
   of the image-plane SORT on the same detections of 10, 50 and 100 walkers seen by a
@@ -151,6 +155,35 @@ def _rbpf_cost(
     return rbpf, sort, hyp
 
 
+def _frame_cpu_times(
+    name: str, frames: list[Detections], warmup: int, dt: float = 1 / 30
+) -> np.ndarray:
+    """CPU seconds (``time.process_time``) of each step ``(len(frames) - warmup,)`` of
+    tracker ``name`` (rng seeded 0) after ``warmup`` untimed frames."""
+    tracker = make_tracker(name, rng=np.random.default_rng(0))
+    for dets in frames[:warmup]:
+        tracker.step(dets, dt)
+    out = np.empty(len(frames) - warmup)
+    for k, dets in enumerate(frames[warmup:]):
+        start = time.process_time()
+        tracker.step(dets, dt)
+        out[k] = time.process_time() - start
+    return out
+
+
+def _rbpf_cpu_cost(
+    n_targets: int, n_frames: int = 150, warmup: int = 50, repeats: int = 5
+) -> tuple[float, float]:
+    """RBPF (pos-ori) and SORT on the frames of :func:`_rbpf_cost`: ms of CPU per frame,
+    each frame's minimum over ``repeats`` alternated runs, averaged over the frames."""
+    frames = synthetic_scene(n_targets, n_frames + warmup, np.random.default_rng(n_targets))
+    rbpf, sort = [], []
+    for _ in range(repeats):
+        rbpf.append(_frame_cpu_times("pos-ori", frames, warmup))
+        sort.append(_frame_cpu_times("sort", frames, warmup))
+    return 1000.0 * float(np.min(rbpf, axis=0).mean()), 1000.0 * float(np.min(sort, axis=0).mean())
+
+
 def ground_scene(
     n_targets: int, n_frames: int, rng: np.random.Generator
 ) -> tuple[list[Detections], list]:
@@ -229,6 +262,10 @@ def run(repeats: int = 3) -> dict:
     out["sort_ms_per_frame_synthetic"] = {n: c[1] for n, c in cost.items()}
     out["rbpf_over_sort_by_targets"] = {n: c[0] / c[1] for n, c in cost.items()}
     out["rbpf_hypotheses"] = {n: c[2] for n, c in cost.items()}
+    cpu = {n: _rbpf_cpu_cost(n) for n in (10, 50, 100)}
+    out["rbpf_cpu_ms_per_frame"] = {n: c[0] for n, c in cpu.items()}
+    out["sort_cpu_ms_per_frame_synthetic"] = {n: c[1] for n, c in cpu.items()}
+    out["rbpf_over_sort_cpu_by_targets"] = {n: c[0] / c[1] for n, c in cpu.items()}
     sort = {n: _sort_cost(n) for n in (10, 50, 100)}
     out["ground_sort_ms_per_frame"] = {n: c[0] for n, c in sort.items()}
     out["image_sort_ms_per_frame"] = {n: c[1] for n, c in sort.items()}
