@@ -106,6 +106,27 @@ def test_branch_groups_equal_choices() -> None:
     assert all(isinstance(v, int) for v in itertools.chain(new_rows.tolist()))
 
 
+def test_branch_numbers_hypotheses_by_first_particle_at_any_size() -> None:
+    """200 detections over 400 slots (the crowded scenes of 200 walkers; the integer keys
+    used before overflowed there): hypotheses in order of their first particle, each
+    particle's the one with its (hypothesis, choices)."""
+    rng = np.random.default_rng(5)
+    base = rng.integers(-1, 400, (4, 200))
+    pick = rng.integers(0, 4, 20)
+    rows = rng.integers(0, 3, 20)
+    assign = base[pick]
+    parent, new_rows, new_assign = branch(rows, assign)
+    seen: dict[tuple[int, ...], int] = {}
+    for p in range(20):
+        seen.setdefault((int(rows[p]), *assign[p].tolist()), len(seen))
+    expected = [seen[(int(rows[p]), *assign[p].tolist())] for p in range(20)]
+    assert new_rows.tolist() == expected
+    assert len(parent) == len(new_assign) == len(seen)
+    for p in range(20):
+        assert parent[new_rows[p]] == rows[p]
+        np.testing.assert_array_equal(new_assign[new_rows[p]], assign[p])
+
+
 def _reference_draws(logits, birth, order, rows, u) -> np.ndarray:
     """Sequential inverse-CDF draws, one particle and one detection at a time.
 
