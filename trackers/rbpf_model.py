@@ -211,8 +211,10 @@ class AssociationModel:
         alive = ref >= 0
         if position:
             d2, logdet = motion.gated_innovations(pool, z, self.gate)  # per pool row
-            ok_row = d2 <= self.gate**2
-            possible = ok_row[np.maximum(ref, 0)] & alive[..., None]  # (H, C, N)
+            ok_row = np.empty((len(d2) + 1, n_det), bool)  # the last row: no track (ref -1)
+            np.less_equal(d2, self.gate**2, out=ok_row[:-1])
+            ok_row[-1] = False
+            possible = ok_row[ref]  # (H, C, N)
         else:
             possible = np.repeat(alive[..., None], n_det, axis=2)
         cand = np.logical_or.reduce(possible, axis=0)
@@ -224,8 +226,9 @@ class AssociationModel:
         opt_row = ref_ext[slot.T]  # (K, N, H)
         row = np.maximum(opt_row, 0)
         det = order[:, None]
+        pair = row * n_det + det  # flat (pool row, detection) of each option
         if position:
-            d2_opt = d2[row, det]  # (K, N, H); > gate² where not valid
+            d2_opt = d2.ravel()[pair]  # (K, N, H); > gate² where not valid
             valid = (opt_row >= 0) & (d2_opt <= self.gate**2)
             d2_ld = d2_opt + logdet[row]  # d² + log|S|
             log_var_b = np.log(2.0 * motion.measurement_var(z[order, 3:4]))  # a birth's S = 2R
@@ -248,7 +251,7 @@ class AssociationModel:
             birth_logit = np.zeros((n_det, 1))
             birth_ll = np.full((n_det, 1), np.log(self.birth_prior))
         if appearance:
-            app, app_birth = self._appearance(pool, row, det, feats, valid)
+            app, app_birth = self._appearance(pool, pair, feats, valid)
             logit += app
             loglik += app
             birth_logit = birth_logit + app_birth
@@ -261,8 +264,7 @@ class AssociationModel:
     def _appearance(
         self,
         pool: TrackPool,
-        row: np.ndarray,
-        det: np.ndarray,
+        pair: np.ndarray,
         feats: np.ndarray,
         valid: np.ndarray,
     ) -> tuple[np.ndarray, np.ndarray | float]:
@@ -283,28 +285,25 @@ class AssociationModel:
         Parameters
         ----------
         pool : TrackPool
-        row : ndarray, shape (K, N, H), int64
-            Pool row of each option (anything where not ``valid``).
-        det : ndarray, shape (N, 1), int64
-            Detection of each draw position.
+        pair : ndarray, shape (K, N, H), int64
+            Flat (pool row, detection) index ``row * N + detection`` of each option (its
+            pool row anything where not ``valid``).
         feats : ndarray, shape (N, D)
         valid : ndarray, shape (K, N, H), bool
             Options that are candidate tracks.
         """
         need = np.zeros((max(pool.n, 1), len(feats)), bool)  # (pool row, detection) pairs
         if not self.use_position:
-            i = nonzero(valid)[1]
-            need[row[valid], det[i, 0]] = True
+            need.ravel()[pair[valid]] = True
             dist = closest_bin_distance(pool, feats, need, self.birth_appearance)
-            return (-self.gamma) * dist[row, det], -self.gamma * self.birth_appearance
+            return (-self.gamma) * dist.ravel()[pair], -self.gamma * self.birth_appearance
         n_cand = np.add.reduce(valid, axis=0)  # (N, H)
         multi = valid & (n_cand > 1)
         if not np.count_nonzero(multi):  # no detection has two candidates: all factors 1
             return 0.0, 0.0
-        i = nonzero(multi)[1]
-        need[row[multi], det[i, 0]] = True
+        need.ravel()[pair[multi]] = True
         dist = closest_bin_distance(pool, feats, need, self.birth_appearance)
-        score = np.where(multi, (-self.gamma) * dist[row, det], -np.inf)
+        score = np.where(multi, (-self.gamma) * dist.ravel()[pair], -np.inf)
         top = np.maximum.reduce(score, axis=0, initial=-1e300)
         total = np.add.reduce(np.exp(score - top), axis=0)
         norm = np.log(np.maximum(total, 1e-300)) + top  # (N, H)
