@@ -17,3 +17,18 @@ def nonzero(mask: np.ndarray) -> tuple[np.ndarray, ...]:
     if mask.size < _FLAT_SEARCH:
         return mask.nonzero()
     return np.unravel_index(np.flatnonzero(mask), mask.shape)
+
+
+def flat_view(a: np.ndarray) -> np.ndarray:
+    """``a`` as a 1-D view, for scatters by flat (row-major) index: on a few thousand
+    elements several times faster than indexing by one index array per axis (gathers can
+    use ``a.ravel()``, a row-major copy where ``a`` is not contiguous).
+
+    Raises
+    ------
+    ValueError
+        If ``a`` is not C-contiguous (a flat copy would silently drop the writes).
+    """
+    if not a.flags.c_contiguous:
+        raise ValueError("flat_view needs a C-contiguous array")
+    return a.reshape(-1)

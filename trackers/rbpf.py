@@ -37,6 +37,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from trackers.arrays import flat_view
 from trackers.base import Tracker
 from trackers.gallery import GALLERY_KINDS, GallerySpec
 from trackers.geometry import cxcywh_to_ltwh, ltwh_to_cxcywh
@@ -285,11 +286,12 @@ class RBPFTracker(Tracker):
         pool, ref = state.pool, state.ref
         matched = np.empty(ref.shape, np.int64)
         matched.fill(-1)
-        h, j = (assign >= 0).nonzero()
-        if len(h) == 0:
+        flat = np.flatnonzero(assign >= 0)
+        if len(flat) == 0:
             return matched
-        t = assign[h, j]
-        row = ref[h, t]
+        h, j = np.divmod(flat, assign.shape[1])
+        at = h * ref.shape[1] + assign.reshape(-1)[flat]  # flat (hypothesis, slot)
+        row = ref.ravel()[at]
         first, inverse = _distinct(row * len(z) + j, pool.n * len(z))
         src, det = row[first], j[first]
         start = pool.reserve(len(first))
@@ -306,8 +308,8 @@ class RBPFTracker(Tracker):
         pool.since[new] = 0
         if feats is not None and slots is not None:
             pool.add_features(new, feats[det], slots[det], self.spec)
-        ref[h, t] = start + inverse
-        matched[h, t] = j
+        flat_view(ref)[at] = start + inverse
+        flat_view(matched)[at] = j
         return matched
 
     def _restart_far(self, x: np.ndarray, P: np.ndarray, z: np.ndarray, r: np.ndarray) -> None:

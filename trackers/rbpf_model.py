@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from trackers.arrays import nonzero
+from trackers.arrays import flat_view, nonzero
 from trackers.kalman import (
     CV_MEASURED,
     cv_measurement_noise,
@@ -294,14 +294,14 @@ class AssociationModel:
         """
         need = np.zeros((max(pool.n, 1), len(feats)), bool)  # (pool row, detection) pairs
         if not self.use_position:
-            need.ravel()[pair[valid]] = True
+            flat_view(need)[pair[valid]] = True
             dist = closest_bin_distance(pool, feats, need, self.birth_appearance)
             return (-self.gamma) * dist.ravel()[pair], -self.gamma * self.birth_appearance
         n_cand = np.add.reduce(valid, axis=0)  # (N, H)
         multi = valid & (n_cand > 1)
         if not np.count_nonzero(multi):  # no detection has two candidates: all factors 1
             return 0.0, 0.0
-        need.ravel()[pair[multi]] = True
+        flat_view(need)[pair[multi]] = True
         dist = closest_bin_distance(pool, feats, need, self.birth_appearance)
         score = np.where(multi, (-self.gamma) * dist.ravel()[pair], -np.inf)
         top = np.maximum.reduce(score, axis=0, initial=-1e300)
