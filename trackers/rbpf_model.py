@@ -130,12 +130,14 @@ class MotionModel:
         centre = x[:, CV_MEASURED]  # (R, 4)
         diff_x = z[:, 0] - centre[:, 0:1]  # (R, N)
         d2 = diff_x * inv[:, 0:1] * diff_x
-        r, j = nonzero(d2 <= gate * gate)
-        near = d2[r, j]
+        at = np.flatnonzero(d2 <= gate * gate)  # flat (pool row, detection)
+        r, j = np.divmod(at, len(z))
+        flat = flat_view(d2)
+        near = flat[at]
         d2.fill(np.inf)
         diff = z[j] - centre[r]  # (k, 4)
         terms = diff * inv[r] * diff
-        d2[r, j] = near + terms[:, 1] + terms[:, 2] + terms[:, 3]
+        flat[at] = near + terms[:, 1] + terms[:, 2] + terms[:, 3]
         log_s = np.log(s)
         return d2, log_s[:, 0] + log_s[:, 1] + log_s[:, 2] + log_s[:, 3]
 
