@@ -144,8 +144,9 @@ class SensorNode:
             view = self.views.view(t)
             self.tracker.set_view(view)
         raw = self.tracker.step(obs.detections, self.dt)
-        out = TrackFrame(raw.track_ids + self.id_offset, raw.boxes, raw.det_index)
-        if len(out):
+        out = raw  # no tracks: nothing to renumber
+        if len(raw):
+            out = TrackFrame(raw.track_ids + self.id_offset, raw.boxes, raw.det_index)
             self.max_id = max(self.max_id, int(out.track_ids.max()))
         self.agent.observe(frame, t, out, obs.detections)
         self.stats.frames += 1

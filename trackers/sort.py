@@ -45,6 +45,7 @@ _H = np.eye(4, 7)
 _R = np.diag([1.0, 1.0, 10.0, 10.0])
 _P0 = np.diag([10.0, 10.0, 10.0, 10.0, 1e4, 1e4, 1e4])
 _Q = np.diag([1.0, 1.0, 1.0, 1.0, 1e-2, 1e-2, 1e-4])
+_NO_TRACKS = TrackFrame.empty()  # shared: zero-length arrays hold nothing to change
 
 
 def ltwh_to_z(boxes: np.ndarray) -> np.ndarray:
@@ -199,7 +200,7 @@ class SortTracker(ViewAware, Tracker):
         """Process one frame of detections; ``dt`` is ignored (SORT counts frames)."""
         self.frame_count += 1
         if len(detections) == 0 and len(self._x) == 0:
-            return TrackFrame.empty()  # nothing to predict, match or birth (empty views)
+            return _NO_TRACKS  # nothing to predict, match or birth (empty views)
         rows = np.arange(len(detections))
         if self.min_score is not None:
             rows = rows[detections.scores >= self.min_score]

@@ -134,6 +134,8 @@ class FusionAgent:
         self.rng = rng
         self.spec = representation(cfg)
         self.labels = GlobalLabels()
+        #: per sender, the label evidence (bytes) of the last gallery applied
+        self._applied: dict[int, tuple[bytes, ...]] = {}
         self.stats = FusionStats()
         self._merge_views: dict[int, tuple[RemoteView, dict[int, int]] | None] | None = None
         self.ground_fn: GroundFn | None = None
@@ -281,7 +283,8 @@ class FusionAgent:
 
     def global_ids(self, track_ids: np.ndarray) -> np.ndarray:
         """Current global ids ``(k,)`` of local tracks."""
-        return np.array([self.labels.global_id(self.index, int(k)) for k in track_ids], np.int64)
+        gid, me = self.labels.global_id, self.index
+        return np.array([gid(me, k) for k in track_ids.tolist()], np.int64)
 
     def tick(self, frame: int, t: float) -> None:
         """Once per batch: associate with what has arrived, then share own galleries."""
@@ -367,11 +370,24 @@ class FusionAgent:
 
     # --- sending --------------------------------------------------------------------------
 
-    def _aliases(self, track_ids: np.ndarray) -> np.ndarray:
+    def _label_sets(self, track_ids: np.ndarray) -> list[list[tuple[int, int]]]:
+        """The label set (sorted keys) of each own track of ``track_ids``."""
+        members, me = self.labels.members, self.index
+        return [members((me, tid)) for tid in track_ids.tolist()]
+
+    def _aliases(
+        self, track_ids: np.ndarray, sets: list[list[tuple[int, int]]] | None = None
+    ) -> np.ndarray:
+        """Label evidence of ``track_ids`` as alias rows (``sets``: their
+        :meth:`_label_sets`, if already known)."""
+        if sets is None:
+            sets = self._label_sets(track_ids)
         out = []
-        for row, tid in enumerate(track_ids.tolist()):
+        for row, (tid, keys) in enumerate(zip(track_ids.tolist(), sets, strict=True)):
+            if len(keys) == 1 and keys[0] == (self.index, tid):
+                continue  # a track alone in its set has no aliases
             me = (self.index, tid)
-            others = [k for k in self.labels.members(me) if k != me][:MAX_ALIASES]
+            others = [k for k in keys if k != me][:MAX_ALIASES]
             out += [(row, node, track) for node, track in others]
         return np.array(out, ALIAS_DTYPE) if out else np.zeros(0, ALIAS_DTYPE)
 
@@ -395,6 +411,7 @@ class FusionAgent:
     ) -> np.ndarray:
         """One gallery message (or, with L = D = 0, a label-only one) for book ``rows``."""
         ids = self.book.ids[rows]
+        sets = self._label_sets(ids)  # the labels do not change while the message is built
         ground = None
         if kind == "gallery" and self.cfg.shares_positions:
             ground = self._ground_rows(self.own_ground, ids)[0]
@@ -409,7 +426,7 @@ class FusionAgent:
             boxes=self.book.boxes[rows],
             counts=counts,
             bins=bins,
-            aliases=self._aliases(ids),
+            aliases=self._aliases(ids, sets),
             precision=self.cfg.precision,
             sparse=kind == "gallery" and self.spec.kind == "full",
             ground=ground,
@@ -417,8 +434,8 @@ class FusionAgent:
         )
         self.out.send(msg.encode(), kind)
         self.stats.sent += 1
-        for tid in ids.tolist():
-            self.sent_labels[tid] = self._label_evidence(tid)
+        for tid, keys in zip(ids.tolist(), sets, strict=True):
+            self.sent_labels[tid] = _evidence(keys)
         return ids
 
     def _send_galleries(self, frame: int, t: float) -> np.ndarray:
@@ -434,7 +451,7 @@ class FusionAgent:
         return self._broadcast_tracks(rows, t, bins[..., : self.cfg.feature_dim], counts, "gallery")
 
     def _label_evidence(self, track: int) -> tuple[int, ...]:
-        return tuple(k for key in self.labels.members((self.index, track)) for k in key)
+        return _evidence(self.labels.members((self.index, track)))
 
     def _send_labels(self, t: float, exclude: np.ndarray) -> None:
         """Label evidence of tracks whose label set changed since it was last sent.
@@ -445,10 +462,11 @@ class FusionAgent:
         """
         n = len(self.book)
         rows = np.flatnonzero(self.book.last_seen[:n] >= t - self.cfg.cache_ttl_s)
-        ids = np.setdiff1d(self.book.ids[rows], exclude)
+        skip = set(exclude.tolist())
+        ids = sorted(set(self.book.ids[rows].tolist()) - skip)  # as np.setdiff1d: sorted
         changed = [
             tid
-            for tid in ids.tolist()
+            for tid in ids
             if self._label_evidence(tid) != self.sent_labels.get(tid, (self.index, tid))
         ]
         if not changed:
@@ -563,7 +581,22 @@ class FusionAgent:
         self._apply_labels(msg)
 
     def _apply_labels(self, msg: GalleryMessage) -> None:
-        """Lifetimes and current labels of the sender's tracks."""
+        """Lifetimes and current labels of the sender's tracks.
+
+        Evidence only grows (lifetimes widen, link costs only fall), and applying what the
+        labels already hold changes nothing; so a message whose tracks, labels and
+        lifetimes are byte for byte those of the last one applied from its sender (a
+        sender repeating old tracks) is not applied again.
+        """
+        evidence = (
+            msg.local_ids.tobytes(),
+            msg.global_ids.tobytes(),
+            msg.first_seen.tobytes(),
+            msg.last_seen.tobytes(),
+        )
+        if self._applied.get(msg.sender) == evidence:
+            return
+        self._applied[msg.sender] = evidence
         for local, gid, first, last in zip(
             msg.local_ids.tolist(),
             msg.global_ids.tolist(),
@@ -711,6 +744,11 @@ class FusionAgent:
             bins[i] = total / np.maximum(n, 1)[:, None]
             counts[i] = n
         return bins.astype(np.float32), counts.astype(np.int64)
+
+
+def _evidence(keys: list[tuple[int, int]]) -> tuple[int, ...]:
+    """A label set's keys flattened ``(node, track, node, track, ...)``."""
+    return tuple(k for key in keys for k in key)
 
 
 def _s2t(dets: Detections) -> np.ndarray:

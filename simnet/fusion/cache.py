@@ -55,6 +55,12 @@ class GalleryCache:
     they are decoded only when :meth:`view` needs them, and only for the tracks whose latest
     gallery is in that message (a message all of whose tracks were updated again before
     being viewed is never decoded).
+
+    Per cache row, ``_pend_block`` names the pending block holding that row's latest
+    features (-1: none, the row's ``bins`` are current) and ``_pend_index`` the row in that
+    message; ``_blocks`` maps a block id to ``[block, rows still pointing at it]``. The
+    ``bins`` array grows to the cached tracks only when features are written into it (an
+    eager update, or a view), so a cache never viewed holds no decoded features.
     """
 
     def __init__(self, ttl: float) -> None:
@@ -62,10 +68,13 @@ class GalleryCache:
         self.batch = -1
         self._rows: dict[int, int] = {}
         self._view: RemoteView | None = None
-        # cache row -> (pending block id, row in that message); blocks with their row count
-        self._pending: dict[int, tuple[int, int]] = {}
+        self._pend_block = np.zeros(0, np.int64)
+        self._pend_index = np.zeros(0, np.int64)
         self._blocks: dict[int, list[Any]] = {}  # id -> [block, rows still pointing at it]
         self._next_block = 0
+        # the track ids (bytes) of the last batch and their rows: senders mostly repeat them
+        self._last_ids: bytes | None = None
+        self._last_rows = np.zeros(0, np.int64)
 
     def update(
         self,
@@ -86,15 +95,61 @@ class GalleryCache:
         shape = (bins.n_slots, bins.dim) if isinstance(bins, FeatureBlock) else bins.shape[1:]
         v = self._view
         if v is None or v.bins.shape[1:] != shape:
-            self._rows = {}
-            self._pending, self._blocks = {}, {}
-            v = self._view = RemoteView(
-                np.zeros(0, np.int64),
-                np.zeros(0),
-                np.zeros(0),
-                np.zeros((0, *shape), np.float32),
-                np.zeros((0, shape[0]), np.int64),
-            )
+            v = self._clear(shape)
+        rows = self._rows_of(v, local_ids, first_seen, last_seen, counts)
+        v.first_seen[rows] = first_seen
+        v.last_seen[rows] = last_seen
+        v.counts[rows] = counts
+        self._release(self._pend_block[rows])
+        if isinstance(bins, FeatureBlock):
+            block = self._next_block
+            self._next_block += 1
+            self._blocks[block] = [bins, len(rows)]
+            self._pend_block[rows] = block
+            self._pend_index[rows] = np.arange(len(rows))
+        else:
+            self._pend_block[rows] = -1
+            self._grow_bins(v)
+            v.bins[rows] = bins
+        return True
+
+    @staticmethod
+    def _grow_bins(v: RemoteView) -> None:
+        """Extend ``v.bins`` with zero rows up to the number of cached tracks."""
+        missing = len(v.local_ids) - len(v.bins)
+        if missing > 0:
+            v.bins = np.concatenate([v.bins, np.zeros((missing, *v.bins.shape[1:]), np.float32)])
+
+    def _clear(self, shape: tuple[int, ...]) -> RemoteView:
+        """Start empty with galleries of ``shape`` ``(L, D)``."""
+        self._rows = {}
+        self._blocks = {}
+        self._pend_block = np.zeros(0, np.int64)
+        self._pend_index = np.zeros(0, np.int64)
+        self._last_ids = None
+        v = self._view = RemoteView(
+            np.zeros(0, np.int64),
+            np.zeros(0),
+            np.zeros(0),
+            np.zeros((0, *shape), np.float32),
+            np.zeros((0, shape[0]), np.int64),
+        )
+        return v
+
+    def _rows_of(
+        self,
+        v: RemoteView,
+        local_ids: np.ndarray,
+        first_seen: np.ndarray,
+        last_seen: np.ndarray,
+        counts: np.ndarray,
+    ) -> np.ndarray:
+        """Cache rows ``(k,)`` of ``local_ids``, new tracks appended at the end (the same
+        array as last time when the ids are the last batch's; never modified). Their bins
+        are not allocated here (see :meth:`_grow_bins`)."""
+        key = local_ids.tobytes()
+        if key == self._last_ids:
+            return self._last_rows
         new = [i for i, tid in enumerate(local_ids.tolist()) if tid not in self._rows]
         if new:
             base = len(v.local_ids)
@@ -103,46 +158,36 @@ class GalleryCache:
             v.local_ids = np.concatenate([v.local_ids, local_ids[new]])
             v.first_seen = np.concatenate([v.first_seen, first_seen[new]])
             v.last_seen = np.concatenate([v.last_seen, last_seen[new]])
-            v.bins = np.concatenate([v.bins, np.zeros((len(new), *shape), np.float32)])
             v.counts = np.concatenate([v.counts, counts[new]])
+            none = np.full(len(new), -1, np.int64)
+            self._pend_block = np.concatenate([self._pend_block, none])
+            self._pend_index = np.concatenate([self._pend_index, none])
         rows = np.array([self._rows[int(t)] for t in local_ids], np.int64)
-        v.first_seen[rows] = first_seen
-        v.last_seen[rows] = last_seen
-        v.counts[rows] = counts
-        for row in rows.tolist():
-            self._release(row)
-        if isinstance(bins, FeatureBlock):
-            block = self._next_block
-            self._next_block += 1
-            self._blocks[block] = [bins, len(rows)]
-            for i, row in enumerate(rows.tolist()):
-                self._pending[row] = (block, i)
-        else:
-            v.bins[rows] = bins
-        return True
+        self._last_ids, self._last_rows = key, rows
+        return rows
 
-    def _release(self, row: int) -> None:
-        """Forget the pending features of ``row`` (overwritten by a newer gallery)."""
-        entry = self._pending.pop(row, None)
-        if entry is not None:
-            ref = self._blocks[entry[0]]
+    def _release(self, blocks: np.ndarray) -> None:
+        """Forget pending features of rows that point at ``blocks`` (-1: none), overwritten
+        by a newer gallery; a block no row points at any more is dropped."""
+        for block in blocks[blocks >= 0].tolist():
+            ref = self._blocks[block]
             ref[1] -= 1
             if ref[1] == 0:
-                del self._blocks[entry[0]]
+                del self._blocks[block]
 
     def _materialize(self) -> None:
         """Decode every pending block once, into the rows whose latest gallery it holds."""
-        if not self._pending:
-            return
         assert self._view is not None
-        by_block: dict[int, tuple[list[int], list[int]]] = {}
-        for row, (block, i) in self._pending.items():
-            rows, msg_rows = by_block.setdefault(block, ([], []))
-            rows.append(row)
-            msg_rows.append(i)
-        for block, (rows, msg_rows) in sorted(by_block.items()):
-            self._view.bins[rows] = self._blocks[block][0].decode()[msg_rows]
-        self._pending, self._blocks = {}, {}
+        self._grow_bins(self._view)
+        if not self._blocks:
+            return
+        rows = np.flatnonzero(self._pend_block >= 0)
+        of_row, index = self._pend_block[rows], self._pend_index[rows]
+        for block in sorted(self._blocks):
+            mine = of_row == block
+            self._view.bins[rows[mine]] = self._blocks[block][0].decode()[index[mine]]
+        self._blocks = {}
+        self._pend_block[:] = -1
 
     def view(self, now: float) -> RemoteView | None:
         """Unexpired entries (``last_seen >= now - ttl``); expired ones are dropped."""
@@ -160,4 +205,7 @@ class GalleryCache:
                 v.counts[keep],
             )
             self._rows = {int(t): i for i, t in enumerate(v.local_ids.tolist())}
+            self._pend_block = np.full(len(v.local_ids), -1, np.int64)
+            self._pend_index = np.full(len(v.local_ids), -1, np.int64)
+            self._last_ids = None
         return v

@@ -66,6 +66,7 @@ from __future__ import annotations
 
 import struct
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 
@@ -122,7 +123,9 @@ def vector_bytes(dim: int, precision: str) -> int:
     return {"fp32": 4 * dim, "fp16": 2 * dim, "int8": dim + 4}[precision]
 
 
+@lru_cache(maxsize=64)
 def _track_dtype(n_slots: int) -> np.dtype:
+    """Record of one track in a version 1-2 gallery message (one dtype per slot count)."""
     return np.dtype(
         [
             ("local_id", "<u4"),
@@ -135,7 +138,9 @@ def _track_dtype(n_slots: int) -> np.dtype:
     )
 
 
+@lru_cache(maxsize=64)
 def _compact_track_dtype(n_slots: int) -> np.dtype:
+    """Record of one track in a compact (version 4) gallery message."""
     return np.dtype(
         [
             ("local_id", "<u4"),
@@ -149,6 +154,13 @@ def _compact_track_dtype(n_slots: int) -> np.dtype:
 
 def _empty_aliases() -> np.ndarray:
     return np.zeros(0, ALIAS_DTYPE)
+
+
+@lru_cache(maxsize=256)
+def _placeholder(k: int, n_slots: int, dim: int) -> np.ndarray:
+    """A read-only all-zero float32 array ``(k, L, D)`` (no memory of its own), shared by
+    every lazily decoded message of that shape."""
+    return np.broadcast_to(np.float32(0), (k, n_slots, dim))
 
 
 @dataclass(frozen=True)
@@ -292,7 +304,7 @@ class GalleryMessage:
             raise MessageFormatError(f"gallery message of {len(data)} bytes has a bad length")
         block = FeatureBlock(data, off, k, n_slots, dim, precision, counts if sparse else None)
         if lazy:
-            bins = np.broadcast_to(np.float32(0), (k, n_slots, dim))
+            bins = _placeholder(k, n_slots, dim)
         else:
             bins, block = block.decode(), None
         return cls(
