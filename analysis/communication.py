@@ -168,12 +168,13 @@ def _links(m: pd.DataFrame, via: pd.Series, on_air: pd.Series) -> dict[str, dict
     sum_delivered = np.add.reduceat(delivered, starts)
     attempts = np.diff(np.append(starts, len(key)))
     first = key[starts]
+    vias, dsts = [str(n) for n in v_names.tolist()], [str(n) for n in d_names.tolist()]
     out: dict[str, dict[str, int]] = {}
     for k, b, a, d in zip(
         first.tolist(), sum_bytes.tolist(), attempts.tolist(), sum_delivered.tolist(), strict=True
     ):
-        src, dst = divmod(k, len(d_names))
-        out[f"{v_names[src]}->{d_names[dst]}"] = {"bytes": b, "attempts": a, "delivered": d}
+        src, dst = divmod(k, len(dsts))
+        out[f"{vias[src]}->{dsts[dst]}"] = {"bytes": b, "attempts": a, "delivered": d}
     return out
 
 

@@ -7,9 +7,11 @@ Message deliveries are network callbacks, not processes.
 
 from __future__ import annotations
 
+import gc
 import math
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -39,6 +41,26 @@ from trackers.ground_camera import ViewAware
 from trackers.ground_sort import GroundTracker
 
 ProgressFn = Callable[[float], None]
+
+
+@contextmanager
+def frozen_heap() -> Iterator[None]:
+    """Leave every object that exists now out of the garbage collector's scans until the
+    block ends (:func:`gc.freeze`, then :func:`gc.unfreeze`).
+
+    A built simulation holds hundreds of thousands of long-lived objects (1000 nodes:
+    ~390 k); every full collection during the run would walk them all again. Collection
+    order never changes results. Nothing is done if the caller has frozen objects already
+    (unfreezing would release theirs too).
+    """
+    if gc.get_freeze_count():
+        yield
+        return
+    gc.freeze()
+    try:
+        yield
+    finally:
+        gc.unfreeze()
 
 
 @dataclass
@@ -245,11 +267,12 @@ class Simulation:
             env.process(self._frames(node))
         if self.scenario.output.world_rate > 0:
             env.process(self._sampler(self.scenario.output.world_rate))
-        self.network.start()
-        for i in range(1, steps + 1):
-            env.run(until=end * i / steps)
-            if progress is not None:
-                progress(env.now)
+        with frozen_heap():
+            self.network.start()
+            for i in range(1, steps + 1):
+                env.run(until=end * i / steps)
+                if progress is not None:
+                    progress(env.now)
         self.network.finish()
         for node in self.nodes:
             node.agent.finish()

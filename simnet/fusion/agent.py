@@ -45,6 +45,7 @@ from simnet.fusion.messages import (
     MessageFormatError,
     ObservationMessage,
     decode_message,
+    dense_gallery,
 )
 from simnet.fusion.positions import PositionParams, position_cost
 from simnet.network.base import Delivery, Network
@@ -539,6 +540,8 @@ class FusionAgent:
         if unwrapped is None:
             return
         delivery = unwrapped
+        if self._renew_gallery(delivery.payload):
+            return
         try:
             msg = decode_message(delivery.payload, lazy=True)
         except MessageFormatError:
@@ -559,6 +562,25 @@ class FusionAgent:
         else:
             self._store_detections(msg)
         self.dirty.add(msg.sender)
+
+    def _renew_gallery(self, data: bytes) -> bool:
+        """Receive a gallery message whose wire records (tracks, labels, lifetimes, boxes,
+        counts, aliases) repeat those of the sender's last cached batch — a sender that
+        has seen nothing new — from its header alone: its features replace the pending
+        ones. Applying its labels and aliases again would change nothing (the evidence is
+        already held), nor would rewriting the cache's rows. False for any other message
+        (decode it then).
+        """
+        head = dense_gallery(data)
+        if head is None:
+            return False
+        sender, batch, block = head
+        cache = self.remote.get(sender)
+        if cache is None or sender == self.index or cache.renew(batch, block) is None:
+            return False
+        self.stats.received += 1  # a stale batch too, as when decoded
+        self.dirty.add(sender)
+        return True
 
     def _apply_aliases(self, sender: int, ids: np.ndarray, aliases: np.ndarray) -> None:
         for row, node, track in aliases.tolist():

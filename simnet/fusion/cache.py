@@ -75,6 +75,9 @@ class GalleryCache:
         # the track ids (bytes) of the last batch and their rows: senders mostly repeat them
         self._last_ids: bytes | None = None
         self._last_rows = np.zeros(0, np.int64)
+        # the wire records of the last batch stored (FeatureBlock.records), while its
+        # rows and values stand as it left them; None otherwise
+        self._records: bytes | None = None
 
     def update(
         self,
@@ -107,10 +110,34 @@ class GalleryCache:
             self._blocks[block] = [bins, len(rows)]
             self._pend_block[rows] = block
             self._pend_index[rows] = np.arange(len(rows))
+            self._records = bins.records
         else:
             self._pend_block[rows] = -1
             self._grow_bins(v)
             v.bins[rows] = bins
+            self._records = None
+        return True
+
+    def renew(self, batch: int, block: FeatureBlock) -> bool | None:
+        """Store a batch whose wire records equal the last batch's (:attr:`FeatureBlock.records`:
+        the same tracks, lifetimes and counts): only its features are new. Returns None when
+        the records differ (use :meth:`update`), else as :meth:`update` (False: stale).
+
+        The same as :meth:`update` with the decoded message: the rows and the values it
+        would write are those the last batch left.
+        """
+        if self._records is None or block.records != self._records:
+            return None
+        if batch <= self.batch:
+            return False
+        self.batch = batch
+        rows = self._last_rows
+        self._release(self._pend_block[rows])
+        new = self._next_block
+        self._next_block += 1
+        self._blocks[new] = [block, len(rows)]
+        self._pend_block[rows] = new
+        self._pend_index[rows] = np.arange(len(rows))
         return True
 
     @staticmethod
@@ -127,6 +154,7 @@ class GalleryCache:
         self._pend_block = np.zeros(0, np.int64)
         self._pend_index = np.zeros(0, np.int64)
         self._last_ids = None
+        self._records = None
         v = self._view = RemoteView(
             np.zeros(0, np.int64),
             np.zeros(0),
@@ -208,4 +236,5 @@ class GalleryCache:
             self._pend_block = np.full(len(v.local_ids), -1, np.int64)
             self._pend_index = np.full(len(v.local_ids), -1, np.int64)
             self._last_ids = None
+            self._records = None
         return v

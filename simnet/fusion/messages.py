@@ -364,6 +364,38 @@ class FeatureBlock:
         bins[filled] = vectors
         return bins
 
+    @property
+    def records(self) -> bytes:
+        """The message's bytes before the features, less sender, batch and creation time
+        (layout, track records, aliases, ground block): two gallery messages with the same
+        ``records`` differ only in those three fields and in their features."""
+        return self.data[2:4] + self.data[_RECORDS_START : self.offset]
+
+
+_RECORDS_START = 18  # a gallery header's prefix, sender, batch and created_at come first
+
+
+def dense_gallery(data: bytes) -> tuple[int, int, FeatureBlock] | None:
+    """Sender, batch and still-encoded features of a dense gallery message with slots and
+    no ground block, from its header alone; None for any other message (or a malformed
+    one): :func:`decode_message` it then.
+
+    The lengths are checked as :meth:`GalleryMessage.decode` checks them; the track records
+    and aliases are not parsed (see :attr:`FeatureBlock.records`).
+    """
+    if len(data) < GALLERY_HEADER_BYTES or data[:2] != MAGIC or data[3] != KIND_GALLERY:
+        return None
+    _, version, _, sender, batch, _, k, n_slots, dim, prec, flags, n_alias = (
+        _GALLERY_HEADER.unpack_from(data)
+    )
+    if version not in (1, 2) or flags or n_slots == 0 or prec not in _PRECISION_NAMES:
+        return None
+    precision = _PRECISION_NAMES[prec]
+    off = GALLERY_HEADER_BYTES + k * _track_dtype(n_slots).itemsize + n_alias * ALIAS_DTYPE.itemsize
+    if len(data) != off + k * n_slots * vector_bytes(dim, precision):
+        return None
+    return sender, batch, FeatureBlock(data, off, k, n_slots, dim, precision, None)
+
 
 @dataclass(frozen=True)
 class DetectionMessage:

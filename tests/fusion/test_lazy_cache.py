@@ -67,6 +67,7 @@ def test_superseded_gallery_is_never_decoded(monkeypatch: pytest.MonkeyPatch) ->
         m = decode_message(_message(rng, batch, ids, float(batch), False), lazy=True)
         cache.update(m.batch, m.local_ids, m.first_seen, m.last_seen, m.features, m.counts)
     assert decoded == []  # nothing decoded before a view
+    assert cache._view is not None and cache._view.bins.shape == (0, 4, 16)  # nor allocated
     view = cache.view(3.0)
     assert decoded == [3]  # only the last message: it holds the latest gallery of every track
     assert view is not None and view.local_ids.tolist() == [1, 2, 5]
