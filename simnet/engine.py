@@ -273,11 +273,11 @@ class Simulation:
                 env.run(until=end * i / steps)
                 if progress is not None:
                     progress(env.now)
-        self.network.finish()
-        for node in self.nodes:
-            node.agent.finish()
-        wall = time.perf_counter() - start
-        return self._result(wall)
+            self.network.finish()
+            for node in self.nodes:
+                node.agent.finish()
+            wall = time.perf_counter() - start
+            return self._result(wall)
 
     def _final_ids(self, tracks: pd.DataFrame) -> pd.DataFrame:
         """Add ``final_global_id``: each node's label of its track at the end of the run."""

@@ -181,6 +181,8 @@ class TrackBook:
         (:attr:`revived` counts them).
         """
         n = len(self.rows)
+        if n < MIN_TRIM:  # fewer rows than a compaction needs: nothing to drop
+            return np.zeros(0, np.int64)
         dead = self.last_seen[:n] < t - ttl
         if frame is not None:
             dead &= frame - self.last_frame[:n] > max_age

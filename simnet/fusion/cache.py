@@ -48,6 +48,14 @@ class RemoteView:
         )
 
 
+def _appended(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``np.concatenate([a, b])`` (a new array of their common dtype), without the call's
+    overhead when ``a`` is empty."""
+    if len(a):
+        return np.concatenate([a, b])
+    return b.astype(np.result_type(a, b))  # a copy, as concatenate makes
+
+
 class GalleryCache:
     """Latest gallery of every track of one sender, expired after ``ttl`` seconds.
 
@@ -103,7 +111,8 @@ class GalleryCache:
         v.first_seen[rows] = first_seen
         v.last_seen[rows] = last_seen
         v.counts[rows] = counts
-        self._release(self._pend_block[rows])
+        if self._blocks:  # else no row has pending features
+            self._release(self._pend_block[rows])
         if isinstance(bins, FeatureBlock):
             block = self._next_block
             self._next_block += 1
@@ -178,19 +187,20 @@ class GalleryCache:
         key = local_ids.tobytes()
         if key == self._last_ids:
             return self._last_rows
-        new = [i for i, tid in enumerate(local_ids.tolist()) if tid not in self._rows]
+        tids = local_ids.tolist()
+        new = [i for i, tid in enumerate(tids) if tid not in self._rows]
         if new:
             base = len(v.local_ids)
             for offset, i in enumerate(new):
-                self._rows[int(local_ids[i])] = base + offset
-            v.local_ids = np.concatenate([v.local_ids, local_ids[new]])
-            v.first_seen = np.concatenate([v.first_seen, first_seen[new]])
-            v.last_seen = np.concatenate([v.last_seen, last_seen[new]])
-            v.counts = np.concatenate([v.counts, counts[new]])
+                self._rows[tids[i]] = base + offset
+            v.local_ids = _appended(v.local_ids, local_ids[new])
+            v.first_seen = _appended(v.first_seen, first_seen[new])
+            v.last_seen = _appended(v.last_seen, last_seen[new])
+            v.counts = _appended(v.counts, counts[new])
             none = np.full(len(new), -1, np.int64)
-            self._pend_block = np.concatenate([self._pend_block, none])
-            self._pend_index = np.concatenate([self._pend_index, none])
-        rows = np.array([self._rows[int(t)] for t in local_ids], np.int64)
+            self._pend_block = _appended(self._pend_block, none)
+            self._pend_index = _appended(self._pend_index, none)
+        rows = np.array([self._rows[t] for t in tids], np.int64)
         self._last_ids, self._last_rows = key, rows
         return rows
 
