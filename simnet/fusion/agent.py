@@ -46,6 +46,7 @@ from simnet.fusion.messages import (
     ObservationMessage,
     decode_message,
     dense_gallery,
+    restamp,
 )
 from simnet.fusion.positions import PositionParams, position_cost
 from simnet.network.base import Delivery, Network
@@ -176,6 +177,9 @@ class FusionAgent:
         self.batch = 0
         self.last_send_frame = 0
         self.sent_labels: dict[int, tuple[int, ...]] = {}  # track -> label evidence last sent
+        # (book version, rows, global ids, aliases) of the last gallery of book galleries
+        # sent, and its bytes
+        self._last_gallery: tuple[tuple[int, bytes, bytes, bytes], bytes] | None = None
         self.own_ground: dict[int, tuple[float, np.ndarray]] = {}  # track -> (time, row)
         self.remote_ground: dict[int, dict[int, tuple[float, np.ndarray]]] = {}
 
@@ -408,48 +412,72 @@ class FusionAgent:
         return rows
 
     def _broadcast_tracks(
-        self, rows: np.ndarray, t: float, bins: np.ndarray, counts: np.ndarray, kind: str
+        self,
+        rows: np.ndarray,
+        t: float,
+        kind: str,
+        bins: np.ndarray | None = None,
+        counts: np.ndarray | None = None,
     ) -> np.ndarray:
-        """One gallery message (or, with L = D = 0, a label-only one) for book ``rows``."""
+        """One gallery message (or, with L = D = 0, a label-only one) for book ``rows``;
+        ``bins`` and ``counts`` None: the book's galleries of those rows."""
         ids = self.book.ids[rows]
         sets = self._label_sets(ids)  # the labels do not change while the message is built
         ground = None
         if kind == "gallery" and self.cfg.shares_positions:
             ground = self._ground_rows(self.own_ground, ids)[0]
-        msg = GalleryMessage(
-            sender=self.index,
-            batch=self.batch,
-            created_at=t,
-            local_ids=ids,
-            global_ids=self.global_ids(ids),
-            first_seen=self.book.first_seen[rows],
-            last_seen=self.book.last_seen[rows],
-            boxes=self.book.boxes[rows],
-            counts=counts,
-            bins=bins,
-            aliases=self._aliases(ids, sets),
-            precision=self.cfg.precision,
-            sparse=kind == "gallery" and self.spec.kind == "full",
-            ground=ground,
-            compact=self.cfg.policy == "positions",  # the cheapest message: version 4
-        )
-        self.out.send(msg.encode(), kind)
+        global_ids, aliases = self.global_ids(ids), self._aliases(ids, sets)
+        key = None
+        if bins is None and ground is None:  # a message of book galleries alone
+            key = (self.book.version, rows.tobytes(), global_ids.tobytes(), aliases.tobytes())
+        if key is not None and self._last_gallery is not None and self._last_gallery[0] == key:
+            payload = restamp(self._last_gallery[1], self.batch, t)
+        else:
+            if bins is None:
+                bins, counts = self.book.bins(rows)
+                bins = bins[..., : self.cfg.feature_dim]
+            msg = GalleryMessage(
+                sender=self.index,
+                batch=self.batch,
+                created_at=t,
+                local_ids=ids,
+                global_ids=global_ids,
+                first_seen=self.book.first_seen[rows],
+                last_seen=self.book.last_seen[rows],
+                boxes=self.book.boxes[rows],
+                counts=counts,
+                bins=bins,
+                aliases=aliases,
+                precision=self.cfg.precision,
+                sparse=kind == "gallery" and self.spec.kind == "full",
+                ground=ground,
+                compact=self.cfg.policy == "positions",  # the cheapest message: version 4
+            )
+            payload = msg.encode()
+        if key is not None:
+            self._last_gallery = (key, payload)
+        self.out.send(payload, kind)
         self.stats.sent += 1
         for tid, keys in zip(ids.tolist(), sets, strict=True):
             self.sent_labels[tid] = _evidence(keys)
         return ids
 
     def _send_galleries(self, frame: int, t: float) -> np.ndarray:
-        """Broadcast the galleries of the selected tracks; returns their ids."""
+        """Broadcast the galleries of the selected tracks; returns their ids.
+
+        A node that has seen nothing new since its last batch (the same book, rows and
+        label evidence) sends its last gallery message again with the new batch number
+        and time (:func:`~simnet.fusion.messages.restamp`): the same bytes as encoding it
+        afresh.
+        """
         rows = self._selected_rows(frame, t)
         if len(rows) == 0:
             return np.zeros(0, np.int64)
         if self.cfg.policy == "positions":
             k = len(rows)
             bins, counts = np.zeros((k, 0, 0), np.float32), np.zeros((k, 0), np.int64)
-            return self._broadcast_tracks(rows, t, bins, counts, "gallery")
-        bins, counts = self.book.bins(rows)
-        return self._broadcast_tracks(rows, t, bins[..., : self.cfg.feature_dim], counts, "gallery")
+            return self._broadcast_tracks(rows, t, "gallery", bins, counts)
+        return self._broadcast_tracks(rows, t, "gallery")
 
     def _label_evidence(self, track: int) -> tuple[int, ...]:
         return _evidence(self.labels.members((self.index, track)))
@@ -475,7 +503,7 @@ class FusionAgent:
         rows = np.array([self.book.rows[tid] for tid in changed], np.int64)
         k = len(rows)
         empty_bins = np.zeros((k, 0, 0), np.float32)
-        self._broadcast_tracks(rows, t, empty_bins, np.zeros((k, 0), np.int64), "control")
+        self._broadcast_tracks(rows, t, "control", empty_bins, np.zeros((k, 0), np.int64))
 
     def _send_detections(
         self, frame: int, t: float, dets: Detections, track_of: np.ndarray, s2t: np.ndarray

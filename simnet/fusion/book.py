@@ -48,6 +48,8 @@ class TrackBook:
         self.retired_ids = np.zeros(0, np.int64)  # dropped tracks, ascending
         self.retired_first = np.zeros(0)  # their first sightings, s
         self.revived = 0  # dropped tracks that came back (see trim)
+        #: changes whenever any row's contents or order may have changed
+        self.version = 0
 
     def __len__(self) -> int:
         return len(self.rows)
@@ -101,6 +103,7 @@ class TrackBook:
         """
         if len(track_ids) == 0:
             return
+        self.version += 1
         self._grow(len(self.rows) + len(track_ids), features.shape[1])
         rows = np.empty(len(track_ids), np.int64)
         for i, tid in enumerate(track_ids.tolist()):
@@ -144,6 +147,7 @@ class TrackBook:
         pick = [(i, self.rows[t]) for i, t in enumerate(track_ids.tolist()) if t in self.rows]
         if not pick:
             return
+        self.version += 1
         src, dst = (np.array(v, np.int64) for v in zip(*pick, strict=True))
         b, c, m, n = self.arrays
         b[dst], c[dst], m[dst], n[dst] = bins[src], counts[src], mean[src], n_mean[src]
@@ -189,6 +193,7 @@ class TrackBook:
         k = int(dead.sum())
         if k == 0 or k < max(MIN_TRIM, n // 4) or self.arrays is None:
             return np.zeros(0, np.int64)
+        self.version += 1
         gone = self.ids[:n][dead].copy()
         self._retire(gone, self.first_seen[:n][dead])
         keep = np.flatnonzero(~dead)

@@ -373,6 +373,13 @@ class FeatureBlock:
 
 
 _RECORDS_START = 18  # a gallery header's prefix, sender, batch and created_at come first
+_STAMP = struct.Struct("<Id")  # a gallery header's batch and created_at, at byte 6
+
+
+def restamp(data: bytes, batch: int, created_at: float) -> bytes:
+    """The gallery message ``data`` with a new batch number and creation time, s: the bytes
+    :meth:`GalleryMessage.encode` gives for the same message with those two fields changed."""
+    return data[:6] + _STAMP.pack(batch, created_at) + data[_RECORDS_START:]
 
 
 def dense_gallery(data: bytes) -> tuple[int, int, FeatureBlock] | None:

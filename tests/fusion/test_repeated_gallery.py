@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+import simnet.fusion.agent as agent_module
 from simnet.fusion.agent import FusionAgent
 from simnet.fusion.cache import GalleryCache
 from simnet.fusion.config import FusionConfig
@@ -142,3 +143,56 @@ def test_agent_receives_repeats_as_if_decoded(monkeypatch: pytest.MonkeyPatch) -
     assert a is not None and b is not None
     for name in ("local_ids", "first_seen", "last_seen", "bins", "counts"):
         np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+
+
+class _Capture:
+    """The part of a network the broadcast layer uses: records what is sent."""
+
+    def __init__(self) -> None:
+        self.sent: list[bytes] = []
+
+    def send(self, node_id: str, payload: bytes, kind: str) -> None:
+        self.sent.append(payload)
+
+
+def _sender(seed: int) -> tuple[FusionAgent, _Capture]:
+    net = _Capture()
+    cfg = FusionConfig(
+        policy="orientation", bins=4, precision="fp16", refresh_every=1, min_track_features=1
+    )
+    agent = FusionAgent(0, "n0", cfg, net, np.random.default_rng(seed))  # type: ignore[arg-type]
+    return agent, net
+
+
+def test_resent_gallery_is_the_fresh_encoding(monkeypatch: pytest.MonkeyPatch) -> None:
+    stamped = []
+    original = agent_module.restamp
+
+    def counting(data: bytes, batch: int, created_at: float) -> bytes:
+        stamped.append(batch)
+        return original(data, batch, created_at)
+
+    monkeypatch.setattr(agent_module, "restamp", counting)
+    fast, fast_net = _sender(5)
+    plain, plain_net = _sender(5)
+    rng = np.random.default_rng(6)
+    feats = rng.standard_normal((3, 16)).astype(np.float32)
+    for agent in (fast, plain):  # three tracks, then batches with and without changes
+        agent.book.add(1, 0.1, np.array([1, 2, 3]), np.ones((3, 4)), feats, np.full(3, 0.2))
+    for frame in range(10, 80, 10):
+        t = frame / 10.0
+        for agent in (fast, plain):
+            if frame == 40:  # a track seen again: the book changes
+                agent.book.add(frame, t, np.array([2]), np.ones((1, 4)), feats[:1], np.ones(1))
+            if frame == 60:  # a remote label joins track 3: its evidence changes
+                agent.labels.add_link((0, 3), (4, 9))
+            if agent is plain:
+                agent._last_gallery = None  # always encoded afresh
+            agent.tick(frame, t)
+    assert len(fast_net.sent) == 7 and fast_net.sent == plain_net.sent
+    assert stamped == [2, 3, 5, 7]  # not after the book or the labels changed
+    first = decode_message(fast_net.sent[0])
+    again = decode_message(fast_net.sent[1])
+    assert isinstance(first, GalleryMessage) and isinstance(again, GalleryMessage)
+    assert (again.batch, again.created_at) == (first.batch + 1, 2.0)
+    np.testing.assert_array_equal(again.bins, first.bins)
