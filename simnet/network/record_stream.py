@@ -67,19 +67,25 @@ class RecordStream:
             If the block holds a row sent no later than one already written (the network
             broke the rule the stream relies on; the file would not be sorted).
         """
-        block = block.sort_values(SORT, kind="stable")
-        n = len(block)
+        self.write_columns({c: block[c].to_numpy() for c in [*self.log.columns, "row"]})
+
+    def write_columns(self, block: dict[str, np.ndarray]) -> None:
+        """:meth:`write` of a block given as columns (arrays of equal length): sorted by
+        ``(sent_at, id, dst)``, stable, as :meth:`pandas.DataFrame.sort_values` sorts."""
+        n = len(block["row"])
         if n == 0:
             return
-        first, last = float(block["sent_at"].iat[0]), float(block["sent_at"].iat[-1])
+        order = np.lexsort([block[c] for c in reversed(SORT)])  # stable, last key first
+        sent = block["sent_at"][order]
+        first, last = float(sent[0]), float(sent[-1])
         if not first > self.last_sent:
             raise RuntimeError(
                 f"messages: a row sent at {first} s was recorded after rows sent until "
                 f"{self.last_sent} s had been written"
             )
         self.last_sent = last
-        self.log.append(n, **{c: block[c].to_numpy() for c in self.log.columns})
-        self.rows.append(n, row=block["row"].to_numpy())
+        self.log.append(n, **{c: block[c][order] for c in self.log.columns})
+        self.rows.append(n, row=block["row"][order])
 
     def close(self) -> None:
         """Flush both files."""

@@ -47,6 +47,21 @@ _DTYPES = {
 WINDOW_ROWS = 4096
 
 
+def _head(column: list[Any], k: int) -> list[Any]:
+    """The first ``k`` stored items of a column (a plain list slice, also of a
+    :class:`RowColumn`)."""
+    return list.__getitem__(column, slice(0, k))
+
+
+def _column(values: Sequence[Any], dtype: str | None) -> np.ndarray:
+    """A column's values as an array of ``dtype`` (None: an object array)."""
+    if dtype is not None:
+        return np.array(values, dtype=dtype)
+    out = np.empty(len(values), object)
+    out[:] = values
+    return out
+
+
 class RowColumn(list):  # type: ignore[type-arg]
     """A list indexed by absolute row number: item ``i`` is stored at ``i - base``.
 
@@ -180,26 +195,28 @@ class RecordTable(Sequence[MessageRecord]):
             ok = np.flatnonzero(head_max < bound)
             k = int(ok[-1]) + 1 if len(ok) else 0
             if k:
-                self.stream_out.write(self._head_frame(k))
+                self.stream_out.write_columns(self._head_columns(k))
                 for col in self._cols:
                     col.drop_head(k)
         self._flush_at = max(self._window, 2 * len(self.dst))
 
-    def _head_frame(self, k: int) -> pd.DataFrame:
-        """The first ``k`` stored rows as a frame (plus their absolute ``row`` numbers)."""
+    def _head_columns(self, k: int) -> dict[str, np.ndarray]:
+        """The first ``k`` stored rows as columns (numbers in their table dtype, strings
+        as object arrays), plus their absolute ``row`` numbers."""
         head = list.__getitem__(self.meta, slice(0, k))
         shared = dict(zip(META, zip(*head, strict=True), strict=True))
-        cols: dict[str, Any] = {}
+        cols: dict[str, np.ndarray] = {}
         for name in COLUMNS:
-            if name in shared:
-                cols[name] = list(shared[name])
-            else:
-                cols[name] = list.__getitem__(getattr(self, name), slice(0, k))
+            values = shared[name] if name in shared else _head(getattr(self, name), k)
+            cols[name] = _column(values, _DTYPES.get(name))
         if self.with_attempts:
-            cols["attempts"] = list.__getitem__(self.attempts, slice(0, k))
-        frame = pd.DataFrame(cols).astype(_DTYPES)
-        frame["row"] = np.arange(self.dst.base, self.dst.base + k, dtype=np.int64)
-        return frame
+            cols["attempts"] = _column(_head(self.attempts, k), "int64")
+        cols["row"] = np.arange(self.dst.base, self.dst.base + k, dtype=np.int64)
+        return cols
+
+    def _head_frame(self, k: int) -> pd.DataFrame:
+        """The first ``k`` stored rows as a frame (plus their absolute ``row`` numbers)."""
+        return pd.DataFrame(self._head_columns(k))
 
     def close(self) -> None:
         """End of the run: every row is final; write the rest and close the files."""
