@@ -85,6 +85,7 @@ def communication_metrics(
     via = _via(m)
     on_air = _on_air(m)
     tx_bytes = _transmission_bytes(m, via, on_air)
+    pairs = _pairs(m)  # read by the delivery ratio of attempts and the latency
     per_node = {n: float(tx_bytes.get(n, 0.0)) / duration_s for n in nodes}
     total = float(tx_bytes.sum())
     return {
@@ -95,9 +96,9 @@ def communication_metrics(
         "transmissions": _transmissions(m, via, on_air),
         "attempts": len(m),
         "links": _links(m, via, on_air),
-        **delivery_ratios(m, intended),
+        **delivery_ratios(m, intended, pairs),
         "dropped": _dropped(m),
-        "latency_s": _latency(m),
+        "latency_s": _latency(m, pairs),
         "aoi_s": age_of_information(m, nodes, duration_s),
     }
 
@@ -189,8 +190,8 @@ def _pairs(m: pd.DataFrame) -> pd.DataFrame:
     )
 
 
-def _delivery_ratio(m: pd.DataFrame) -> float | None:
-    pairs = _pairs(m)
+def _delivery_ratio(m: pd.DataFrame, pairs: pd.DataFrame | None = None) -> float | None:
+    pairs = _pairs(m) if pairs is None else pairs
     if not len(pairs):
         return None
     return float(pairs["first"].notna().mean())
@@ -206,9 +207,10 @@ def _dropped(m: pd.DataFrame) -> dict[str, int]:
 
 
 def delivery_ratios(
-    messages: pd.DataFrame, intended: pd.DataFrame | None
+    messages: pd.DataFrame, intended: pd.DataFrame | None, pairs: pd.DataFrame | None = None
 ) -> dict[str, float | dict[str, float | None] | None]:
-    """Delivered over intended (message, recipient) pairs, overall and per kind.
+    """Delivered over intended (message, recipient) pairs, overall and per kind
+    (``pairs``: the messages' first arrival per (message, receiver), if already known).
 
     Returns
     -------
@@ -217,7 +219,7 @@ def delivery_ratios(
         ``delivery_ratio_of_attempts`` (see the module docstring).
     """
     m = messages
-    attempts = _delivery_ratio(m)
+    attempts = _delivery_ratio(m, pairs)
     if intended is None:
         return {"delivery_ratio": attempts, "delivery_ratio_of_attempts": attempts}
     ok = m["delivered_at"].notna().to_numpy() & (m["dst"] != m["src"]).to_numpy()
@@ -247,8 +249,8 @@ def delivery_ratios(
     }
 
 
-def _latency(m: pd.DataFrame) -> dict[str, float | None]:
-    pairs = _pairs(m)
+def _latency(m: pd.DataFrame, pairs: pd.DataFrame | None = None) -> dict[str, float | None]:
+    pairs = _pairs(m) if pairs is None else pairs
     lat = (pairs["first"] - pairs["sent_at"]).dropna().to_numpy(np.float64)
     if not len(lat):
         return {"mean": None, "p50": None, "p95": None, "p99": None}

@@ -798,6 +798,8 @@ class FusionAgent:
 
 def _evidence(keys: list[tuple[int, int]]) -> tuple[int, ...]:
     """A label set's keys flattened ``(node, track, node, track, ...)``."""
+    if len(keys) == 1:
+        return tuple(keys[0])
     return tuple(k for key in keys for k in key)
 
 

@@ -141,12 +141,18 @@ class GalleryCache:
             return False
         self.batch = batch
         rows = self._last_rows
-        self._release(self._pend_block[rows])
+        last = self._blocks.get(self._next_block - 1)
+        covered = last is not None and last[1] == len(rows)
+        if covered:  # the last batch's block still holds every row, in message order
+            del self._blocks[self._next_block - 1]
+        else:
+            self._release(self._pend_block[rows])
         new = self._next_block
         self._next_block += 1
         self._blocks[new] = [block, len(rows)]
         self._pend_block[rows] = new
-        self._pend_index[rows] = np.arange(len(rows))
+        if not covered:
+            self._pend_index[rows] = np.arange(len(rows))
         return True
 
     @staticmethod
