@@ -199,10 +199,11 @@ class GalleryCache:
             base = len(v.local_ids)
             for offset, i in enumerate(new):
                 self._rows[tids[i]] = base + offset
-            v.local_ids = _appended(v.local_ids, local_ids[new])
-            v.first_seen = _appended(v.first_seen, first_seen[new])
-            v.last_seen = _appended(v.last_seen, last_seen[new])
-            v.counts = _appended(v.counts, counts[new])
+            pick = slice(None) if len(new) == len(tids) else new  # all new: no index copy
+            v.local_ids = _appended(v.local_ids, local_ids[pick])
+            v.first_seen = _appended(v.first_seen, first_seen[pick])
+            v.last_seen = _appended(v.last_seen, last_seen[pick])
+            v.counts = _appended(v.counts, counts[pick])
             none = np.full(len(new), -1, np.int64)
             self._pend_block = _appended(self._pend_block, none)
             self._pend_index = _appended(self._pend_index, none)
