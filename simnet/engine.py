@@ -43,36 +43,24 @@ from trackers.ground_sort import GroundTracker
 ProgressFn = Callable[[float], None]
 
 
-#: Allocations between two young-generation collections during a run (CPython: 700).
-RUN_GC_THRESHOLD = 10_000
-
-
 @contextmanager
 def frozen_heap() -> Iterator[None]:
     """Leave every object that exists now out of the garbage collector's scans until the
-    block ends (:func:`gc.freeze`, then :func:`gc.unfreeze`), and collect the young
-    generation every :data:`RUN_GC_THRESHOLD` allocations instead of every 700.
+    block ends (:func:`gc.freeze`, then :func:`gc.unfreeze`).
 
     A built simulation holds hundreds of thousands of long-lived objects (1000 nodes:
-    ~390 k); every full collection during the run would walk them all again. And a run
-    allocates objects that live for milliseconds (deliveries, events, messages): collected
-    every 700 allocations, those still alive are promoted and walked again by the older
-    generations' collections (1000 drones, 10 s simulated: 1.1 s of collections → 0.5 s).
-    The run's garbage is almost all freed by reference counting; when a collection runs
-    never changes results. The freeze is left out if the caller has frozen objects already
-    (unfreezing would release theirs too); the thresholds are restored at the end.
+    ~390 k); every full collection during the run would walk them all again. Collection
+    order never changes results. Nothing is done if the caller has frozen objects already
+    (unfreezing would release theirs too).
     """
-    freeze = gc.get_freeze_count() == 0
-    if freeze:
-        gc.freeze()
-    old = gc.get_threshold()
-    gc.set_threshold(max(old[0], RUN_GC_THRESHOLD), *old[1:])
+    if gc.get_freeze_count():
+        yield
+        return
+    gc.freeze()
     try:
         yield
     finally:
-        gc.set_threshold(*old)
-        if freeze:
-            gc.unfreeze()
+        gc.unfreeze()
 
 
 @dataclass
