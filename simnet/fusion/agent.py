@@ -48,6 +48,8 @@ from simnet.fusion.messages import (
     MessageFormatError,
     ObservationMessage,
     decode_message,
+    dense_gallery,
+    restamp,
 )
 from simnet.fusion.positions import PositionParams, position_cost
 from simnet.fusion.registration import BiasModel, Registration, RegistrationParams
@@ -138,6 +140,8 @@ class FusionAgent:
         self.rng = rng
         self.spec = representation(cfg)
         self.labels = GlobalLabels()
+        #: per sender, the label evidence (bytes) of the last gallery applied
+        self._applied: dict[int, tuple[bytes, ...]] = {}
         self.stats = FusionStats()
         self._merge_views: dict[int, tuple[RemoteView, dict[int, int]] | None] | None = None
         self.ground_fn: GroundFn | None = None
@@ -178,6 +182,9 @@ class FusionAgent:
         self.batch = 0
         self.last_send_frame = 0
         self.sent_labels: dict[int, tuple[int, ...]] = {}  # track -> label evidence last sent
+        # (book version, rows, global ids, aliases) of the last gallery of book galleries
+        # sent, and its bytes
+        self._last_gallery: tuple[tuple[int, bytes, bytes, bytes], bytes] | None = None
         self.own_ground: dict[int, tuple[float, np.ndarray]] = {}  # track -> (time, row)
         self.remote_ground: dict[int, dict[int, tuple[float, np.ndarray]]] = {}
         self.registration = self._new_registration()
@@ -315,7 +322,8 @@ class FusionAgent:
 
     def global_ids(self, track_ids: np.ndarray) -> np.ndarray:
         """Current global ids ``(k,)`` of local tracks."""
-        return np.array([self.labels.global_id(self.index, int(k)) for k in track_ids], np.int64)
+        gid, me = self.labels.global_id, self.index
+        return np.array([gid(me, k) for k in track_ids.tolist()], np.int64)
 
     def tick(self, frame: int, t: float) -> None:
         """Once per batch: associate with what has arrived, then share own galleries."""
@@ -469,11 +477,24 @@ class FusionAgent:
 
     # --- sending --------------------------------------------------------------------------
 
-    def _aliases(self, track_ids: np.ndarray) -> np.ndarray:
+    def _label_sets(self, track_ids: np.ndarray) -> list[list[tuple[int, int]]]:
+        """The label set (sorted keys) of each own track of ``track_ids``."""
+        members, me = self.labels.members, self.index
+        return [members((me, tid)) for tid in track_ids.tolist()]
+
+    def _aliases(
+        self, track_ids: np.ndarray, sets: list[list[tuple[int, int]]] | None = None
+    ) -> np.ndarray:
+        """Label evidence of ``track_ids`` as alias rows (``sets``: their
+        :meth:`_label_sets`, if already known)."""
+        if sets is None:
+            sets = self._label_sets(track_ids)
         out = []
-        for row, tid in enumerate(track_ids.tolist()):
+        for row, (tid, keys) in enumerate(zip(track_ids.tolist(), sets, strict=True)):
+            if len(keys) == 1 and keys[0] == (self.index, tid):
+                continue  # a track alone in its set has no aliases
             me = (self.index, tid)
-            others = [k for k in self.labels.members(me) if k != me][:MAX_ALIASES]
+            others = [k for k in keys if k != me][:MAX_ALIASES]
             out += [(row, node, track) for node, track in others]
         return np.array(out, ALIAS_DTYPE) if out else np.zeros(0, ALIAS_DTYPE)
 
@@ -493,50 +514,75 @@ class FusionAgent:
         return rows
 
     def _broadcast_tracks(
-        self, rows: np.ndarray, t: float, bins: np.ndarray, counts: np.ndarray, kind: str
+        self,
+        rows: np.ndarray,
+        t: float,
+        kind: str,
+        bins: np.ndarray | None = None,
+        counts: np.ndarray | None = None,
     ) -> np.ndarray:
-        """One gallery message (or, with L = D = 0, a label-only one) for book ``rows``."""
+        """One gallery message (or, with L = D = 0, a label-only one) for book ``rows``;
+        ``bins`` and ``counts`` None: the book's galleries of those rows."""
         ids = self.book.ids[rows]
+        sets = self._label_sets(ids)  # the labels do not change while the message is built
         ground = None
         if kind == "gallery" and self.cfg.shares_positions:
             ground = self._ground_rows(self.own_ground, ids)[0]
-        msg = GalleryMessage(
-            sender=self.index,
-            batch=self.batch,
-            created_at=t,
-            local_ids=ids,
-            global_ids=self.global_ids(ids),
-            first_seen=self.book.first_seen[rows],
-            last_seen=self.book.last_seen[rows],
-            boxes=self.book.boxes[rows],
-            counts=counts,
-            bins=bins,
-            aliases=self._aliases(ids),
-            precision=self.cfg.precision,
-            sparse=kind == "gallery" and self.spec.kind == "full",
-            ground=ground,
-            compact=self.cfg.policy == "positions",  # the cheapest message: version 4
-        )
-        self.out.send(msg.encode(), kind)
+        global_ids, aliases = self.global_ids(ids), self._aliases(ids, sets)
+        key = None
+        if bins is None and ground is None:  # a message of book galleries alone
+            key = (self.book.version, rows.tobytes(), global_ids.tobytes(), aliases.tobytes())
+        if key is not None and self._last_gallery is not None and self._last_gallery[0] == key:
+            payload = restamp(self._last_gallery[1], self.batch, t)
+        else:
+            if bins is None:
+                bins, counts = self.book.bins(rows)
+                bins = bins[..., : self.cfg.feature_dim]
+            msg = GalleryMessage(
+                sender=self.index,
+                batch=self.batch,
+                created_at=t,
+                local_ids=ids,
+                global_ids=global_ids,
+                first_seen=self.book.first_seen[rows],
+                last_seen=self.book.last_seen[rows],
+                boxes=self.book.boxes[rows],
+                counts=counts,
+                bins=bins,
+                aliases=aliases,
+                precision=self.cfg.precision,
+                sparse=kind == "gallery" and self.spec.kind == "full",
+                ground=ground,
+                compact=self.cfg.policy == "positions",  # the cheapest message: version 4
+            )
+            payload = msg.encode()
+        if key is not None:
+            self._last_gallery = (key, payload)
+        self.out.send(payload, kind)
         self.stats.sent += 1
-        for tid in ids.tolist():
-            self.sent_labels[tid] = self._label_evidence(tid)
+        for tid, keys in zip(ids.tolist(), sets, strict=True):
+            self.sent_labels[tid] = _evidence(keys)
         return ids
 
     def _send_galleries(self, frame: int, t: float) -> np.ndarray:
-        """Broadcast the galleries of the selected tracks; returns their ids."""
+        """Broadcast the galleries of the selected tracks; returns their ids.
+
+        A node that has seen nothing new since its last batch (the same book, rows and
+        label evidence) sends its last gallery message again with the new batch number
+        and time (:func:`~simnet.fusion.messages.restamp`): the same bytes as encoding it
+        afresh.
+        """
         rows = self._selected_rows(frame, t)
         if len(rows) == 0:
             return np.zeros(0, np.int64)
         if self.cfg.policy == "positions":
             k = len(rows)
             bins, counts = np.zeros((k, 0, 0), np.float32), np.zeros((k, 0), np.int64)
-            return self._broadcast_tracks(rows, t, bins, counts, "gallery")
-        bins, counts = self.book.bins(rows)
-        return self._broadcast_tracks(rows, t, bins[..., : self.cfg.feature_dim], counts, "gallery")
+            return self._broadcast_tracks(rows, t, "gallery", bins, counts)
+        return self._broadcast_tracks(rows, t, "gallery")
 
     def _label_evidence(self, track: int) -> tuple[int, ...]:
-        return tuple(k for key in self.labels.members((self.index, track)) for k in key)
+        return _evidence(self.labels.members((self.index, track)))
 
     def _send_labels(self, t: float, exclude: np.ndarray) -> None:
         """Label evidence of tracks whose label set changed since it was last sent.
@@ -547,10 +593,11 @@ class FusionAgent:
         """
         n = len(self.book)
         rows = np.flatnonzero(self.book.last_seen[:n] >= t - self.cfg.cache_ttl_s)
-        ids = np.setdiff1d(self.book.ids[rows], exclude)
+        skip = set(exclude.tolist())
+        ids = sorted(set(self.book.ids[rows].tolist()) - skip)  # as np.setdiff1d: sorted
         changed = [
             tid
-            for tid in ids.tolist()
+            for tid in ids
             if self._label_evidence(tid) != self.sent_labels.get(tid, (self.index, tid))
         ]
         if not changed:
@@ -558,7 +605,7 @@ class FusionAgent:
         rows = np.array([self.book.rows[tid] for tid in changed], np.int64)
         k = len(rows)
         empty_bins = np.zeros((k, 0, 0), np.float32)
-        self._broadcast_tracks(rows, t, empty_bins, np.zeros((k, 0), np.int64), "control")
+        self._broadcast_tracks(rows, t, "control", empty_bins, np.zeros((k, 0), np.int64))
 
     def _send_detections(
         self, frame: int, t: float, dets: Detections, track_of: np.ndarray, s2t: np.ndarray
@@ -623,6 +670,8 @@ class FusionAgent:
         if unwrapped is None:
             return
         delivery = unwrapped
+        if self._renew_gallery(delivery.payload):
+            return
         try:
             msg = decode_message(delivery.payload, lazy=True)
         except MessageFormatError:
@@ -643,6 +692,25 @@ class FusionAgent:
         else:
             self._store_detections(msg)
         self.dirty.add(msg.sender)
+
+    def _renew_gallery(self, data: bytes) -> bool:
+        """Receive a gallery message whose wire records (tracks, labels, lifetimes, boxes,
+        counts, aliases) repeat those of the sender's last cached batch — a sender that
+        has seen nothing new — from its header alone: its features replace the pending
+        ones. Applying its labels and aliases again would change nothing (the evidence is
+        already held), nor would rewriting the cache's rows. False for any other message
+        (decode it then).
+        """
+        head = dense_gallery(data)
+        if head is None:
+            return False
+        sender, batch, block = head
+        cache = self.remote.get(sender)
+        if cache is None or sender == self.index or cache.renew(batch, block) is None:
+            return False
+        self.stats.received += 1  # a stale batch too, as when decoded
+        self.dirty.add(sender)
+        return True
 
     def _apply_aliases(self, sender: int, ids: np.ndarray, aliases: np.ndarray) -> None:
         for row, node, track in aliases.tolist():
@@ -665,7 +733,22 @@ class FusionAgent:
         self._apply_labels(msg)
 
     def _apply_labels(self, msg: GalleryMessage) -> None:
-        """Lifetimes and current labels of the sender's tracks."""
+        """Lifetimes and current labels of the sender's tracks.
+
+        Evidence only grows (lifetimes widen, link costs only fall), and applying what the
+        labels already hold changes nothing; so a message whose tracks, labels and
+        lifetimes are byte for byte those of the last one applied from its sender (a
+        sender repeating old tracks) is not applied again.
+        """
+        evidence = (
+            msg.local_ids.tobytes(),
+            msg.global_ids.tobytes(),
+            msg.first_seen.tobytes(),
+            msg.last_seen.tobytes(),
+        )
+        if self._applied.get(msg.sender) == evidence:
+            return
+        self._applied[msg.sender] = evidence
         for local, gid, first, last in zip(
             msg.local_ids.tolist(),
             msg.global_ids.tolist(),
@@ -815,6 +898,13 @@ class FusionAgent:
             bins[i] = total / np.maximum(n, 1)[:, None]
             counts[i] = n
         return bins.astype(np.float32), counts.astype(np.int64)
+
+
+def _evidence(keys: list[tuple[int, int]]) -> tuple[int, ...]:
+    """A label set's keys flattened ``(node, track, node, track, ...)``."""
+    if len(keys) == 1:
+        return tuple(keys[0])
+    return tuple(k for key in keys for k in key)
 
 
 def _s2t(dets: Detections) -> np.ndarray:

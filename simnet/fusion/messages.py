@@ -66,6 +66,7 @@ from __future__ import annotations
 
 import struct
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 
@@ -122,7 +123,9 @@ def vector_bytes(dim: int, precision: str) -> int:
     return {"fp32": 4 * dim, "fp16": 2 * dim, "int8": dim + 4}[precision]
 
 
+@lru_cache(maxsize=64)
 def _track_dtype(n_slots: int) -> np.dtype:
+    """Record of one track in a version 1-2 gallery message (one dtype per slot count)."""
     return np.dtype(
         [
             ("local_id", "<u4"),
@@ -135,7 +138,9 @@ def _track_dtype(n_slots: int) -> np.dtype:
     )
 
 
+@lru_cache(maxsize=64)
 def _compact_track_dtype(n_slots: int) -> np.dtype:
+    """Record of one track in a compact (version 4) gallery message."""
     return np.dtype(
         [
             ("local_id", "<u4"),
@@ -149,6 +154,13 @@ def _compact_track_dtype(n_slots: int) -> np.dtype:
 
 def _empty_aliases() -> np.ndarray:
     return np.zeros(0, ALIAS_DTYPE)
+
+
+@lru_cache(maxsize=256)
+def _placeholder(k: int, n_slots: int, dim: int) -> np.ndarray:
+    """A read-only all-zero float32 array ``(k, L, D)`` (no memory of its own), shared by
+    every lazily decoded message of that shape."""
+    return np.broadcast_to(np.float32(0), (k, n_slots, dim))
 
 
 @dataclass(frozen=True)
@@ -292,7 +304,7 @@ class GalleryMessage:
             raise MessageFormatError(f"gallery message of {len(data)} bytes has a bad length")
         block = FeatureBlock(data, off, k, n_slots, dim, precision, counts if sparse else None)
         if lazy:
-            bins = np.broadcast_to(np.float32(0), (k, n_slots, dim))
+            bins = _placeholder(k, n_slots, dim)
         else:
             bins, block = block.decode(), None
         return cls(
@@ -351,6 +363,45 @@ class FeatureBlock:
         bins = np.zeros((k, n_slots, dim), np.float32)
         bins[filled] = vectors
         return bins
+
+    @property
+    def records(self) -> bytes:
+        """The message's bytes before the features, less sender, batch and creation time
+        (layout, track records, aliases, ground block): two gallery messages with the same
+        ``records`` differ only in those three fields and in their features."""
+        return self.data[2:4] + self.data[_RECORDS_START : self.offset]
+
+
+_RECORDS_START = 18  # a gallery header's prefix, sender, batch and created_at come first
+_STAMP = struct.Struct("<Id")  # a gallery header's batch and created_at, at byte 6
+
+
+def restamp(data: bytes, batch: int, created_at: float) -> bytes:
+    """The gallery message ``data`` with a new batch number and creation time, s: the bytes
+    :meth:`GalleryMessage.encode` gives for the same message with those two fields changed."""
+    return data[:6] + _STAMP.pack(batch, created_at) + data[_RECORDS_START:]
+
+
+def dense_gallery(data: bytes) -> tuple[int, int, FeatureBlock] | None:
+    """Sender, batch and still-encoded features of a dense gallery message with slots and
+    no ground block, from its header alone; None for any other message (or a malformed
+    one): :func:`decode_message` it then.
+
+    The lengths are checked as :meth:`GalleryMessage.decode` checks them; the track records
+    and aliases are not parsed (see :attr:`FeatureBlock.records`).
+    """
+    if len(data) < GALLERY_HEADER_BYTES or data[:2] != MAGIC or data[3] != KIND_GALLERY:
+        return None
+    _, version, _, sender, batch, _, k, n_slots, dim, prec, flags, n_alias = (
+        _GALLERY_HEADER.unpack_from(data)
+    )
+    if version not in (1, 2) or flags or n_slots == 0 or prec not in _PRECISION_NAMES:
+        return None
+    precision = _PRECISION_NAMES[prec]
+    off = GALLERY_HEADER_BYTES + k * _track_dtype(n_slots).itemsize + n_alias * ALIAS_DTYPE.itemsize
+    if len(data) != off + k * n_slots * vector_bytes(dim, precision):
+        return None
+    return sender, batch, FeatureBlock(data, off, k, n_slots, dim, precision, None)
 
 
 @dataclass(frozen=True)
