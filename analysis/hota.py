@@ -55,8 +55,10 @@ class HotaResult:
         }
 
 
-def _pair_scores(seq: AlignedSequence) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Matching score per pair, pair-key index, unique keys and per-id detection counts."""
+def normalised_similarity(seq: AlignedSequence) -> np.ndarray:
+    """Each pair's IoU over its frame's row sum plus column sum minus itself ``(P,)``:
+    HOTA's per-frame share of the pair in the global alignment score (0 where that
+    denominator is not above ``EPS``)."""
     sim = seq.pair_iou
     row_sum = np.bincount(seq.pair_gt, weights=sim, minlength=seq.n_gt)
     col_sum = np.bincount(seq.pair_res, weights=sim, minlength=seq.n_res)
@@ -64,6 +66,12 @@ def _pair_scores(seq: AlignedSequence) -> tuple[np.ndarray, np.ndarray, np.ndarr
     ok = denom > EPS
     sim_iou = np.zeros_like(sim)
     sim_iou[ok] = sim[ok] / denom[ok]
+    return sim_iou
+
+
+def _pair_scores(seq: AlignedSequence) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Matching score per pair, pair-key index, unique keys and per-id detection counts."""
+    sim_iou = normalised_similarity(seq)
     n_t = max(1, seq.n_res_ids)
     keys, inverse = np.unique(
         seq.gt_id[seq.pair_gt] * n_t + seq.res_id[seq.pair_res], return_inverse=True
@@ -73,7 +81,7 @@ def _pair_scores(seq: AlignedSequence) -> tuple[np.ndarray, np.ndarray, np.ndarr
     res_count = np.bincount(seq.res_id, minlength=seq.n_res_ids).astype(np.float64)
     kg, kt = np.divmod(keys, n_t)
     alignment = potential / (gt_count[kg] + res_count[kt] - potential)
-    return alignment[inverse] * sim, inverse, keys, np.stack([gt_count[kg], res_count[kt]])
+    return alignment[inverse] * seq.pair_iou, inverse, keys, np.stack([gt_count[kg], res_count[kt]])
 
 
 def hota_matches(seq: AlignedSequence, score: np.ndarray) -> np.ndarray:

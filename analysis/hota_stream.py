@@ -24,7 +24,14 @@ import numpy as np
 from analysis.clear_stream import grow
 from analysis.exact_sum import StreamSum
 from analysis.frames import AlignedSequence
-from analysis.hota import ALPHAS, HotaResult, empty_hota, hota_from_counts, hota_matches
+from analysis.hota import (
+    ALPHAS,
+    HotaResult,
+    empty_hota,
+    hota_from_counts,
+    hota_matches,
+    normalised_similarity,
+)
 from analysis.iou import EPS
 
 _SHIFT = np.int64(1 << 32)
@@ -73,13 +80,7 @@ class HotaStream:
         gt, res : ndarray, shape (G,) / (R,), int64
             Slot of each ground-truth / tracker row.
         """
-        sim = seq.pair_iou
-        row_sum = np.bincount(seq.pair_gt, weights=sim, minlength=seq.n_gt)
-        col_sum = np.bincount(seq.pair_res, weights=sim, minlength=seq.n_res)
-        denom = row_sum[seq.pair_gt] + col_sum[seq.pair_res] - sim
-        ok = denom > EPS
-        sim_iou = np.zeros_like(sim)
-        sim_iou[ok] = sim[ok] / denom[ok]
+        sim_iou = normalised_similarity(seq)
         slots = self._pair_slots(seq, gt, res)
         self.potential = grow(self.potential, len(self._key))
         np.add.at(self.potential, slots, sim_iou)  # in pair order, as one bincount

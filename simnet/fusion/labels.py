@@ -65,7 +65,6 @@ def _node(g: int) -> int:
 
 Span = tuple[float, float]
 Entry = tuple[float, int, int]  # (cost, smaller id, larger id): the canonical link order
-FIRST: Entry = (-math.inf, -1, -1)  # before every entry: resolve it all
 
 
 def _clash(small: dict[int, list[Span]], large: dict[int, list[Span]]) -> bool:
@@ -162,8 +161,6 @@ class GlobalLabels:
         if g not in self._comp_of:
             return
         comp = self._comps[self._comp(g)]
-        if comp.start == FIRST:
-            return
         # Lifetimes only grow, so cannot-links only appear. One between keys of different
         # current sets changes nothing: the sets at every point of the canonical order are
         # finer than the current ones (also while a later part awaits resolution: the

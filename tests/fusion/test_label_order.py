@@ -89,35 +89,53 @@ def _reference(
     return rep
 
 
+class _Mirror:
+    """Labels fed with evidence, beside the evidence itself for :func:`_reference`."""
+
+    def __init__(self) -> None:
+        self.lab = GlobalLabels()
+        self.links: dict[tuple, float] = {}
+        self.life: dict[tuple, tuple[float, float]] = {}
+
+    def lifetime(self, k: tuple, first: float, last: float) -> None:
+        self.lab.note_lifetime(k, first, last)
+        old = self.life.get(k)
+        self.life[k] = (first, last) if old is None else (min(old[0], first), max(old[1], last))
+
+    def link(self, a: tuple, b: tuple, cost: float) -> None:
+        self.lab.add_link(a, b, cost)
+        self.links[(a, b)] = min(cost, self.links.get((a, b), float("inf")))
+
+    def check(self) -> None:
+        """The incremental labels equal the brute-force canonical resolution so far."""
+        ref = _reference(self.links, self.life)
+        assert {k: self.lab.find(k) for k in ref} == ref
+
+
+def _random_pair(rng: np.random.Generator, keys: list[tuple]) -> tuple[tuple, tuple]:
+    i, j = rng.choice(len(keys), 2, replace=False)
+    return min(keys[i], keys[j]), max(keys[i], keys[j])
+
+
 @pytest.mark.parametrize("seed", range(40))
 def test_incremental_labels_equal_the_canonical_resolution(seed: int) -> None:
     """Random evidence (3 nodes, few tracks, repeated links at new costs, remote links,
     lifetimes that grow while links arrive, track id -1 included), read back after every
     step: the incremental labels equal the brute-force canonical resolution so far."""
     rng = np.random.default_rng(seed)
-    lab = GlobalLabels()
-    links: dict[tuple, float] = {}
-    life: dict[tuple, tuple[float, float]] = {}
+    m = _Mirror()
     keys = [(n, t) for n in range(3) for t in range(-1, 4)]  # -1: unassigned track id
     for _ in range(60):
         if rng.random() < 0.4:
             k = keys[rng.integers(len(keys))]
             t0 = float(rng.integers(0, 20))
-            first, last = t0, t0 + float(rng.integers(0, 4))
-            lab.note_lifetime(k, first, last)
-            old = life.get(k)
-            life[k] = (first, last) if old is None else (min(old[0], first), max(old[1], last))
+            m.lifetime(k, t0, t0 + float(rng.integers(0, 4)))
         else:
-            i, j = rng.choice(len(keys), 2, replace=False)
-            a, b = min(keys[i], keys[j]), max(keys[i], keys[j])
-            cost = float("inf") if rng.random() < 0.3 else float(rng.integers(0, 8))
-            lab.add_link(a, b, cost)
-            links[(a, b)] = min(cost, links.get((a, b), float("inf")))
+            a, b = _random_pair(rng, keys)
+            m.link(a, b, float("inf") if rng.random() < 0.3 else float(rng.integers(0, 8)))
         if rng.random() < 0.5:
-            ref = _reference(links, life)
-            assert {k: lab.find(k) for k in ref} == ref
-    ref = _reference(links, life)
-    assert {k: lab.find(k) for k in ref} == ref
+            m.check()
+    m.check()
 
 
 @pytest.mark.parametrize("seed", range(30))
@@ -126,32 +144,23 @@ def test_growing_lifetimes_between_rare_reads_give_the_canonical_resolution(seed
     so rare that most lifetime changes land while part of a component awaits resolution:
     the labels still equal the brute-force canonical resolution."""
     rng = np.random.default_rng(1000 + seed)
-    lab = GlobalLabels()
-    links: dict[tuple, float] = {}
-    life: dict[tuple, tuple[float, float]] = {}
+    m = _Mirror()
     keys = [(n, t) for n in range(4) for t in range(8)]
     for _ in range(300):
         if rng.random() < 0.5:
             k = keys[rng.integers(len(keys))]
-            old = life.get(k)
+            old = m.life.get(k)
             if old is None or rng.random() < 0.1:
                 t0 = float(rng.integers(0, 30))
-                first, last = t0, t0 + float(rng.integers(0, 3))
+                m.lifetime(k, t0, t0 + float(rng.integers(0, 3)))
             else:
-                first, last = old[0], old[1] + float(rng.integers(1, 3))  # seen again
-            lab.note_lifetime(k, first, last)
-            life[k] = (first, last) if old is None else (min(old[0], first), max(old[1], last))
+                m.lifetime(k, old[0], old[1] + float(rng.integers(1, 3)))  # seen again
         else:
-            i, j = rng.choice(len(keys), 2, replace=False)
-            a, b = min(keys[i], keys[j]), max(keys[i], keys[j])
-            cost = float("inf") if rng.random() < 0.5 else float(rng.integers(0, 20))
-            lab.add_link(a, b, cost)
-            links[(a, b)] = min(cost, links.get((a, b), float("inf")))
+            a, b = _random_pair(rng, keys)
+            m.link(a, b, float("inf") if rng.random() < 0.5 else float(rng.integers(0, 20)))
         if rng.random() < 0.08:
-            ref = _reference(links, life)
-            assert {k: lab.find(k) for k in ref} == ref
-    ref = _reference(links, life)
-    assert {k: lab.find(k) for k in ref} == ref
+            m.check()
+    m.check()
 
 
 @pytest.mark.parametrize("seed", range(40))
@@ -160,29 +169,21 @@ def test_links_learnt_again_at_lower_costs_give_the_canonical_resolution(seed: i
     link out of its decided place), with lifetimes and rare reads: the labels still equal
     the brute-force canonical resolution."""
     rng = np.random.default_rng(5000 + seed)
-    lab = GlobalLabels()
-    links: dict[tuple, float] = {}
-    life: dict[tuple, tuple[float, float]] = {}
+    m = _Mirror()
     keys = [(n, t) for n in range(3) for t in range(4)]
     pool = [tuple(sorted((keys[i], keys[j]))) for i, j in rng.integers(0, len(keys), (14, 2))]
     pool = [p for p in pool if p[0] != p[1]]
     for k in keys:
         t0 = float(rng.integers(0, 12))
-        lab.note_lifetime(k, t0, t0 + float(rng.integers(0, 4)))
-        life[k] = lab._life[k[0] * 1_000_000 + k[1]]
+        m.lifetime(k, t0, t0 + float(rng.integers(0, 4)))
     for _ in range(150):
         if rng.random() < 0.15:
             k = keys[rng.integers(len(keys))]
-            old = life[k]
-            lab.note_lifetime(k, old[0], old[1] + 1.0)
-            life[k] = (old[0], old[1] + 1.0)
+            first, last = m.life[k]
+            m.lifetime(k, first, last + 1.0)
         else:
             a, b = pool[rng.integers(len(pool))]
-            cost = float(rng.integers(0, 30)) if rng.random() < 0.9 else float("inf")
-            lab.add_link(a, b, cost)
-            links[(a, b)] = min(cost, links.get((a, b), float("inf")))
+            m.link(a, b, float(rng.integers(0, 30)) if rng.random() < 0.9 else float("inf"))
         if rng.random() < 0.1:
-            ref = _reference(links, life)
-            assert {k: lab.find(k) for k in ref} == ref
-    ref = _reference(links, life)
-    assert {k: lab.find(k) for k in ref} == ref
+            m.check()
+    m.check()
