@@ -187,3 +187,37 @@ def test_links_learnt_again_at_lower_costs_give_the_canonical_resolution(seed: i
         if rng.random() < 0.1:
             m.check()
     m.check()
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_tracks_streamed_in_time_give_the_canonical_resolution(seed: int) -> None:
+    """Evidence as a run makes it: tracks born and ended over time on four nodes, links
+    mostly between tracks alive at once (some to a long-gone track, some remote), so the
+    evidence grows into one large component while its sets stay small and most of it is
+    untouched by each new link: the labels still equal the brute-force resolution."""
+    rng = np.random.default_rng(7000 + seed)
+    m = _Mirror()
+    live: dict[tuple, float] = {}
+    born = dict.fromkeys(range(4), 0)
+    for step in range(400):
+        t = 0.25 * step
+        for n in range(4):
+            if rng.random() < 0.15:
+                live[(n, born[n])] = t
+                m.lifetime((n, born[n]), t, t)
+                born[n] += 1
+        for k, first in list(live.items()):
+            if rng.random() < 0.1:
+                del live[k]
+            else:
+                m.lifetime(k, first, t)
+        keys = sorted(live)
+        if len(keys) > 2 and rng.random() < 0.8:
+            a, b = _random_pair(rng, keys)
+            gone = [k for k in m.life if k[0] != a[0] and k not in live]
+            if gone and rng.random() < 0.2:
+                a, b = sorted((a, gone[rng.integers(len(gone))]))
+            m.link(a, b, float(rng.integers(0, 50)) if rng.random() < 0.8 else float("inf"))
+        if rng.random() < 0.3:
+            m.check()
+    m.check()
