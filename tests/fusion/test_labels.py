@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import math
+
 import networkx as nx
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -144,3 +147,26 @@ def test_a_lifetime_learnt_later_undoes_a_union_it_forbids() -> None:
     lab.note_lifetime((0, 1), 0.0, 10.0)
     lab.note_lifetime((0, 2), 5.0, 12.0)
     assert lab.find((0, 2)) == (0, 2) and lab.find((1, 7)) == (0, 1)
+
+
+@pytest.mark.parametrize("arrival", [0, 1])
+def test_equal_costs_are_ordered_by_the_keys(arrival: int) -> None:
+    """Two remote links (no cost) from one key to two co-existing tracks of one node:
+    the link to the smaller key comes first in the order and wins, in either arrival
+    order; the same with equal own costs and the other key shared."""
+    for cost in (math.inf, 0.4):
+        lab = GlobalLabels()
+        lab.note_lifetime((1, 3), 0.0, 10.0)
+        lab.note_lifetime((1, 8), 5.0, 12.0)  # co-exists with (1, 3)
+        links = [((0, 5), (1, 8)), ((0, 5), (1, 3))]
+        for a, b in links[arrival:] + links[:arrival]:
+            lab.add_link(a, b, cost)
+        assert lab.find((0, 5)) == (0, 5) and lab.members((0, 5)) == [(0, 5), (1, 3)]
+        assert lab.find((1, 8)) == (1, 8) and lab.refused == 1
+        lab = GlobalLabels()
+        lab.note_lifetime((0, 3), 0.0, 10.0)
+        lab.note_lifetime((0, 8), 5.0, 12.0)  # co-exists with (0, 3)
+        links = [((0, 8), (2, 5)), ((0, 3), (2, 5))]
+        for a, b in links[arrival:] + links[:arrival]:
+            lab.add_link(a, b, cost)
+        assert lab.members((2, 5)) == [(0, 3), (2, 5)] and lab.refused == 1
