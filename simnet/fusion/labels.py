@@ -56,6 +56,7 @@ def _overlap(a: tuple[float, float] | None, b: tuple[float, float] | None) -> bo
 # (for tracks in [-ID_STRIDE/2, ID_STRIDE/2), -1 included), and cheaper to hash and compare
 # than tuples on the hot paths.
 _HALF = ID_STRIDE // 2
+_PACK = 1 << 40  # a link's two ids as one int: ids of up to ~550,000 nodes
 
 
 def _key(g: int) -> Key:
@@ -98,7 +99,9 @@ class GlobalLabels:
 
     def __init__(self) -> None:
         self._life: dict[int, Span] = {}
-        self._link: dict[tuple[int, int], int] = {}  # (smaller id, larger id) -> link index
+        # (smaller id, larger id), packed into one int (a tuple would take ~64 more bytes per
+        # link: millions in an hour-long run) -> link index
+        self._link: dict[int, int] = {}
         # per link: cost, the two keys' global ids and local indices
         self._cost = _Grow(np.float64)
         self._ga, self._gb = _Grow(np.int64), _Grow(np.int64)
@@ -177,7 +180,7 @@ class GlobalLabels:
             return
         if ga > gb:
             ga, gb = gb, ga
-        link = (ga, gb)
+        link = ga * _PACK + gb  # unique for |ids| < _PACK / 2
         i = self._link.get(link)
         if i is None:
             self._link[link] = i = self._cost.append(cost)
