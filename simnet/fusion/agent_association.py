@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from simnet.fusion.cache import RemoteView
+from simnet.fusion.labels import ID_STRIDE
 from simnet.fusion.messages import GalleryMessage
 from simnet.fusion.positions import position_cost
 from trackers.association import match, time_gate, weighted_bin_distance
@@ -234,25 +235,23 @@ class AgentAssociation:
                 continue
             if sender not in known:
                 view = self._view(sender, now)
+                base = sender * ID_STRIDE  # cache rows by the tracks' global ids
                 known[sender] = (
                     None
                     if view is None or not len(view.local_ids)
-                    else (view, {t: j for j, t in enumerate(view.local_ids.tolist())})
+                    else (view, {base + t: j for j, t in enumerate(view.local_ids.tolist())})
                 )
             entry = known[sender]
             if entry is not None:
                 views[sender] = entry
         if not views:
             return bins, counts
+        # the cache row of every key any of these senders holds: (sender, row) by global id
+        row_of = {g: (s, j) for s, (_, rows_by) in views.items() for g, j in rows_by.items()}
         bins, counts = bins.astype(np.float64), counts.astype(np.float64)
         for i, tid in enumerate(self.book.ids[rows].tolist()):
             # the received galleries labelled like this track, by sender then cache row
-            extra = []
-            for sender, track in self.labels.members((self.index, tid)):
-                entry = views.get(sender)
-                j = None if entry is None else entry[1].get(track)
-                if j is not None:
-                    extra.append((sender, j))
+            extra = [hit for g in self.labels.member_ids(self.index, tid) if (hit := row_of.get(g))]
             if not extra:
                 continue
             extra.sort()

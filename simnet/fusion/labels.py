@@ -336,6 +336,11 @@ class GlobalLabels:
         """Every key in the set of ``key``, sorted."""
         return [_key(g) for g in self._members(key)]
 
+    def member_ids(self, node: int, track: int) -> list[int]:
+        """The global ids (:func:`key_to_global`) of every key in the set of ``(node,
+        track)``, sorted; the list is the labels' own: do not modify it."""
+        return self._members((node, track))
+
     def global_id(self, node: int, track: int) -> int:
         """The integer global id of a node's local track."""
         return self._find(node * ID_STRIDE + track)
