@@ -348,21 +348,13 @@ def cross_distance(
         d2 = d2.reshape(ka, L, kb, L)
         mask = ha[:, :, None, None] & hb[None, None, :, :]
         return np.sqrt(np.where(mask, d2, np.inf).min(axis=(1, 3)).astype(np.float64))
-    a = bins_a.astype(np.float64)
-    b = bins_b.astype(np.float64)
-    both = ha[:, None, :] & hb[None, :, :]  # (ka, kb, L)
-    # squared distances only where both galleries hold the bin: per bin s, the block of
-    # (tracks of a with s) x (tracks of b with s); each entry is the same sum over D as in
-    # the full (ka, kb, L, D) difference, so the result is bit-identical
-    per_bin = np.zeros((ka, kb, L))
-    for s in range(L):
-        ia, jb = np.flatnonzero(ha[:, s]), np.flatnonzero(hb[:, s])
-        if len(ia) and len(jb):
-            diff = a[ia, s][:, None, :] - b[jb, s][None, :, :]
-            np.multiply(diff, diff, out=diff)
-            per_bin[ia[:, None], jb[None, :], s] = diff.sum(-1)
-    n_shared = both.sum(-1)
-    sum_sq = per_bin.sum(-1)
+    from trackers.gallery_kernel import shared_bin_sq
+
+    a = np.ascontiguousarray(bins_a, np.float64)
+    b = np.ascontiguousarray(bins_b, np.float64)
+    # squared distances only where both galleries hold the bin, each summed as NumPy sums
+    # the full (ka, kb, L, D) difference over D and then over L (compiled: the same bits)
+    sum_sq, n_shared = shared_bin_sq(a, ha, b, hb)
     with np.errstate(divide="ignore", invalid="ignore"):
         d = np.sqrt(L * sum_sq / n_shared)
     empty = (~ha.any(-1))[:, None] | (~hb.any(-1))[None, :]
