@@ -255,14 +255,27 @@ class AgentAssociation:
             if not extra:
                 continue
             extra.sort()
-            total = bins[i] * counts[i][:, None]
-            n = counts[i].copy()
-            for sender, j in extra:
+            parts, n = [(bins[i] * counts[i][:, None])[None]], counts[i].copy()
+            for sender, js in _by_sender(extra):
                 view = views[sender][0]
-                b, c = view.bins[j], view.counts[j]
-                if b.shape == total.shape:
-                    total += b * c[:, None]
-                    n += c
+                if view.bins.shape[1:] == bins.shape[1:]:
+                    c = view.counts[js]
+                    parts.append(view.bins[js] * c[:, :, None])
+                    n += c.sum(0)  # whole counts: exact in any order
+            # the weighted galleries added one after the other, in this order: a
+            # cumulative sum's last row is that sequence of additions, in one call
+            total = np.cumsum(np.concatenate(parts), axis=0)[-1] if len(parts) > 1 else parts[0][0]
             bins[i] = total / np.maximum(n, 1)[:, None]
             counts[i] = n
         return bins.astype(np.float32), counts.astype(np.int64)
+
+
+def _by_sender(extra: list[tuple[int, int]]) -> list[tuple[int, list[int]]]:
+    """Sorted ``(sender, cache row)`` pairs grouped: ``(sender, rows)`` in order."""
+    out: list[tuple[int, list[int]]] = []
+    for sender, j in extra:
+        if out and out[-1][0] == sender:
+            out[-1][1].append(j)
+        else:
+            out.append((sender, [j]))
+    return out
