@@ -32,7 +32,9 @@ def _galleries(rng: np.random.Generator, k: int, L: int, D: int) -> tuple[np.nda
     return bins, counts
 
 
-@pytest.mark.parametrize(("L", "D"), [(1, 5), (6, 8), (6, 32), (8, 64), (10, 128), (3, 300), (2, 1001)])
+@pytest.mark.parametrize(
+    ("L", "D"), [(1, 5), (6, 8), (6, 32), (8, 64), (10, 128), (3, 300), (2, 1001)]
+)
 def test_shared_bin_sums_equal_numpy_bit_for_bit(L: int, D: int) -> None:
     rng = np.random.default_rng(L * 1000 + D)
     ba, ca = _galleries(rng, 17, L, D)
