@@ -4,8 +4,8 @@ order.
 
 Written in plain Python over NumPy arrays and compiled with Numba (``NUMBA_DISABLE_JIT=1``
 runs the same code uncompiled, for debugging). Compiled, the resolution of a node's whole
-evidence (campus8: ~10,000 links after 100 s) costs well under a millisecond, about a
-hundredth of the interpreted incremental resolution it replaces, which had to be
+evidence (campus8: ~10,000 links after 100 s) costs about 0.3 ms, about a
+thirtieth of the interpreted incremental resolution it replaces, which had to be
 incremental to be affordable at all and still grew with the run.
 
 Keys are local indices ``0..n-1`` into per-key arrays: ``gkey`` (the global id, which
