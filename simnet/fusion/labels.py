@@ -30,6 +30,8 @@ from bisect import bisect_left
 
 import numpy as np
 
+from analysis.clear_stream import grow
+
 ID_STRIDE = 1_000_000  # global_id = node_index * ID_STRIDE + local track id
 
 Key = tuple[int, int]
@@ -72,28 +74,6 @@ def _node(g: int) -> int:
 Span = tuple[float, float]
 
 
-class _Grow:
-    """A growable 1-D array (amortised appends)."""
-
-    __slots__ = ("data", "n")
-
-    def __init__(self, dtype: type, fill: float = 0) -> None:
-        self.data = np.full(64, fill, dtype)
-        self.n = 0
-
-    def append(self, value: float) -> int:
-        if self.n == len(self.data):
-            more = np.full(len(self.data), self.data[0], self.data.dtype)
-            self.data = np.concatenate([self.data, more])
-        self.data[self.n] = value
-        self.n += 1
-        return self.n - 1
-
-    @property
-    def view(self) -> np.ndarray:
-        return self.data[: self.n]
-
-
 class GlobalLabels:
     """Order-independent labels with cannot-link (see the module docstring)."""
 
@@ -102,15 +82,16 @@ class GlobalLabels:
         # (smaller id, larger id), packed into one int (a tuple would take ~64 more bytes per
         # link: millions in an hour-long run) -> link index
         self._link: dict[int, int] = {}
-        # per link: cost, the two keys' global ids and local indices
-        self._cost = _Grow(np.float64)
-        self._ga, self._gb = _Grow(np.int64), _Grow(np.int64)
-        self._la, self._lb = _Grow(np.int64), _Grow(np.int64)
-        # per key (local index): global id, node, lifetime (NaN: unknown)
+        # per link (index = order added, len(self._link) of them; arrays grow by
+        # doubling): cost, local indices of the smaller and the larger key
+        self._cost = np.zeros(0)
+        self._la, self._lb = np.zeros(0, np.int64), np.zeros(0, np.int64)
+        # per key (local index, len(self._local) of them): global id, node, lifetime
+        # (NaN: unknown), representative's global id
         self._local: dict[int, int] = {}
-        self._gkey, self._knode = _Grow(np.int64), _Grow(np.int64)
-        self._first, self._last = _Grow(np.float64, np.nan), _Grow(np.float64, np.nan)
-        self._reps = _Grow(np.int64)  # per key: its representative's global id
+        self._gkey, self._knode = np.zeros(0, np.int64), np.zeros(0, np.int64)
+        self._first, self._last = np.zeros(0), np.zeros(0)
+        self._reps = np.zeros(0, np.int64)
         self._order = np.zeros(0, np.int64)  # links in canonical order, as of the last sort
         self._new: list[int] = []  # links added since
         self._moved: list[int] = []  # links of the order whose cost fell since
@@ -132,7 +113,7 @@ class GlobalLabels:
         k = self._local.get(g)
         if k is None:
             return
-        self._first.data[k], self._last.data[k] = new
+        self._first[k], self._last[k] = new
         if self._stale:
             return
         # Lifetimes only grow, so cannot-links only appear. One between keys of different
@@ -183,14 +164,15 @@ class GlobalLabels:
         link = ga * _PACK + gb  # unique for |ids| < _PACK / 2
         i = self._link.get(link)
         if i is None:
-            self._link[link] = i = self._cost.append(cost)
-            self._ga.append(ga)
-            self._gb.append(gb)
-            self._la.append(self._key_index(ga))
-            self._lb.append(self._key_index(gb))
+            self._link[link] = i = len(self._link)
+            ka, kb = self._key_index(ga), self._key_index(gb)
+            if i == len(self._cost):
+                self._cost = grow(self._cost, i + 1)
+                self._la, self._lb = grow(self._la, i + 1), grow(self._lb, i + 1)
+            self._cost[i], self._la[i], self._lb[i] = cost, ka, kb
             self._new.append(i)
-        elif cost < self._cost.data[i]:
-            self._cost.data[i] = cost  # a cheaper cost moves the link earlier in the order
+        elif cost < self._cost[i]:
+            self._cost[i] = cost  # a cheaper cost moves the link earlier in the order
             if i < len(self._order):  # sorted in before (links are numbered in order added)
                 self._moved.append(i)
         else:
@@ -210,12 +192,13 @@ class GlobalLabels:
         """Local index of key ``g`` (created on first use, with its lifetime if known)."""
         k = self._local.get(g)
         if k is None:
-            self._local[g] = k = self._gkey.append(g)
-            self._knode.append(_node(g))
-            life = self._life.get(g, (np.nan, np.nan))
-            self._first.append(life[0])
-            self._last.append(life[1])
-            self._reps.append(g)
+            self._local[g] = k = len(self._local)
+            if k == len(self._gkey):
+                self._gkey, self._knode = grow(self._gkey, k + 1), grow(self._knode, k + 1)
+                self._first, self._last = grow(self._first, k + 1), grow(self._last, k + 1)
+                self._reps = grow(self._reps, k + 1)
+            self._gkey[k], self._knode[k], self._reps[k] = g, _node(g), g
+            self._first[k], self._last[k] = self._life.get(g, (np.nan, np.nan))
         return k
 
     # --- resolution -----------------------------------------------------------------------
@@ -226,7 +209,7 @@ class GlobalLabels:
             self._sets.pop(k, None)
         rep = members[0]
         self._sets[rep] = members
-        local, reps = self._local, self._reps.data
+        local, reps = self._local, self._reps
         for k in members:
             self._rep[k] = rep
             reps[local[k]] = rep
@@ -238,7 +221,8 @@ class GlobalLabels:
 
         if not self._new and not self._moved:
             return self._order
-        cost, ga, gb = self._cost.view, self._ga.view, self._gb.view
+        n, m = len(self._link), len(self._local)
+        cost, la, lb, gkey = self._cost[:n], self._la[:n], self._lb[:n], self._gkey[:m]
         order = self._order
         if self._moved:
             moved = np.unique(np.array(self._moved, np.int64))
@@ -246,8 +230,8 @@ class GlobalLabels:
             fresh = np.union1d(moved, np.array(self._new, np.int64))
         else:
             fresh = np.array(self._new, np.int64)
-        fresh = fresh[np.lexsort((gb[fresh], ga[fresh], cost[fresh]))]
-        self._order = merge_order(order, fresh, cost, ga, gb)
+        fresh = fresh[np.lexsort((gkey[lb[fresh]], gkey[la[fresh]], cost[fresh]))]
+        self._order = merge_order(order, fresh, cost, la, lb, gkey)
         self._new, self._moved = [], []
         return self._order
 
@@ -256,17 +240,18 @@ class GlobalLabels:
         from simnet.fusion.labels_kernel import resolve
 
         order = self._sorted_links()
-        gkey = self._gkey.view
+        n, m = len(self._link), len(self._local)
+        gkey = self._gkey[:m]
         rep, self._refused = resolve(
             order,
-            self._la.view,
-            self._lb.view,
+            self._la[:n],
+            self._lb[:n],
             gkey,
-            self._knode.view,
-            self._first.view,
-            self._last.view,
+            self._knode[:m],
+            self._first[:m],
+            self._last[:m],
         )
-        old = self._reps.view.copy()
+        old = self._reps[:m].copy()
         changed = np.flatnonzero(rep != old)
         self._stale = False
         if len(changed) == 0:
@@ -286,7 +271,7 @@ class GlobalLabels:
                     self._store(members)
                 else:
                     self._rep.pop(members[0], None)
-                    self._reps.data[self._local[members[0]]] = members[0]
+                    self._reps[self._local[members[0]]] = members[0]
                 start = end
 
     def _lives(self, keys: list[int]) -> dict[int, list[Span]]:

@@ -21,25 +21,32 @@ from numba import njit
 
 
 @njit(cache=True)
-def _before(i: int, j: int, cost: np.ndarray, ga: np.ndarray, gb: np.ndarray) -> bool:
+def _before(
+    i: int, j: int, cost: np.ndarray, la: np.ndarray, lb: np.ndarray, gkey: np.ndarray
+) -> bool:
     """Is link ``i`` before link ``j`` in the order ``(cost, smaller key, larger key)``?"""
     if cost[i] != cost[j]:
         return cost[i] < cost[j]
-    if ga[i] != ga[j]:
-        return ga[i] < ga[j]
-    return gb[i] < gb[j]
+    if la[i] != la[j]:
+        return gkey[la[i]] < gkey[la[j]]
+    return gkey[lb[i]] < gkey[lb[j]]
 
 
 @njit(cache=True)
 def merge_order(
-    order: np.ndarray, new: np.ndarray, cost: np.ndarray, ga: np.ndarray, gb: np.ndarray
+    order: np.ndarray,
+    new: np.ndarray,
+    cost: np.ndarray,
+    la: np.ndarray,
+    lb: np.ndarray,
+    gkey: np.ndarray,
 ) -> np.ndarray:
     """Merge two lists of link ids, each in canonical order, into one ``(len(order) +
-    len(new),)``; ``ga``, ``gb``: the global ids of each link's smaller and larger key."""
+    len(new),)`` (links and keys as in :func:`resolve`)."""
     out = np.empty(len(order) + len(new), np.int64)
     i = j = k = 0
     while i < len(order) and j < len(new):
-        if _before(new[j], order[i], cost, ga, gb):
+        if _before(new[j], order[i], cost, la, lb, gkey):
             out[k] = new[j]
             j += 1
         else:
