@@ -144,7 +144,9 @@ class FusionAgent(AgentAssociation):
         #: per sender, the label evidence (bytes) of the last gallery applied
         self._applied: dict[int, tuple[bytes, ...]] = {}
         self.stats = FusionStats()
-        self._merge_views: dict[int, tuple[RemoteView, dict[int, int]] | None] | None = None
+        #: while associating: every sender's view and (sender, row) by global id
+        self._merging = False
+        self._merge_views: tuple[dict[int, RemoteView], dict[int, tuple[int, int]]] | None = None
         self.ground_fn: GroundFn | None = None
         #: Frames after its last match within which the tracker may match a track again
         #: (None: unknown, and the book is never trimmed); set by the node.

@@ -7,6 +7,8 @@ of its own: every attribute used here is set by the agent's constructor).
 
 from __future__ import annotations
 
+from itertools import groupby
+from operator import itemgetter
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -161,11 +163,11 @@ class AgentAssociation:
     def associate(self, frame: int, t: float) -> None:
         """Match own active tracks with every sender heard from since the last batch."""
         senders, self.dirty = sorted(self.dirty), set()
-        self._merge_views = {}
+        self._merging = True
         try:
             self._associate(frame, t, senders)
         finally:
-            self._merge_views = None
+            self._merging, self._merge_views = False, None
 
     def _associate(self, frame: int, t: float, senders: list[int]) -> None:
         rows = self.book.active_rows(frame, self.cfg.max_track_age)
@@ -219,6 +221,27 @@ class AgentAssociation:
             dist = dist / np.sqrt(self.spec.slots)  # RMS over bins: one threshold for all L
         return dist
 
+    def _merge_sources(
+        self, now: float
+    ) -> tuple[dict[int, RemoteView], dict[int, tuple[int, int]]]:
+        """Every sender's cached view, and the ``(sender, cache row)`` of each of their
+        tracks by its global id. Built once per association step (the caches do not change
+        while the node associates), not once per sender associated."""
+        if self._merge_views is not None:
+            return self._merge_views
+        views: dict[int, RemoteView] = {}
+        row_of: dict[int, tuple[int, int]] = {}
+        for sender in sorted(set(self.remote) | set(self.remote_books)):
+            view = self._view(sender, now)
+            if view is not None and len(view.local_ids):
+                views[sender] = view
+                base = sender * ID_STRIDE
+                for j, track in enumerate(view.local_ids.tolist()):
+                    row_of[base + track] = (sender, j)
+        if self._merging:
+            self._merge_views = (views, row_of)
+        return views, row_of
+
     def _own_bins(
         self, rows: np.ndarray, exclude: int, now: float
     ) -> tuple[np.ndarray, np.ndarray]:
@@ -226,38 +249,23 @@ class AgentAssociation:
         bins, counts = self.book.bins(rows)
         if not self.cfg.merge or self.spec.kind not in ("mean", "orientation"):
             return bins, counts
-        # one (view, track -> row) per sender per association step: the caches do not change
-        # while the node associates, so every sender's view is built once, not once per pair
-        known = self._merge_views if self._merge_views is not None else {}
-        views: dict[int, tuple[RemoteView, dict[int, int]]] = {}
-        for sender in sorted(set(self.remote) | set(self.remote_books)):
-            if sender == exclude:
-                continue
-            if sender not in known:
-                view = self._view(sender, now)
-                base = sender * ID_STRIDE  # cache rows by the tracks' global ids
-                known[sender] = (
-                    None
-                    if view is None or not len(view.local_ids)
-                    else (view, {base + t: j for j, t in enumerate(view.local_ids.tolist())})
-                )
-            entry = known[sender]
-            if entry is not None:
-                views[sender] = entry
-        if not views:
+        views, row_of = self._merge_sources(now)
+        if not any(sender != exclude for sender in views):
             return bins, counts
-        # the cache row of every key any of these senders holds: (sender, row) by global id
-        row_of = {g: (s, j) for s, (_, rows_by) in views.items() for g, j in rows_by.items()}
         bins, counts = bins.astype(np.float64), counts.astype(np.float64)
         for i, tid in enumerate(self.book.ids[rows].tolist()):
             # the received galleries labelled like this track, by sender then cache row
-            extra = [hit for g in self.labels.member_ids(self.index, tid) if (hit := row_of.get(g))]
+            extra = [
+                hit
+                for g in self.labels.member_ids(self.index, tid)
+                if (hit := row_of.get(g)) is not None and hit[0] != exclude
+            ]
             if not extra:
                 continue
             extra.sort()
             parts, n = [(bins[i] * counts[i][:, None])[None]], counts[i].copy()
-            for sender, js in _by_sender(extra):
-                view = views[sender][0]
+            for sender, group in groupby(extra, key=itemgetter(0)):
+                view, js = views[sender], [j for _, j in group]
                 if view.bins.shape[1:] == bins.shape[1:]:
                     c = view.counts[js]
                     parts.append(view.bins[js] * c[:, :, None])
@@ -268,14 +276,3 @@ class AgentAssociation:
             bins[i] = total / np.maximum(n, 1)[:, None]
             counts[i] = n
         return bins.astype(np.float32), counts.astype(np.int64)
-
-
-def _by_sender(extra: list[tuple[int, int]]) -> list[tuple[int, list[int]]]:
-    """Sorted ``(sender, cache row)`` pairs grouped: ``(sender, rows)`` in order."""
-    out: list[tuple[int, list[int]]] = []
-    for sender, j in extra:
-        if out and out[-1][0] == sender:
-            out[-1][1].append(j)
-        else:
-            out.append((sender, [j]))
-    return out
