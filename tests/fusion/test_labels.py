@@ -149,24 +149,46 @@ def test_a_lifetime_learnt_later_undoes_a_union_it_forbids() -> None:
     assert lab.find((0, 2)) == (0, 2) and lab.find((1, 7)) == (0, 1)
 
 
+def _competing(
+    lives: dict[tuple, tuple[float, float]], links: list[tuple], cost: float, arrival: int
+) -> GlobalLabels:
+    """Labels of ``links`` (all at ``cost``, arriving rotated by ``arrival``) with ``lives``."""
+    lab = GlobalLabels()
+    for key, (first, last) in lives.items():
+        lab.note_lifetime(key, first, last)
+    for a, b in links[arrival:] + links[:arrival]:
+        lab.add_link(a, b, cost)
+    return lab
+
+
 @pytest.mark.parametrize("arrival", [0, 1])
 def test_equal_costs_are_ordered_by_the_keys(arrival: int) -> None:
     """Two remote links (no cost) from one key to two co-existing tracks of one node:
     the link to the smaller key comes first in the order and wins, in either arrival
     order; the same with equal own costs and the other key shared."""
     for cost in (math.inf, 0.4):
-        lab = GlobalLabels()
-        lab.note_lifetime((1, 3), 0.0, 10.0)
-        lab.note_lifetime((1, 8), 5.0, 12.0)  # co-exists with (1, 3)
-        links = [((0, 5), (1, 8)), ((0, 5), (1, 3))]
-        for a, b in links[arrival:] + links[:arrival]:
-            lab.add_link(a, b, cost)
+        # (1, 8) co-exists with (1, 3): (0, 5) can join only one of them
+        lives = {(1, 3): (0.0, 10.0), (1, 8): (5.0, 12.0)}
+        lab = _competing(lives, [((0, 5), (1, 8)), ((0, 5), (1, 3))], cost, arrival)
         assert lab.find((0, 5)) == (0, 5) and lab.members((0, 5)) == [(0, 5), (1, 3)]
         assert lab.find((1, 8)) == (1, 8) and lab.refused == 1
-        lab = GlobalLabels()
-        lab.note_lifetime((0, 3), 0.0, 10.0)
-        lab.note_lifetime((0, 8), 5.0, 12.0)  # co-exists with (0, 3)
-        links = [((0, 8), (2, 5)), ((0, 3), (2, 5))]
-        for a, b in links[arrival:] + links[:arrival]:
-            lab.add_link(a, b, cost)
+        lives = {(0, 3): (0.0, 10.0), (0, 8): (5.0, 12.0)}  # (0, 8) co-exists with (0, 3)
+        lab = _competing(lives, [((0, 8), (2, 5)), ((0, 3), (2, 5))], cost, arrival)
         assert lab.members((2, 5)) == [(0, 3), (2, 5)] and lab.refused == 1
+
+
+@pytest.mark.parametrize("cost", [math.inf, 0.4])
+def test_a_tie_with_a_link_already_in_the_resolved_order(cost: float) -> None:
+    """The same tie as above, but the first link is already part of a resolved order when
+    the second, conflicting one arrives (an unrelated conflict forced that resolution): the
+    link to the smaller key still comes first and wins."""
+    lab = _competing({(1, 3): (0.0, 10.0), (1, 8): (5.0, 12.0)}, [((0, 5), (1, 8))], cost, 0)
+    lab.note_lifetime((3, 1), 0.0, 10.0)
+    lab.note_lifetime((3, 2), 5.0, 12.0)  # co-exists with (3, 1)
+    lab.add_link((2, 1), (3, 1), 0.1)
+    lab.add_link((2, 1), (3, 2), 0.2)  # conflicts: resolved at the next read
+    assert lab.members((2, 1)) == [(2, 1), (3, 1)] and lab.refused == 1
+    assert lab.members((0, 5)) == [(0, 5), (1, 8)]
+    lab.add_link((0, 5), (1, 3), cost)  # conflicts with the set of (0, 5) and (1, 8)
+    assert lab.members((0, 5)) == [(0, 5), (1, 3)] and lab.find((1, 8)) == (1, 8)
+    assert lab.refused == 2
